@@ -1,0 +1,57 @@
+cmake_minimum_required(VERSION 3.25)
+project(cellproj VERSION 0.1 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(CELLPROJ_SANITIZE "Build with -fsanitize=address,undefined" OFF)
+option(CELLPROJ_TESTS "Build the tests" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${CCACHE_PROGRAM})
+endif()
+
+add_compile_options(-Wall -Wextra)
+if(CELLPROJ_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(glm REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(pugixml REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(CGAL REQUIRED)
+
+# The data sets of ../shared/data (beside the checkout, in CI too).
+set(CELLPROJ_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real data sets")
+
+# One static library per engine folder. A folder may link only the folders
+# above it in DESIGN.md §4; the link graph below is that rule.
+function(cellproj_module name)
+  file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/engine/${name}/*.cpp)
+  add_library(cellproj_${name} STATIC ${sources})
+  target_include_directories(cellproj_${name} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(cellproj_${name} PUBLIC ${ARGN})
+endfunction()
+
+cellproj_module(core glm::glm)
+cellproj_module(mesh cellproj_core)
+cellproj_module(geom cellproj_mesh)
+target_link_libraries(cellproj_geom PRIVATE CGAL::CGAL)
+cellproj_module(io cellproj_geom cellproj_mesh cellproj_core)
+target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB)
+
+add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp)
+target_link_libraries(cellproj PRIVATE cellproj_io)
+
+if(CELLPROJ_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,54 @@
+// cellproj: the renderer's command line (DESIGN.md §5). Exit 0 on success,
+// 2 on bad input with one line on stderr naming the file and the problem.
+#include <cstdio>
+#include <cstring>
+#include <exception>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+
+namespace cellproj {
+int runCheck(const std::vector<std::string>& args);
+}
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: cellproj check MESH|SCENE.toml [--full]\n"
+    "       cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]... [--reference [linear|trilinear]]\n"
+    "       cellproj bench SCENE.toml [--frames N] [--json]\n"
+    "       cellproj view SCENE.toml\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fputs(kUsage, stderr);
+    return 2;
+  }
+  const std::string command = argv[1];
+  std::vector<std::string> args(argv + 2, argv + argc);
+  try {
+    if (command == "check") return cellproj::runCheck(args);
+    if (command == "render" || command == "bench" || command == "view") {
+      std::fprintf(stderr, "cellproj: '%s' is not implemented in this version\n", command.c_str());
+      return 2;
+    }
+    if (command == "-h" || command == "--help" || command == "help") {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    std::fprintf(stderr, "cellproj: unknown command '%s'\n%s", command.c_str(), kUsage);
+    return 2;
+  } catch (const cellproj::InputError& error) {
+    std::fprintf(stderr, "%s\n", error.what());
+    return 2;
+  } catch (const std::bad_alloc&) {
+    std::fprintf(stderr, "cellproj: out of memory\n");
+    return 1;
+  } catch (const std::exception& error) {
+    std::fprintf(stderr, "cellproj: %s\n", error.what());
+    return 1;
+  }
+}

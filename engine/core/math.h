@@ -1,0 +1,20 @@
+// Small math vocabulary shared by the engine. World coordinates are double
+// (glm::dvec3); only camera-relative values become float on their way to
+// the GPU (DESIGN.md §2 step 4).
+#pragma once
+
+#include <glm/glm.hpp>
+
+namespace cellproj {
+
+using Vec3 = glm::dvec3;
+
+// Six times the signed volume of tetrahedron (a, b, c, d): positive when
+// d lies on the side of triangle (a, b, c) that its right-handed normal
+// (b - a) x (c - a) points to. Floating point; exact predicates are in
+// engine/geom.
+inline double tetVolume6(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  return glm::dot(glm::cross(b - a, c - a), d - a);
+}
+
+}  // namespace cellproj

@@ -1,0 +1,79 @@
+#include "engine/mesh/topology.h"
+
+#include <algorithm>
+#include <array>
+#include <unordered_map>
+
+namespace cellproj {
+
+namespace {
+
+struct FaceKey {
+  std::array<uint32_t, 4> ids;  // sorted; ids[3] == UINT32_MAX for triangles
+  bool operator==(const FaceKey& other) const { return ids == other.ids; }
+};
+
+struct FaceKeyHash {
+  size_t operator()(const FaceKey& key) const {
+    uint64_t h = 0x9E3779B97F4A7C15ull;
+    for (uint32_t id : key.ids) {
+      h ^= id + 0x9E3779B97F4A7C15ull + (h << 6) + (h >> 2);
+      h *= 0xBF58476D1CE4E5B9ull;
+    }
+    return size_t(h ^ (h >> 31));
+  }
+};
+
+}  // namespace
+
+uint32_t FaceTopology::neighbour(uint32_t cellIndex, int localFace) const {
+  const FaceRecord& face = faces[faceOf(cellIndex, localFace)];
+  if (face.cellCount != 2) return kNoCell;
+  return face.cells[0] == cellIndex ? face.cells[1] : face.cells[0];
+}
+
+FaceTopology buildFaceTopology(const Mesh& mesh) {
+  FaceTopology topology;
+  const size_t cellCount = mesh.cellCount();
+  topology.cellFaceOffsets.resize(cellCount + 1);
+  topology.cellFaceOffsets[0] = 0;
+  for (size_t cellIndex = 0; cellIndex < cellCount; ++cellIndex)
+    topology.cellFaceOffsets[cellIndex + 1] = topology.cellFaceOffsets[cellIndex] + zoo(mesh.cellTypes[cellIndex]).faceCount;
+  const size_t cellFaceCount = topology.cellFaceOffsets[cellCount];
+  topology.cellFaces.resize(cellFaceCount);
+  topology.faces.reserve(cellFaceCount / 2 + 16);
+
+  std::unordered_map<FaceKey, uint32_t, FaceKeyHash> lookup;
+  lookup.reserve(cellFaceCount / 2 + 16);
+  for (size_t cellIndex = 0; cellIndex < cellCount; ++cellIndex) {
+    const ZooType& zt = zoo(mesh.cellTypes[cellIndex]);
+    auto vertices = mesh.cellVertices(cellIndex);
+    for (int localFace = 0; localFace < zt.faceCount; ++localFace) {
+      const ZooFace& zf = zt.faces[localFace];
+      FaceKey key{{UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
+      for (int k = 0; k < zf.vertexCount; ++k) key.ids[k] = vertices[zf.vertices[k]];
+      std::sort(key.ids.begin(), key.ids.begin() + zf.vertexCount);
+      auto [it, inserted] = lookup.try_emplace(key, uint32_t(topology.faces.size()));
+      if (inserted) {
+        FaceRecord record;
+        record.vertexCount = zf.vertexCount;
+        topology.faces.push_back(record);
+      }
+      FaceRecord& record = topology.faces[it->second];
+      if (record.cellCount < 2) {
+        record.cells[record.cellCount] = uint32_t(cellIndex);
+        record.localFaces[record.cellCount] = uint8_t(localFace);
+      }
+      ++record.cellCount;
+      topology.cellFaces[topology.cellFaceOffsets[cellIndex] + localFace] = it->second;
+    }
+  }
+  for (uint32_t faceIndex = 0; faceIndex < topology.faces.size(); ++faceIndex) {
+    const FaceRecord& record = topology.faces[faceIndex];
+    if (record.cellCount == 1) topology.exteriorFaces.push_back(faceIndex);
+    if (record.cellCount > 2) topology.nonManifoldFaces.push_back(faceIndex);
+  }
+  return topology;
+}
+
+}  // namespace cellproj

@@ -1,0 +1,37 @@
+// Face topology of a Mesh: every distinct face (by its vertex set) with the
+// one or two cells it bounds; exterior faces (one cell) and non-manifold
+// faces (three or more) are listed, never dropped. Built in expected O(n)
+// with a hash table keyed on the sorted vertex ids.
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "engine/mesh/mesh.h"
+
+namespace cellproj {
+
+constexpr uint32_t kNoCell = UINT32_MAX;
+
+struct FaceRecord {
+  uint32_t cells[2] = {kNoCell, kNoCell};  // cells[0] < cells[1] (cell index); kNoCell for none
+  uint8_t localFaces[2] = {0, 0};          // the face's index in each cell's zoo table
+  uint8_t vertexCount = 0;                 // 3 or 4
+  uint32_t cellCount = 0;                  // how many cell faces match; > 2 is non-manifold
+};
+
+struct FaceTopology {
+  std::vector<FaceRecord> faces;
+  std::vector<uint32_t> cellFaceOffsets;  // per cell, into cellFaces; cellCount() + 1 entries
+  std::vector<uint32_t> cellFaces;        // face index of each (cell, local face)
+  std::vector<uint32_t> exteriorFaces;    // faces bounding exactly one cell
+  std::vector<uint32_t> nonManifoldFaces;  // faces matched by three or more cells
+
+  uint32_t faceOf(uint32_t cellIndex, int localFace) const { return cellFaces[cellFaceOffsets[cellIndex] + localFace]; }
+  // The cell across `localFace` of `cellIndex`, or kNoCell.
+  uint32_t neighbour(uint32_t cellIndex, int localFace) const;
+};
+
+FaceTopology buildFaceTopology(const Mesh& mesh);
+
+}  // namespace cellproj
