@@ -168,7 +168,7 @@ class SplitSearch {
         break;
       }
     }
-    if (firstFree == samples_.size()) return std::abs(volume6 - cellVolume6_) < 1e-9;
+    if (firstFree == samples_.size()) return std::abs(volume6 - cellVolume6_) < 1e-9 && conforming(chosen);
     if (depthLeft == 0) return false;
     for (size_t c = 0; c < candidates_.size(); ++c) {
       const Candidate& cand = candidates_[c];
@@ -183,6 +183,43 @@ class SplitSearch {
       for (size_t w = 0; w < words_; ++w) covered[w] &= ~cand.cover[w];
     }
     return false;
+  }
+
+  // A split is conforming when every face of its tetrahedra is either on
+  // the cell boundary or shared, with opposite orientation, by exactly one
+  // other tetrahedron of the split (no triangle meets two across a
+  // diagonal it does not have). A cover alone allows that.
+  bool conforming(const std::vector<int>& chosen) const {
+    std::vector<std::array<uint8_t, 3>> triangles;
+    for (int c : chosen) {
+      auto& t = candidates_[c].tet;
+      triangles.push_back({t[0], t[1], t[3]});
+      triangles.push_back({t[1], t[2], t[3]});
+      triangles.push_back({t[2], t[0], t[3]});
+      triangles.push_back({t[0], t[2], t[1]});
+    }
+    const ZooType& zt = zoo(type_);
+    for (auto& tri : triangles) {
+      bool onBoundary = false;
+      for (int f = 0; f < zt.faceCount && !onBoundary; ++f) {
+        const ZooFace& face = zt.faces[f];
+        int inFace = 0;
+        for (uint8_t v : tri)
+          inFace += std::find(face.vertices.begin(), face.vertices.begin() + face.vertexCount, v) !=
+                    face.vertices.begin() + face.vertexCount;
+        onBoundary = inFace == 3;
+      }
+      if (onBoundary) continue;
+      int matches = 0;
+      for (auto& other : triangles) {
+        bool reversed = false;
+        for (int r = 0; r < 3; ++r)
+          reversed |= other[0] == tri[r] && other[1] == tri[(r + 2) % 3] && other[2] == tri[(r + 1) % 3];
+        matches += reversed;
+      }
+      if (matches != 1) return false;
+    }
+    return true;
   }
 
   CellType type_;
