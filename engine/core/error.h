@@ -42,7 +42,7 @@ std::string concat(const Parts&... parts) {
 }  // namespace cellproj
 
 // Invariant of the code (not of the input): aborts with both operands.
-#define CELLPROJ_CHECK(cond, ...)                                                             \
+#define CELLPROJ_CHECK(cond, ...)                                                           \
   do {                                                                                        \
-    if (!(cond)) ::cellproj::checkFailed(#cond, __FILE__, __LINE__, ::cellproj::concat("" __VA_ARGS__)); \
+    if (!(cond)) ::cellproj::checkFailed(#cond, __FILE__, __LINE__, ::cellproj::concat(__VA_ARGS__)); \
   } while (0)

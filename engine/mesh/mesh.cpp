@@ -115,6 +115,11 @@ int collapsedFaces(CellType type, const uint32_t* ids, std::array<CollapsedFace,
 
 }  // namespace
 
+bool isKnownVtkCellType(int vtkType) {
+  CellType type;
+  return vtkType == 11 || zooTypeFromVtk(vtkType, &type) || vtkTypeName(vtkType) != nullptr;
+}
+
 void MeshAssembler::setPoints(std::vector<Vec3> points, Place where) {
   for (size_t pointIndex = 0; pointIndex < points.size(); ++pointIndex) {
     const Vec3& p = points[pointIndex];

@@ -50,6 +50,10 @@ class Mesh {
 // component. A one-component field ignores `component`.
 std::vector<double> scalarFromField(const FieldArray& field, int component);
 
+// True for VTK cell type codes VTK defines (volume or not); false for
+// codes no VTK version uses, which are bad input.
+bool isKnownVtkCellType(int vtkType);
+
 // What assembling a mesh from a file did to its cells.
 struct AssemblyStats {
   uint64_t fileCells = 0;                  // cells as the file lists them

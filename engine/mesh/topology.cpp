@@ -52,7 +52,9 @@ FaceTopology buildFaceTopology(const Mesh& mesh) {
       const ZooFace& zf = zt.faces[localFace];
       FaceKey key{{UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
       for (int k = 0; k < zf.vertexCount; ++k) key.ids[k] = vertices[zf.vertices[k]];
-      std::sort(key.ids.begin(), key.ids.begin() + zf.vertexCount);
+      // Insertion sort of at most 4 ids (std::sort here trips GCC 12's -Warray-bounds).
+      for (int k = 1; k < zf.vertexCount; ++k)
+        for (int m = k; m > 0 && key.ids[m - 1] > key.ids[m]; --m) std::swap(key.ids[m - 1], key.ids[m]);
       auto [it, inserted] = lookup.try_emplace(key, uint32_t(topology.faces.size()));
       if (inserted) {
         FaceRecord record;

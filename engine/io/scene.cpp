@@ -1,0 +1,345 @@
+#include "engine/io/scene.h"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include <toml++/toml.h>
+
+#include "engine/core/error.h"
+
+namespace cellproj {
+
+namespace {
+
+const std::set<std::string> kSubdivide{"none", "problem", "faces", "tets"};
+const std::set<std::string> kSort{"centroid", "mpvonc", "mpvo", "sxmpvo"};
+const std::set<std::string> kColor{"average", "pixel-exp", "thick-exact", "preintegrated", "pixel-exact"};
+
+std::string joined(const std::set<std::string>& values) {
+  std::string out;
+  for (const std::string& v : values) out += (out.empty() ? "" : ", ") + v;
+  return out;
+}
+
+// Validates one table against the keys the schema knows, reading typed
+// values; every message names the file, the line and the dotted key.
+class TableReader {
+ public:
+  TableReader(const std::string& file, const toml::table& table, std::string prefix)
+      : file_(file), table_(table), prefix_(std::move(prefix)) {}
+
+  [[noreturn]] void fail(const std::string& key, const toml::node* node, const std::string& problem) const {
+    throw InputError(file_, where(key, node), problem);
+  }
+
+  std::string where(const std::string& key, const toml::node* node) const {
+    const std::string dotted = prefix_.empty() ? key : prefix_ + "." + key;
+    const auto line = node ? node->source().begin.line : 0;
+    if (line == 0) return "key " + dotted + " (from --set)";
+    return "line " + std::to_string(line) + ": key " + dotted;
+  }
+
+  const toml::node* get(const std::string& key) {
+    known_.insert(key);
+    return table_.get(key);
+  }
+
+  void string(const std::string& key, std::string* out) {
+    if (const toml::node* node = get(key)) {
+      if (!node->is_string()) fail(key, node, "expected a string");
+      *out = node->as_string()->get();
+    }
+  }
+  void choice(const std::string& key, const std::set<std::string>& values, std::string* out) {
+    const toml::node* node = get(key);
+    string(key, out);
+    if (node && !values.count(*out)) fail(key, node, concat("unknown value '", *out, "' (one of ", joined(values), ")"));
+  }
+  void number(const std::string& key, double* out) {
+    if (const toml::node* node = get(key)) *out = asNumber(key, node);
+  }
+  void integer(const std::string& key, int64_t lo, int64_t hi, int64_t* out) {
+    if (const toml::node* node = get(key)) {
+      if (!node->is_integer()) fail(key, node, "expected an integer");
+      *out = node->as_integer()->get();
+      if (*out < lo || *out > hi) fail(key, node, concat("value ", *out, " outside [", lo, ", ", hi, "]"));
+    }
+  }
+  void boolean(const std::string& key, bool* out) {
+    if (const toml::node* node = get(key)) {
+      if (!node->is_boolean()) fail(key, node, "expected true or false");
+      *out = node->as_boolean()->get();
+    }
+  }
+  template <size_t N>
+  void numbers(const std::string& key, std::array<double, N>* out) {
+    if (const toml::node* node = get(key)) {
+      const toml::array* array = node->as_array();
+      if (!array || array->size() != N) fail(key, node, concat("expected an array of ", N, " numbers"));
+      for (size_t k = 0; k < N; ++k) (*out)[k] = asNumber(key, array->get(k));
+    }
+  }
+  void vec3(const std::string& key, Vec3* out) {
+    std::array<double, 3> values{out->x, out->y, out->z};
+    numbers(key, &values);
+    *out = {values[0], values[1], values[2]};
+  }
+  void integers3(const std::string& key, std::array<int64_t, 3>* out) {
+    if (const toml::node* node = get(key)) {
+      const toml::array* array = node->as_array();
+      if (!array || array->size() != 3) fail(key, node, "expected an array of 3 integers");
+      for (size_t k = 0; k < 3; ++k) {
+        const toml::node* item = array->get(k);
+        if (!item->is_integer()) fail(key, node, "expected an array of 3 integers");
+        (*out)[k] = item->as_integer()->get();
+      }
+    }
+  }
+  // Every key present must have been asked for.
+  void rejectUnknown() const {
+    for (auto&& [key, node] : table_) {
+      const std::string name(key.str());
+      if (!known_.count(name)) fail(name, &node, "unknown key");
+    }
+  }
+
+ private:
+  double asNumber(const std::string& key, const toml::node* node) const {
+    double value;
+    if (node->is_integer())
+      value = double(node->as_integer()->get());
+    else if (node->is_floating_point())
+      value = node->as_floating_point()->get();
+    else
+      fail(key, node, "expected a number");
+    if (!std::isfinite(value)) fail(key, node, "expected a finite number");
+    return value;
+  }
+
+  const std::string& file_;
+  const toml::table& table_;
+  std::string prefix_;
+  std::set<std::string> known_;
+};
+
+const toml::table* subTable(TableReader& reader, const std::string& key) {
+  const toml::node* node = reader.get(key);
+  if (!node) return nullptr;
+  if (!node->is_table()) reader.fail(key, node, "expected a table");
+  return node->as_table();
+}
+
+void applyOverride(const std::string& file, toml::table& root, const std::string& text) {
+  const size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw InputError(file, "--set " + text, "expected key=value");
+  const std::string key = text.substr(0, eq), valueText = text.substr(eq + 1);
+  std::vector<std::string> parts;
+  for (size_t start = 0;;) {
+    size_t dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string::npos) break;
+    start = dot + 1;
+  }
+  for (const std::string& part : parts)
+    if (part.empty()) throw InputError(file, "--set " + text, "empty part in key");
+  // The value as TOML ("[1, 2]", "3.5", "true", "\"x\""), else a bare string.
+  toml::table parsed;
+  try {
+    parsed = toml::parse("v = " + valueText);
+  } catch (const toml::parse_error&) {
+    parsed = toml::table{};
+    parsed.insert("v", valueText);
+  }
+  toml::node* value = parsed.get("v");
+  toml::table* table = &root;
+  for (size_t k = 0; k + 1 < parts.size(); ++k) {
+    toml::node* next = table->get(parts[k]);
+    if (!next) {
+      table->insert(parts[k], toml::table{});
+      next = table->get(parts[k]);
+    }
+    if (!next->is_table()) throw InputError(file, "--set " + text, concat("'", parts[k], "' is not a table"));
+    table = next->as_table();
+  }
+  // Nodes made here carry no source line: messages then say "from --set".
+  value->visit([&](auto&& v) { table->insert_or_assign(parts.back(), v); });
+}
+
+std::string resolve(const std::string& directory, const std::string& path) {
+  if (path.empty() || std::filesystem::path(path).is_absolute()) return path;
+  return (std::filesystem::path(directory) / path).lexically_normal().string();
+}
+
+}  // namespace
+
+std::string Scene::meshDescription() const {
+  if (!generator.empty()) return "generator " + generator;
+  return solutionFile.empty() ? meshFile : meshFile + " + " + solutionFile;
+}
+
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides) {
+  Scene scene;
+  scene.file = path;
+  scene.directory = std::filesystem::path(path).parent_path().string();
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "cannot open the scene file");
+  toml::table root;
+  try {
+    root = toml::parse_file(path);
+  } catch (const toml::parse_error& error) {
+    throw InputError(path, atLine(error.source().begin.line), std::string(error.description()));
+  }
+  for (const std::string& text : overrides) applyOverride(path, root, text);
+
+  TableReader top(path, root, "");
+  int64_t version = 1;
+  top.integer("version", 1, 1, &version);
+
+  const toml::table* mesh = subTable(top, "mesh");
+  if (!mesh) throw InputError(path, "", "no [mesh] section");
+  {
+    TableReader reader(path, *mesh, "mesh");
+    std::string file;
+    reader.string("file", &file);
+    reader.string("generator", &scene.generator);
+    std::string solution;
+    reader.string("solution", &solution);
+    reader.string("field", &scene.field);
+    if (const toml::node* node = reader.get("component")) {
+      if (node->is_string() && node->as_string()->get() == "magnitude")
+        scene.component = -1;
+      else if (node->is_integer() && node->as_integer()->get() >= 0 && node->as_integer()->get() <= 2)
+        scene.component = int(node->as_integer()->get());
+      else
+        reader.fail("component", node, "expected \"magnitude\", 0, 1 or 2");
+    }
+    if (file.empty() == scene.generator.empty())
+      reader.fail(file.empty() ? "file" : "generator", reader.get(file.empty() ? "generator" : "file"),
+                  "exactly one of mesh.file and mesh.generator is needed");
+    scene.meshFile = resolve(scene.directory, file);
+    scene.solutionFile = resolve(scene.directory, solution);
+    const toml::table* params = subTable(reader, "params");
+    if (params && scene.generator.empty()) reader.fail("params", reader.get("params"), "params need a generator");
+    toml::table empty;
+    TableReader p(path, params ? *params : empty, "mesh.params");
+    if (scene.generator == "twisted_shell") {
+      p.integers3("cells", &scene.shell.cells);
+      p.number("r0", &scene.shell.r0);
+      p.number("r1", &scene.shell.r1);
+      p.number("height", &scene.shell.height);
+      p.number("twist_deg", &scene.shell.twistDeg);
+      p.number("a", &scene.shell.a);
+      p.number("b", &scene.shell.b);
+    } else if (scene.generator == "box") {
+      p.integers3("cells", &scene.box.cells);
+      p.numbers("size", &scene.box.size);
+      p.number("twist_deg", &scene.box.twistDeg);
+      p.boolean("tets", &scene.box.tets);
+      p.numbers("gradient", &scene.box.gradient);
+      p.number("offset", &scene.box.offset);
+    } else if (scene.generator == "cell") {
+      p.string("type", &scene.cell.type);
+      p.number("size", &scene.cell.size);
+      p.numbers("gradient", &scene.cell.gradient);
+      p.number("offset", &scene.cell.offset);
+    } else if (!scene.generator.empty()) {
+      reader.fail("generator", reader.get("generator"),
+                  concat("unknown generator '", scene.generator, "' (twisted_shell, box or cell)"));
+    }
+    p.rejectUnknown();
+    reader.rejectUnknown();
+  }
+
+  if (const toml::table* transfer = subTable(top, "transfer")) {
+    TableReader reader(path, *transfer, "transfer");
+    reader.boolean("normalize", &scene.normalize);
+    if (const toml::node* node = reader.get("points")) {
+      const toml::array* array = node->as_array();
+      if (!array || array->empty()) reader.fail("points", node, "expected an array of [s, r, g, b, tau] points");
+      for (const toml::node& item : *array) {
+        const toml::array* point = item.as_array();
+        if (!point || point->size() != 5) reader.fail("points", &item, "each point is [s, r, g, b, tau]");
+        double v[5];
+        for (size_t k = 0; k < 5; ++k) {
+          const toml::node* x = point->get(k);
+          if (x->is_integer())
+            v[k] = double(x->as_integer()->get());
+          else if (x->is_floating_point())
+            v[k] = x->as_floating_point()->get();
+          else
+            reader.fail("points", &item, "each point is five numbers [s, r, g, b, tau]");
+          if (!std::isfinite(v[k])) reader.fail("points", &item, "transfer function values must be finite");
+        }
+        if (v[1] < 0 || v[2] < 0 || v[3] < 0 || v[4] < 0)
+          reader.fail("points", &item, "colour and tau must be non-negative");
+        if (!scene.transfer.empty() && v[0] < scene.transfer.back().s)
+          reader.fail("points", &item, "points must be sorted by s");
+        scene.transfer.push_back({v[0], v[1], v[2], v[3], v[4]});
+      }
+    }
+    reader.rejectUnknown();
+  }
+  if (scene.transfer.empty()) scene.transfer = {{0.0, 0.0, 0.0, 1.0, 0.0}, {1.0, 1.0, 0.0, 0.0, 4.0}};
+
+  if (const toml::table* camera = subTable(top, "camera")) {
+    TableReader reader(path, *camera, "camera");
+    Camera& c = scene.camera;
+    reader.vec3("eye", &c.eye);
+    reader.vec3("look_at", &c.lookAt);
+    reader.vec3("up", &c.up);
+    reader.number("fov_y", &c.fovYDeg);
+    reader.number("ortho_height", &c.orthoHeight);
+    std::string projection = "perspective";
+    reader.choice("projection", {"perspective", "ortho"}, &projection);
+    c.ortho = projection == "ortho";
+    int64_t width = c.width, height = c.height;
+    reader.integer("width", 1, 16384, &width);
+    reader.integer("height", 1, 16384, &height);
+    c.width = int(width);
+    c.height = int(height);
+    if (!(c.fovYDeg > 0 && c.fovYDeg < 180)) reader.fail("fov_y", reader.get("fov_y"), "fov_y must be in (0, 180) degrees");
+    if (!(c.orthoHeight > 0)) reader.fail("ortho_height", reader.get("ortho_height"), "ortho_height must be positive");
+    const Vec3 forward = c.lookAt - c.eye;
+    if (glm::length(forward) == 0) reader.fail("look_at", reader.get("look_at"), "look_at equals eye");
+    const Vec3 side = glm::cross(glm::normalize(forward), c.up);
+    if (glm::length(side) < 1e-9 * glm::length(c.up) || glm::length(c.up) == 0)
+      reader.fail("up", reader.get("up"), "up is parallel to the view direction");
+    reader.rejectUnknown();
+  }
+
+  if (const toml::table* render = subTable(top, "render")) {
+    TableReader reader(path, *render, "render");
+    reader.choice("subdivide", kSubdivide, &scene.subdivide);
+    reader.choice("sort", kSort, &scene.sort);
+    reader.choice("color", kColor, &scene.color);
+    reader.vec3("background", &scene.background);
+    reader.rejectUnknown();
+  }
+  top.rejectUnknown();
+  return scene;
+}
+
+LoadedMesh loadSceneMesh(const Scene& scene) {
+  LoadedMesh loaded;
+  if (scene.generator == "twisted_shell")
+    loaded = makeTwistedShell(scene.shell);
+  else if (scene.generator == "box")
+    loaded = makeBox(scene.box);
+  else if (scene.generator == "cell")
+    loaded = makeCells(scene.cell);
+  else if (!scene.solutionFile.empty())
+    loaded = readPlot3d(scene.meshFile, scene.solutionFile);
+  else
+    loaded = readMeshFile(scene.meshFile);
+  if (!scene.field.empty() && !loaded.mesh.findPointField(scene.field)) {
+    std::string names;
+    for (const FieldArray& f : loaded.mesh.pointFields) names += (names.empty() ? "" : ", ") + f.name;
+    throw InputError(scene.file, "key mesh.field",
+                     concat("no field '", scene.field, "' in ", scene.meshDescription(), " (it has: ",
+                            names.empty() ? "none" : names, ")"));
+  }
+  return loaded;
+}
+
+}  // namespace cellproj

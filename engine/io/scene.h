@@ -1,0 +1,65 @@
+// Scene files (DESIGN.md §5): TOML, strict (an unknown key, a wrong type or
+// an unknown method value is an InputError naming the file, the line and
+// the key), paths relative to the scene file, `--set key=value` overrides
+// applied before validation.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "engine/core/math.h"
+#include "engine/io/generators.h"
+#include "engine/io/readers.h"
+
+namespace cellproj {
+
+struct TransferPoint {
+  double s, r, g, b, tau;  // scalar; colour; extinction per world unit
+};
+
+struct Camera {
+  Vec3 eye{4.0, -6.0, 3.0};
+  Vec3 lookAt{0.0};
+  Vec3 up{0.0, 0.0, 1.0};
+  bool ortho = false;
+  double fovYDeg = 30.0;      // full vertical angle, perspective
+  double orthoHeight = 2.0;   // world units, ortho
+  int width = 641, height = 465;
+};
+
+struct Scene {
+  std::string file;      // the scene file as given
+  std::string directory;  // where relative paths start
+
+  // [mesh]
+  std::string meshFile;      // resolved path, empty for a generator
+  std::string solutionFile;  // PLOT3D solution, resolved; may be empty
+  std::string generator;     // "twisted_shell", "box", "cell"
+  TwistedShellParams shell;
+  BoxParams box;
+  CellParams cell;
+  std::string field;         // empty: the mesh's first point field
+  int component = -1;        // -1: magnitude of a vector field
+
+  // [transfer]
+  std::vector<TransferPoint> transfer;
+  bool normalize = false;
+
+  Camera camera;
+
+  // [render]
+  std::string subdivide = "problem";
+  std::string sort = "mpvonc";
+  std::string color = "thick-exact";
+  Vec3 background{0.0};
+
+  std::string meshDescription() const;
+};
+
+// overrides: "key.path=value", the value in TOML syntax or a bare string.
+Scene loadScene(const std::string& path, const std::vector<std::string>& overrides);
+
+// Reads or generates the scene's mesh; checks that the named field exists.
+LoadedMesh loadSceneMesh(const Scene& scene);
+
+}  // namespace cellproj
