@@ -15,7 +15,7 @@ int runCheck(const std::vector<std::string>& args);
 namespace {
 
 constexpr const char* kUsage =
-    "usage: cellproj check MESH|SCENE.toml [--full]\n"
+    "usage: cellproj check MESH|SCENE.toml [--solution Q] [--cheap]\n"
     "       cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]... [--reference [linear|trilinear]]\n"
     "       cellproj bench SCENE.toml [--frames N] [--json]\n"
     "       cellproj view SCENE.toml\n";
@@ -39,7 +39,7 @@ int main(int argc, char** argv) {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    std::fprintf(stderr, "cellproj: unknown command '%s'\n%s", command.c_str(), kUsage);
+    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view; --help for usage)\n", command.c_str());
     return 2;
   } catch (const cellproj::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());

@@ -43,11 +43,14 @@ void printField(const FieldArray& field) {
 }  // namespace
 
 int runCheck(const std::vector<std::string>& args) {
-  std::string path;
+  std::string path, solution;
   bool full = true;
-  for (const std::string& arg : args) {
+  for (size_t k = 0; k < args.size(); ++k) {
+    const std::string& arg = args[k];
     if (arg == "--cheap")
       full = false;
+    else if (arg == "--solution" && k + 1 < args.size())
+      solution = args[++k];
     else if (arg.rfind("--", 0) == 0)
       throw InputError("cellproj check", "command line", concat("unknown option '", arg, "'"));
     else if (path.empty())
@@ -64,6 +67,9 @@ int runCheck(const std::vector<std::string>& args) {
     Scene scene = loadScene(path, {});
     loaded = loadSceneMesh(scene);
     shown = path + " (mesh " + scene.meshDescription() + ")";
+  } else if (!solution.empty()) {
+    loaded = readPlot3d(path, solution);
+    shown = path + " + " + solution;
   } else {
     loaded = readMeshFile(path);
   }

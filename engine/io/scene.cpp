@@ -7,6 +7,7 @@
 #include <toml++/toml.h>
 
 #include "engine/core/error.h"
+#include "engine/mesh/topology.h"
 
 namespace cellproj {
 
@@ -340,6 +341,30 @@ LoadedMesh loadSceneMesh(const Scene& scene) {
                             names.empty() ? "none" : names, ")"));
   }
   return loaded;
+}
+
+SceneMesh prepareSceneMesh(const Scene& scene, bool expensiveChecks) {
+  SceneMesh result;
+  result.loaded = loadSceneMesh(scene);
+  result.topology = buildFaceTopology(result.loaded.mesh);
+  CheckOptions options;
+  options.expensive = expensiveChecks;
+  result.report = checkGeometry(result.loaded.mesh, result.topology, options);
+  return result;
+}
+
+std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& report) {
+  static const char* kNames[4] = {"tetra", "pyramids", "wedges", "hexahedra"};
+  std::string types;
+  for (int t = 0; t < 4; ++t)
+    if (report.cellsByType[t]) types += concat(types.empty() ? "" : ", ", report.cellsByType[t], " ", kNames[t]);
+  std::string line = concat(loaded.mesh.cellCount(), " cells (", types.empty() ? "none" : types, ")");
+  if (loaded.stats.skippedTotal()) line += concat(", ", loaded.stats.skippedTotal(), " skipped");
+  line += concat("; ", report.warp.overTolerance, " of ", report.warp.quadFaces, " quads warped over ",
+                 report.warp.tolerance, " (max ", report.warp.max, ")");
+  line += concat("; ", report.invertedCells, " inverted, ", report.degenerateCells, " flat, ", report.nonConvexCells,
+                 " non-convex at cell edges, ", report.nonManifoldFaces, " non-manifold faces");
+  return line;
 }
 
 }  // namespace cellproj

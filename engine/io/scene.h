@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "engine/core/math.h"
+#include "engine/geom/geom.h"
 #include "engine/io/generators.h"
 #include "engine/io/readers.h"
 
@@ -61,5 +62,19 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
 
 // Reads or generates the scene's mesh; checks that the named field exists.
 LoadedMesh loadSceneMesh(const Scene& scene);
+
+// The scene's mesh with its face topology and geometry checks: the cheap
+// ones always, the expensive ones (exterior surface) when asked.
+struct SceneMesh {
+  LoadedMesh loaded;
+  FaceTopology topology;
+  GeometryReport report;
+};
+SceneMesh prepareSceneMesh(const Scene& scene, bool expensiveChecks);
+
+// One line for the scene loader to print: cell counts and what the cheap
+// checks found ("19000 cells (19000 hexahedra); 57938 of 59210 quads warped
+// over 1e-3 (max 0.0152); 0 inverted; ...").
+std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& report);
 
 }  // namespace cellproj

@@ -1,0 +1,176 @@
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/core/error.h"
+#include "engine/io/scene.h"
+#include "engine/mesh/topology.h"
+#include "support/files.h"
+
+namespace cellproj {
+namespace {
+
+using testing::writeTempFile;
+
+const char* kScene = R"(version = 1
+[mesh]
+generator = "box"
+field = "s"
+[mesh.params]
+cells = [2, 3, 4]
+size = [1.0, 1.0, 2.0]
+
+[transfer]
+points = [[0, 0, 0, 1, 0], [1, 1, 0, 0, 4]]
+
+[camera]
+eye = [4.0, -6.0, 3.0]
+look_at = [0.0, 0.0, 0.0]
+up = [0.0, 0.0, 1.0]
+fov_y = 30.0
+width = 64
+height = 48
+
+[render]
+sort = "centroid"
+)";
+
+void expectSceneError(const std::string& contents, const std::vector<std::string>& overrides, const std::string& place,
+                      const std::string& problem) {
+  const std::string path = writeTempFile("bad.toml", contents);
+  try {
+    loadScene(path, overrides);
+    ADD_FAILURE() << "accepted";
+  } catch (const InputError& error) {
+    const std::string message = error.what();
+    EXPECT_EQ(message.rfind(path + ": ", 0), 0u) << message;
+    EXPECT_NE(message.find(place), std::string::npos) << message;
+    EXPECT_NE(message.find(problem), std::string::npos) << message;
+  }
+}
+
+std::string replaced(std::string text, const std::string& from, const std::string& to) {
+  text.replace(text.find(from), from.size(), to);
+  return text;
+}
+
+TEST(Scene, ReadsEverySection) {
+  Scene scene = loadScene(writeTempFile("ok.toml", kScene), {});
+  EXPECT_EQ(scene.generator, "box");
+  EXPECT_EQ(scene.box.cells, (std::array<int64_t, 3>{2, 3, 4}));
+  EXPECT_EQ(scene.transfer.size(), 2u);
+  EXPECT_EQ(scene.transfer[1].tau, 4.0);
+  EXPECT_EQ(scene.camera.width, 64);
+  EXPECT_EQ(scene.sort, "centroid");
+  EXPECT_EQ(scene.subdivide, "problem");
+  LoadedMesh loaded = loadSceneMesh(scene);
+  EXPECT_EQ(loaded.mesh.cellCount(), 24u);
+}
+
+TEST(Scene, SetOverridesAnyKey) {
+  Scene scene = loadScene(writeTempFile("ok.toml", kScene),
+                          {"render.sort=sxmpvo", "camera.width=100", "mesh.params.tets=true", "camera.eye=[1, 2, 3]",
+                           "render.background=[0.5, 0.5, 0.5]"});
+  EXPECT_EQ(scene.sort, "sxmpvo");
+  EXPECT_EQ(scene.camera.width, 100);
+  EXPECT_TRUE(scene.box.tets);
+  EXPECT_EQ(scene.camera.eye, Vec3(1, 2, 3));
+  LoadedMesh loaded = loadSceneMesh(scene);
+  EXPECT_EQ(loaded.mesh.countCells(CellType::Tetra), loaded.mesh.cellCount());
+}
+
+TEST(Scene, UnknownKeyNamesLineAndKey) {
+  expectSceneError(replaced(kScene, "fov_y = 30.0", "fov = 30.0"), {}, "line 16: key camera.fov", "unknown key");
+  expectSceneError(replaced(kScene, "[render]", "[rendr]"), {}, "key rendr", "unknown key");
+  expectSceneError(kScene, {"render.sortt=mpvo"}, "key render.sortt (from --set)", "unknown key");
+}
+
+TEST(Scene, WrongTypeAndValue) {
+  expectSceneError(replaced(kScene, "width = 64", "width = \"64\""), {}, "line 17: key camera.width", "expected an integer");
+  expectSceneError(replaced(kScene, "sort = \"centroid\"", "sort = \"bubble\""), {}, "key render.sort",
+                   "unknown value 'bubble'");
+  expectSceneError(kScene, {"render.color=fancy"}, "key render.color", "unknown value 'fancy'");
+  expectSceneError(replaced(kScene, "up = [0.0, 0.0, 1.0]", "up = [4.0, -6.0, 3.0]"), {}, "key camera.up",
+                   "parallel to the view direction");
+  expectSceneError(replaced(kScene, "points = [[0, 0, 0, 1, 0], [1, 1, 0, 0, 4]]", "points = [[0, 0, 0, 1, 0], [1, 1, 0, 0]]"),
+                   {}, "key transfer.points", "[s, r, g, b, tau]");
+  expectSceneError(replaced(kScene, "cells = [2, 3, 4]", "cells = [2, 3]"), {}, "key mesh.params.cells", "3 integers");
+}
+
+TEST(Scene, SyntaxErrorNamesLine) {
+  expectSceneError(replaced(kScene, "fov_y = 30.0", "fov_y = = 30.0"), {}, "line 16", "");
+}
+
+TEST(Scene, MissingFieldIsAnError) {
+  Scene scene = loadScene(writeTempFile("ok.toml", kScene), {"mesh.field=density"});
+  EXPECT_THROW(loadSceneMesh(scene), InputError);
+}
+
+TEST(Scene, PathsAreRelativeToTheSceneFile) {
+  const std::string path = writeTempFile("rel.toml", "[mesh]\nfile = \"data/x.vtk\"\n");
+  Scene scene = loadScene(path, {});
+  EXPECT_EQ(scene.meshFile, std::string(::testing::TempDir()) + "data/x.vtk");
+}
+
+TEST(Scene, DefaultSceneIsTheTwistedShell) {
+  Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml", {});
+  EXPECT_EQ(scene.camera.width, 641);
+  EXPECT_EQ(scene.camera.height, 465);
+  EXPECT_EQ(scene.transfer.size(), 6u);
+  LoadedMesh loaded = loadSceneMesh(scene);
+  EXPECT_EQ(loaded.mesh.pointCount(), 39u * 26u * 21u);
+  EXPECT_EQ(loaded.mesh.countCells(CellType::Hexahedron), 19000u);
+  EXPECT_EQ(loaded.stats.reoriented, 0u);  // (u, t, p) is right-handed as generated
+}
+
+TEST(Generators, TwistedShellFollowsTheFormula) {
+  TwistedShellParams params;
+  params.cells = {4, 3, 2};
+  LoadedMesh loaded = makeTwistedShell(params);
+  // Point (i, j, k) = (4, 3, 2): u = t = p = 1.
+  const Vec3 p = loaded.mesh.points[4 + 5 * (3 + 4 * 2)];
+  const double theta = M_PI + M_PI;  // pi u + Phi t
+  const double r = 1.5;              // sin(4 pi) = 0
+  const double z = 3.0 + 0.3 * 0.5 * 0.5 * std::sin(6 * M_PI);
+  EXPECT_NEAR(p.x, r * std::cos(theta), 1e-12);
+  EXPECT_NEAR(p.y, r * std::sin(theta), 1e-12);
+  EXPECT_NEAR(p.z, z, 1e-12);
+  const FieldArray* s = loaded.mesh.findPointField("s");
+  ASSERT_NE(s, nullptr);
+  EXPECT_NEAR(s->values[4 + 5 * (3 + 4 * 2)],
+              0.5 + 0.5 * std::sin(2 * p.x) * std::cos(2 * p.y) * std::sin(1.6 * p.z + 0.5), 1e-12);
+}
+
+TEST(Generators, BoxAsTetsIsConformingAndFillsTheBox) {
+  BoxParams params;
+  params.cells = {3, 2, 2};
+  params.size = {3.0, 2.0, 1.0};
+  params.tets = true;
+  LoadedMesh loaded = makeBox(params);
+  double volume = 0.0;
+  for (size_t cellIndex = 0; cellIndex < loaded.mesh.cellCount(); ++cellIndex) {
+    auto ids = loaded.mesh.cellVertices(cellIndex);
+    const double v = tetVolume6(loaded.mesh.points[ids[0]], loaded.mesh.points[ids[1]], loaded.mesh.points[ids[2]],
+                                loaded.mesh.points[ids[3]]);
+    EXPECT_GT(v, 0.0);
+    volume += v / 6.0;
+  }
+  EXPECT_NEAR(volume, 6.0, 1e-12);
+  FaceTopology topology = buildFaceTopology(loaded.mesh);
+  // Exterior triangles: each of the box's 2 (3x2 + 3x2 + 2x2) quads as two.
+  EXPECT_EQ(topology.exteriorFaces.size(), 2u * 2u * (6u + 6u + 4u));
+  EXPECT_TRUE(topology.nonManifoldFaces.empty());
+}
+
+TEST(Generators, EveryZooCell) {
+  CellParams params;
+  params.type = "all";
+  LoadedMesh loaded = makeCells(params);
+  EXPECT_EQ(loaded.mesh.cellCount(), 4u);
+  for (CellType type : {CellType::Tetra, CellType::Pyramid, CellType::Wedge, CellType::Hexahedron})
+    EXPECT_EQ(loaded.mesh.countCells(type), 1u);
+  EXPECT_EQ(loaded.stats.reoriented, 0u);
+}
+
+}  // namespace
+}  // namespace cellproj
