@@ -100,6 +100,7 @@ int runCheck(const std::vector<std::string>& args) {
   for (auto& [what, count] : stats.reduced) std::printf(", %s %llu", what.c_str(), (unsigned long long)count);
   std::printf("; dropped as flat: %llu\n", (unsigned long long)stats.droppedFlat);
   std::printf("left-handed cells reordered: %llu\n", (unsigned long long)stats.reoriented);
+  std::printf("coincident points welded: %llu\n", (unsigned long long)stats.weldedPoints);
   std::printf("inverted cells: %llu; degenerate (flat corner) cells: %llu\n", (unsigned long long)report.invertedCells,
               (unsigned long long)report.degenerateCells);
   std::printf("non-convex cells: %llu at cell edges, %llu at quad folds only\n", (unsigned long long)report.nonConvexCells,

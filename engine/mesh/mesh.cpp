@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
+#include <unordered_map>
 
 #include "engine/core/error.h"
 
@@ -129,6 +131,31 @@ void MeshAssembler::setPoints(std::vector<Vec3> points, Place where) {
   }
   points_ = std::move(points);
   havePoints_ = true;
+  // Points at bit-identical positions (a curvilinear grid's zero-length
+  // edges, block seams, pieces of a multi-piece file) are welded: every cell
+  // refers to the lowest id of the group, so the cells around a collapsed
+  // edge agree and become the zoo type they really are.
+  struct PositionHash {
+    size_t operator()(const Vec3& p) const {
+      uint64_t h = 0x9E3779B97F4A7C15ull;
+      for (int axis = 0; axis < 3; ++axis) {
+        uint64_t bits;
+        const double value = p[axis] + 0.0;  // -0.0 and 0.0 are one position
+        std::memcpy(&bits, &value, sizeof bits);
+        h = (h ^ bits) * 0xBF58476D1CE4E5B9ull;
+        h ^= h >> 29;
+      }
+      return size_t(h);
+    }
+  };
+  std::unordered_map<Vec3, uint32_t, PositionHash> firstAt;
+  firstAt.reserve(points_.size());
+  representative_.resize(points_.size());
+  for (size_t pointIndex = 0; pointIndex < points_.size(); ++pointIndex) {
+    auto [it, inserted] = firstAt.try_emplace(points_[pointIndex], uint32_t(pointIndex));
+    representative_[pointIndex] = it->second;
+    stats_.weldedPoints += !inserted;
+  }
   stats_.filePoints = points_.size();
 }
 
@@ -194,9 +221,13 @@ void MeshAssembler::addStructuredBlock(const int64_t dims[3], uint64_t firstPoin
       }
 }
 
-void MeshAssembler::addZooCell(CellType type, const uint32_t* ids, uint32_t sourceCell) {
+void MeshAssembler::addZooCell(CellType type, const uint32_t* fileIds, uint32_t sourceCell) {
   const ZooType& zt = zoo(type);
   const int n = zt.vertexCount;
+  // Coincident points are one vertex (see setPoints).
+  uint32_t merged[kMaxCellVertices];
+  for (int k = 0; k < n; ++k) merged[k] = representative_[fileIds[k]];
+  const uint32_t* ids = merged;
   std::array<uint32_t, kMaxCellVertices> sorted{};
   // Sorted distinct ids (insertion sort: at most 8).
   int distinct = 0;

@@ -62,6 +62,7 @@ struct AssemblyStats {
   std::map<std::string, uint64_t> reduced;  // "hexahedron->wedge" -> count of degenerate cells reduced
   uint64_t droppedFlat = 0;                 // degenerate cells with fewer than 4 distinct vertices or no volume
   uint64_t reoriented = 0;                  // left-handed cells reordered
+  uint64_t weldedPoints = 0;                // points at the position of a lower-numbered point, merged into it
 
   uint64_t skippedTotal() const;
 };
@@ -83,6 +84,8 @@ class MeshAssembler {
   explicit MeshAssembler(std::string fileName) : file_(std::move(fileName)) {}
 
   // Points must come before cells; non-finite coordinates are an InputError.
+  // Coincident points are welded for the cells (stats.weldedPoints); the
+  // point array and its fields are kept as the file has them.
   void setPoints(std::vector<Vec3> points, Place where);
   // A cell as the file gives it. Ids are checked against the point count
   // (InputError naming `where`); unknown VTK codes are an InputError;
@@ -107,10 +110,11 @@ class MeshAssembler {
   Mesh finish(AssemblyStats* stats);
 
  private:
-  void addZooCell(CellType type, const uint32_t* ids, uint32_t sourceCell);
+  void addZooCell(CellType type, const uint32_t* fileIds, uint32_t sourceCell);
 
   std::string file_;
   std::vector<Vec3> points_;
+  std::vector<uint32_t> representative_;  // per point: lowest id at the same position
   bool havePoints_ = false;
   Mesh mesh_;
   std::vector<FieldArray> cellFields_;
