@@ -70,6 +70,43 @@ FaceTopology buildFaceTopology(const Mesh& mesh) {
       topology.cellFaces[topology.cellFaceOffsets[cellIndex] + localFace] = it->second;
     }
   }
+  // A quadrilateral met by no other quad may be met by two triangles along
+  // its lowest-index diagonal (a neighbour reduced to tetrahedra): the two
+  // triangles' cells are then its neighbours, and it is not exterior.
+  for (size_t cellIndex = 0; cellIndex < cellCount; ++cellIndex) {
+    const ZooType& zt = zoo(mesh.cellTypes[cellIndex]);
+    auto vertices = mesh.cellVertices(cellIndex);
+    for (int localFace = 0; localFace < zt.faceCount; ++localFace) {
+      const uint32_t faceIndex = topology.cellFaces[topology.cellFaceOffsets[cellIndex] + localFace];
+      const FaceRecord& record = topology.faces[faceIndex];
+      if (record.vertexCount != 4 || record.cellCount != 1) continue;
+      const ZooFace& zf = zt.faces[localFace];
+      int lowest = 0;
+      for (int k = 1; k < 4; ++k)
+        if (vertices[zf.vertices[k]] < vertices[zf.vertices[lowest]]) lowest = k;
+      uint32_t v[4];
+      for (int k = 0; k < 4; ++k) v[k] = vertices[zf.vertices[(lowest + k) % 4]];
+      auto triangle = [&](uint32_t a, uint32_t b, uint32_t c) {
+        FaceKey key{{a, b, c, UINT32_MAX}};
+        for (int k = 1; k < 3; ++k)
+          for (int m = k; m > 0 && key.ids[m - 1] > key.ids[m]; --m) std::swap(key.ids[m - 1], key.ids[m]);
+        auto it = lookup.find(key);
+        return it == lookup.end() || topology.faces[it->second].cellCount != 1 ? UINT32_MAX : it->second;
+      };
+      const uint32_t first = triangle(v[0], v[1], v[2]), second = triangle(v[0], v[2], v[3]);
+      if (first == UINT32_MAX || second == UINT32_MAX) continue;
+      FaceRecord& quad = topology.faces[faceIndex];
+      quad.cells[1] = topology.faces[first].cells[0];
+      quad.localFaces[1] = topology.faces[first].localFaces[0];
+      quad.cellCount = 2;
+      for (uint32_t tri : {first, second}) {
+        topology.faces[tri].cells[1] = uint32_t(cellIndex);
+        topology.faces[tri].localFaces[1] = uint8_t(localFace);
+        topology.faces[tri].cellCount = 2;
+      }
+      topology.splitQuads.push_back({faceIndex, first, second});
+    }
+  }
   for (uint32_t faceIndex = 0; faceIndex < topology.faces.size(); ++faceIndex) {
     const FaceRecord& record = topology.faces[faceIndex];
     if (record.cellCount == 1) topology.exteriorFaces.push_back(faceIndex);

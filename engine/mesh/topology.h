@@ -4,6 +4,7 @@
 // with a hash table keyed on the sorted vertex ids.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -26,6 +27,11 @@ struct FaceTopology {
   std::vector<uint32_t> cellFaces;        // face index of each (cell, local face)
   std::vector<uint32_t> exteriorFaces;    // faces bounding exactly one cell
   std::vector<uint32_t> nonManifoldFaces;  // faces matched by three or more cells
+  // Quadrilaterals matched by the two triangles of their lowest-index
+  // diagonal (quad face, triangle face, triangle face): a neighbour that was
+  // reduced to tetrahedra. All three count as interior, each pointing at the
+  // cell of the other side (for the quad, the first triangle's cell).
+  std::vector<std::array<uint32_t, 3>> splitQuads;
 
   uint32_t faceOf(uint32_t cellIndex, int localFace) const { return cellFaces[cellFaceOffsets[cellIndex] + localFace]; }
   // The cell across `localFace` of `cellIndex`, or kNoCell.

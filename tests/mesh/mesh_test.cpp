@@ -228,3 +228,33 @@ TEST(FaceTopology, ReportsNonManifoldFaces) {
 
 }  // namespace
 }  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+TEST(FaceTopology, QuadMatchesTheTwoTrianglesOfItsDiagonal) {
+  // Hexahedron A beside hexahedron B, B replaced by its split: the shared
+  // quad is interior, not two exterior faces.
+  Mesh mesh;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 3; ++i) mesh.points.push_back({double(i), double(j), double(k)});
+  auto p = [](int i, int j, int k) { return uint32_t(i + 3 * (j + 2 * k)); };
+  std::array<uint32_t, 8> a{p(0, 0, 0), p(1, 0, 0), p(1, 1, 0), p(0, 1, 0), p(0, 0, 1), p(1, 0, 1), p(1, 1, 1), p(0, 1, 1)};
+  std::array<uint32_t, 8> b{p(1, 0, 0), p(2, 0, 0), p(2, 1, 0), p(1, 1, 0), p(1, 0, 1), p(2, 0, 1), p(2, 1, 1), p(1, 1, 1)};
+  mesh.addCell(CellType::Hexahedron, a, 0);
+  const TetSplit& split = splitTable(CellType::Hexahedron, diagonalMask(CellType::Hexahedron, b));
+  for (int t = 0; t < split.tetCount; ++t) {
+    std::array<uint32_t, 4> tet{b[split.tets[t][0]], b[split.tets[t][1]], b[split.tets[t][2]], b[split.tets[t][3]]};
+    mesh.addCell(CellType::Tetra, tet, 1);
+  }
+  FaceTopology topology = buildFaceTopology(mesh);
+  ASSERT_EQ(topology.splitQuads.size(), 1u);
+  EXPECT_EQ(topology.faces[topology.splitQuads[0][0]].cellCount, 2u);
+  // A's 5 other quads + B's 5 other quads as 10 triangles.
+  EXPECT_EQ(topology.exteriorFaces.size(), 15u);
+  EXPECT_NE(topology.neighbour(0, 1), kNoCell);
+}
+
+}  // namespace
+}  // namespace cellproj
