@@ -48,6 +48,11 @@ target_link_libraries(cellproj_geom PRIVATE CGAL::CGAL)
 cellproj_module(io cellproj_geom cellproj_mesh cellproj_core)
 target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB)
 
+# engine/reference links optics once that module exists (see below).
+cellproj_module(reference cellproj_io cellproj_mesh cellproj_core)
+find_package(Threads REQUIRED)
+target_link_libraries(cellproj_reference PUBLIC Threads::Threads)
+
 add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp)
 target_link_libraries(cellproj PRIVATE cellproj_io)
 

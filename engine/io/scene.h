@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "engine/core/camera.h"
 #include "engine/core/math.h"
 #include "engine/geom/geom.h"
 #include "engine/io/generators.h"
@@ -16,16 +17,6 @@ namespace cellproj {
 
 struct TransferPoint {
   double s, r, g, b, tau;  // scalar; colour; extinction per world unit
-};
-
-struct Camera {
-  Vec3 eye{4.0, -6.0, 3.0};
-  Vec3 lookAt{0.0};
-  Vec3 up{0.0, 0.0, 1.0};
-  bool ortho = false;
-  double fovYDeg = 30.0;      // full vertical angle, perspective
-  double orthoHeight = 2.0;   // world units, ortho
-  int width = 641, height = 465;
 };
 
 struct Scene {

@@ -1,0 +1,58 @@
+// The camera convention every renderer and test shares (DESIGN.md §5):
+// forward = normalize(look_at - eye), right = normalize(cross(forward, up)),
+// true_up = cross(right, forward). Image row 0 is the top; pixel (x, y)
+// samples u = 2 (x + 0.5) / width - 1, v = 1 - 2 (y + 0.5) / height.
+// Perspective rays start at the eye with direction
+// forward + u tan(fov_y/2) (width/height) right + v tan(fov_y/2) true_up,
+// normalised (so ray parameters are world lengths); orthographic rays start
+// at eye + u (ortho_height/2)(width/height) right + v (ortho_height/2) true_up
+// and run along forward.
+#pragma once
+
+#include <cmath>
+
+#include "engine/core/math.h"
+
+namespace cellproj {
+
+struct Camera {
+  Vec3 eye{4.0, -6.0, 3.0};
+  Vec3 lookAt{0.0};
+  Vec3 up{0.0, 0.0, 1.0};
+  bool ortho = false;
+  double fovYDeg = 30.0;     // full vertical angle, perspective
+  double orthoHeight = 2.0;  // world units, ortho
+  int width = 641, height = 465;
+};
+
+struct Ray {
+  Vec3 origin;
+  Vec3 direction;  // unit length
+};
+
+struct CameraFrame {
+  Vec3 forward, right, trueUp;
+};
+
+inline CameraFrame cameraFrame(const Camera& camera) {
+  CameraFrame frame;
+  frame.forward = glm::normalize(camera.lookAt - camera.eye);
+  frame.right = glm::normalize(glm::cross(frame.forward, camera.up));
+  frame.trueUp = glm::cross(frame.right, frame.forward);
+  return frame;
+}
+
+// The ray of pixel (x, y); x, y may be fractional (x + 0.5 is the centre).
+inline Ray cameraRay(const Camera& camera, const CameraFrame& frame, double pixelX, double pixelY) {
+  const double u = 2.0 * pixelX / camera.width - 1.0;
+  const double v = 1.0 - 2.0 * pixelY / camera.height;
+  const double aspect = double(camera.width) / double(camera.height);
+  if (camera.ortho) {
+    const double half = camera.orthoHeight / 2.0;
+    return {camera.eye + u * half * aspect * frame.right + v * half * frame.trueUp, frame.forward};
+  }
+  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
+  return {camera.eye, glm::normalize(frame.forward + u * tanHalf * aspect * frame.right + v * tanHalf * frame.trueUp)};
+}
+
+}  // namespace cellproj
