@@ -28,6 +28,10 @@ find_package(tomlplusplus REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CGAL REQUIRED)
+# Debian's OpenImageIOConfig.cmake names OpenCV and tool paths that the
+# -dev package does not install; its pkg-config file is self-contained.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 
 # The data sets of ../shared/data (beside the checkout, in CI too).
 set(CELLPROJ_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real data sets")
@@ -46,15 +50,17 @@ cellproj_module(mesh cellproj_core)
 cellproj_module(geom cellproj_mesh)
 target_link_libraries(cellproj_geom PRIVATE CGAL::CGAL)
 cellproj_module(io cellproj_geom cellproj_mesh cellproj_core)
-target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB)
+target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB PkgConfig::OIIO)
+cellproj_module(optics cellproj_core)
+# The GLSL/C++ shared math (shaders/include/optics_*.h) is included by bare name.
+target_include_directories(cellproj_optics PUBLIC ${CMAKE_SOURCE_DIR}/shaders/include)
 
-# engine/reference links optics once that module exists (see below).
-cellproj_module(reference cellproj_io cellproj_mesh cellproj_core)
+cellproj_module(reference cellproj_optics cellproj_io cellproj_mesh cellproj_core)
 find_package(Threads REQUIRED)
 target_link_libraries(cellproj_reference PUBLIC Threads::Threads)
 
-add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp)
-target_link_libraries(cellproj PRIVATE cellproj_io)
+add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp)
+target_link_libraries(cellproj PRIVATE cellproj_reference cellproj_io)
 
 if(CELLPROJ_TESTS)
   enable_testing()

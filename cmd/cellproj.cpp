@@ -10,6 +10,7 @@
 
 namespace cellproj {
 int runCheck(const std::vector<std::string>& args);
+int runRender(const std::vector<std::string>& args);
 }
 
 namespace {
@@ -31,7 +32,8 @@ int main(int argc, char** argv) {
   std::vector<std::string> args(argv + 2, argv + argc);
   try {
     if (command == "check") return cellproj::runCheck(args);
-    if (command == "render" || command == "bench" || command == "view") {
+    if (command == "render") return cellproj::runRender(args);
+    if (command == "bench" || command == "view") {
       std::fprintf(stderr, "cellproj: '%s' is not implemented in this version\n", command.c_str());
       return 2;
     }

@@ -24,6 +24,20 @@ cellproj_tests(geom cellproj_geom)
 cellproj_tests(io cellproj_io)
 cellproj_tests(cmd cellproj_io)
 cellproj_tests(reference cellproj_reference)
+cellproj_tests(optics cellproj_optics)
+
+# The shared optics headers must stay valid GLSL: compile a small compute
+# shader that includes them to SPIR-V.
+find_program(GLSLANG_VALIDATOR glslangValidator REQUIRED)
+add_test(NAME optics_glsl_compiles
+  COMMAND ${GLSLANG_VALIDATOR} -V -I${CMAKE_SOURCE_DIR}/shaders/include
+          ${CMAKE_CURRENT_SOURCE_DIR}/optics/optics_compile.comp -o ${CMAKE_CURRENT_BINARY_DIR}/optics_compile.spv)
 if(TARGET test_cmd)
   add_dependencies(test_cmd cellproj)
 endif()
+
+# Benchmarks: built with the tests, never run by ctest.
+find_package(benchmark REQUIRED)
+add_executable(bench_reference bench/reference_bench.cpp)
+target_link_libraries(bench_reference PRIVATE cellproj_reference benchmark::benchmark)
+target_compile_definitions(bench_reference PRIVATE CELLPROJ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

@@ -17,7 +17,9 @@ struct Result {
 };
 
 Result run(const std::string& arguments) {
-  const std::string errFile = ::testing::TempDir() + "cellproj_stderr.txt";
+  // One file per test: ctest runs tests in parallel.
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string errFile = ::testing::TempDir() + "cellproj_stderr_" + test->test_suite_name() + "_" + test->name() + ".txt";
   const std::string command = std::string(CELLPROJ_BINARY) + " " + arguments + " 2>" + errFile;
   Result result{-1, "", ""};
   FILE* pipe = popen(command.c_str(), "r");
@@ -93,6 +95,63 @@ TEST(CellprojBadInput, SceneUnknownKeyAndBadCommandLine) {
   expectBadInput("check " + path, path + ": line 3: key mesh.colour: unknown key");
   expectBadInput("check", "check needs a MESH or SCENE.toml");
   expectBadInput("frobnicate", "unknown command 'frobnicate'");
+}
+
+}  // namespace
+
+#include "engine/io/image_io.h"
+
+namespace {
+
+TEST(CellprojRender, ReferenceOfABoxMatchesTheClosedForm) {
+  // A 2x2x1 box seen orthographically along -z with constant tau 2: every
+  // pixel inside sees thickness 1, so alpha = 1 - exp(-2) exactly.
+  const std::string scene = cellproj::testing::writeTempFile("box.toml", R"([mesh]
+generator = "box"
+[mesh.params]
+cells = [2, 2, 1]
+size = [2.0, 2.0, 1.0]
+[transfer]
+points = [[0.0, 1.0, 1.0, 1.0, 2.0], [1.0, 1.0, 1.0, 1.0, 2.0]]
+[camera]
+projection = "ortho"
+ortho_height = 1.0
+eye = [1.0, 1.0, 5.0]
+look_at = [1.0, 1.0, 0.0]
+up = [0.0, 1.0, 0.0]
+width = 16
+height = 16
+)");
+  const std::string out = ::testing::TempDir() + "cellproj_render_box.exr";
+  Result r = run("render " + scene + " --reference linear --threads 2 -o " + out);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const cellproj::Image image = cellproj::readImage(out);
+  ASSERT_EQ(image.width, 16);
+  for (const glm::vec4& p : image.pixels) {
+    EXPECT_NEAR(p.a, 1 - std::exp(-2.0), 1e-6);
+    EXPECT_NEAR(p.r, p.a, 1e-6);  // white, premultiplied
+  }
+}
+
+TEST(CellprojRender, DefaultSceneSmall) {
+  const std::string out = ::testing::TempDir() + "cellproj_render_shell.png";
+  Result r = run("render " + std::string(CELLPROJ_SOURCE_DIR) +
+                 "/scenes/twisted_shell.toml --reference --set camera.width=64 --set camera.height=48 -o " + out);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const cellproj::Image image = cellproj::readImage(out);
+  EXPECT_EQ(image.width, 64);
+  // The shell fills the middle of the view, not the corners.
+  EXPECT_GT(image.at(32, 24).r + image.at(32, 24).g + image.at(32, 24).b, 0.1f);
+  EXPECT_LT(image.at(0, 0).r + image.at(0, 0).g + image.at(0, 0).b, 1e-6f);
+}
+
+TEST(CellprojRender, BadCommandLines) {
+  const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml";
+  expectBadInput("render " + scene, "render needs -o OUT.png or OUT.exr");
+  expectBadInput("render " + scene + " -o /tmp/x.png", "GPU renderer is not implemented");
+  expectBadInput("render " + scene + " --reference trilinear -o /tmp/x.png", "trilinear truth is not implemented");
+  expectBadInput("render " + scene + " --reference linear -o /tmp/x.jpg", "output must end in .exr or .png");
+  expectBadInput("render " + scene + " --set render.sort=bogus --reference -o /tmp/x.png", "unknown value 'bogus'");
 }
 
 }  // namespace

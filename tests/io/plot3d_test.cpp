@@ -3,6 +3,7 @@
 // the layout SOURCES.md states), synthetic files in every layout the reader
 // detects, and bad input that must fail with one clear InputError.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
@@ -24,7 +25,14 @@ namespace {
 
 std::string dataFile(const std::string& relative) { return std::string(CELLPROJ_DATA_DIR) + "/" + relative; }
 
-std::string tempFile(const std::string& name) { return testing::TempDir() + "plot3d_test_" + name; }
+// Unique per process and test: ctest runs tests in parallel in one temp dir.
+std::string tempFile(const std::string& name) {
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  std::string testName = test ? std::string(test->test_suite_name()) + "_" + test->name() : "none";
+  for (char& c : testName)
+    if (c == '/') c = '_';
+  return testing::TempDir() + "plot3d_test_" + std::to_string(getpid()) + "_" + testName + "_" + name;
+}
 
 // ---- A small PLOT3D writer, independent of the reader --------------------
 

@@ -157,7 +157,7 @@ TEST(SplitTable, NeighboursAgreeOnSharedQuad) {
       const ZooFace& zf = zoo(CellType::Hexahedron).faces[face];
       bool oneThree = (mask >> face) & 1u;
       uint32_t u = cell[zf.vertices[oneThree ? 1 : 0]], v = cell[zf.vertices[oneThree ? 3 : 2]];
-      return std::minmax(u, v);
+      return std::pair<uint32_t, uint32_t>(std::min(u, v), std::max(u, v));
     };
     EXPECT_EQ(diagonal(a, 1, diagonalMask(CellType::Hexahedron, a)), diagonal(b, 0, diagonalMask(CellType::Hexahedron, b)));
   }

@@ -290,3 +290,95 @@ TEST(LinearReference, TwistedBlockChordsMatchTheTriangulatedBoundary) {
 
 }  // namespace
 }  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+// The unit cube meshed as each zoo type: 1 hexahedron; 2 wedges; 6
+// pyramids around the centre; 5 tetrahedra (box generator). With a field
+// linear in space the linear truth is the same for all.
+struct ZooCube {
+  Mesh mesh;
+  std::vector<double> scalar;
+};
+
+ZooCube zooCube(CellType type, const Vec3& gradient) {
+  ZooCube cube;
+  Mesh& m = cube.mesh;
+  m.points = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}, {0.5, 0.5, 0.5}};
+  switch (type) {
+    case CellType::Hexahedron: {
+      std::array<uint32_t, 8> hex{0, 1, 2, 3, 4, 5, 6, 7};
+      m.addCell(type, hex, 0);
+      break;
+    }
+    case CellType::Wedge: {
+      // Split by the plane through edges 0-4 and 2-6; wedge bases are the
+      // triangles (0,1,2) and (0,2,3) with their tops; VTK wedge order has
+      // (p1 - p0) x (p2 - p0) pointing away from the top.
+      std::array<uint32_t, 6> a{0, 2, 1, 4, 6, 5}, b{0, 3, 2, 4, 7, 6};
+      m.addCell(type, a, 0);
+      m.addCell(type, b, 1);
+      break;
+    }
+    case CellType::Pyramid: {
+      // Each outward face (a, b, c, d) is the base {0, 3, 2, 1} of a pyramid
+      // with the centre as apex: base = (a, d, c, b).
+      const ZooType& hex = zoo(CellType::Hexahedron);
+      for (int f = 0; f < 6; ++f) {
+        const auto& v = hex.faces[f].vertices;
+        std::array<uint32_t, 5> pyramid{v[0], v[3], v[2], v[1], 8};
+        m.addCell(type, pyramid, uint32_t(f));
+      }
+      break;
+    }
+    case CellType::Tetra: {
+      std::array<uint32_t, 8> ids{0, 1, 2, 3, 4, 5, 6, 7};
+      const TetSplit& split = splitTable(CellType::Hexahedron, diagonalMask(CellType::Hexahedron, ids));
+      for (int t = 0; t < split.tetCount; ++t) {
+        std::array<uint32_t, 4> tet{split.tets[t][0], split.tets[t][1], split.tets[t][2], split.tets[t][3]};
+        m.addCell(type, tet, uint32_t(t));
+      }
+      break;
+    }
+  }
+  for (const Vec3& p : m.points) cube.scalar.push_back(0.2 + glm::dot(gradient, p));
+  return cube;
+}
+
+TEST(LinearReference, BoxAsEachZooTypeGivesOneAnswer) {
+  const Vec3 gradient{0.3, 0.2, -0.15};
+  Camera camera;
+  camera.eye = {2.2, -1.4, 1.9};
+  camera.lookAt = {0.5, 0.5, 0.5};
+  camera.width = 32;
+  camera.height = 24;
+  std::vector<Image> images;
+  for (CellType type : {CellType::Hexahedron, CellType::Wedge, CellType::Pyramid, CellType::Tetra}) {
+    ZooCube cube = zooCube(type, gradient);
+    // Every cell of the construction is positively oriented.
+    for (size_t cellIndex = 0; cellIndex < cube.mesh.cellCount(); ++cellIndex) {
+      auto ids = cube.mesh.cellVertices(cellIndex);
+      const TetSplit& split = splitTable(type, diagonalMask(type, ids));
+      for (int t = 0; t < split.tetCount; ++t)
+        ASSERT_GT(tetVolume6(cube.mesh.points[ids[split.tets[t][0]]], cube.mesh.points[ids[split.tets[t][1]]],
+                             cube.mesh.points[ids[split.tets[t][2]]], cube.mesh.points[ids[split.tets[t][3]]]),
+                  0)
+            << cellTypeName(type);
+    }
+    LinearReference ref(cube.mesh, cube.scalar);
+    images.push_back(ref.render(camera, linearColorOptics(2.0), {}, nullptr));
+  }
+  int covered = 0;
+  for (size_t k = 0; k < images[0].pixels.size(); ++k) {
+    covered += images[0].pixels[k].a > 0;
+    for (size_t m = 1; m < images.size(); ++m) {
+      EXPECT_NEAR(images[m].pixels[k].r, images[0].pixels[k].r, 1e-6) << m << " pixel " << k;
+      EXPECT_NEAR(images[m].pixels[k].a, images[0].pixels[k].a, 1e-6) << m << " pixel " << k;
+    }
+  }
+  EXPECT_GT(covered, 200);
+}
+
+}  // namespace
+}  // namespace cellproj

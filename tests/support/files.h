@@ -12,8 +12,15 @@
 namespace cellproj::testing {
 
 // Writes `contents` to a fresh file in the test temp dir; returns its path.
+// The name is prefixed with the running test's name: ctest runs tests in
+// parallel processes that share the temp dir.
 inline std::string writeTempFile(const std::string& name, const std::string& contents) {
-  const std::string path = ::testing::TempDir() + name;
+  const ::testing::TestInfo* test = ::testing::UnitTest::GetInstance()->current_test_info();
+  const std::string prefix = test ? std::string(test->test_suite_name()) + "." + test->name() + "." : std::string();
+  std::string safe = prefix;
+  for (char& c : safe)
+    if (c == '/') c = '_';
+  const std::string path = ::testing::TempDir() + safe + name;
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(contents.data(), std::streamsize(contents.size()));
   return path;

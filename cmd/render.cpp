@@ -1,0 +1,77 @@
+// `cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]...
+//  [--reference [linear|trilinear]] [--threads N]`
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/core/timer.h"
+#include "engine/io/image_io.h"
+#include "engine/io/scene.h"
+#include "engine/reference/scene_reference.h"
+
+namespace cellproj {
+
+int runRender(const std::vector<std::string>& args) {
+  const std::string command = "cellproj render";
+  std::string scenePath, output, truth;
+  bool reference = false;
+  int threads = 0;
+  std::vector<std::string> overrides;
+  for (size_t k = 0; k < args.size(); ++k) {
+    const std::string& arg = args[k];
+    auto value = [&](const char* what) -> std::string {
+      if (k + 1 >= args.size()) throw InputError(command, "command line", concat(arg, " needs ", what));
+      return args[++k];
+    };
+    if (arg == "-o")
+      output = value("an output file");
+    else if (arg == "--set")
+      overrides.push_back(value("key=value"));
+    else if (arg == "--threads") {
+      const std::string text = value("a thread count");
+      char* end = nullptr;
+      const long n = std::strtol(text.c_str(), &end, 10);
+      if (*end != '\0' || n < 1 || n > 1024) throw InputError(command, "command line", "--threads needs 1 to 1024");
+      threads = int(n);
+    } else if (arg == "--reference") {
+      reference = true;
+      truth = "linear";
+      if (k + 1 < args.size() && args[k + 1].rfind("-", 0) != 0 && args[k + 1].find(".toml") == std::string::npos)
+        truth = args[++k];
+    } else if (arg.rfind("-", 0) == 0)
+      throw InputError(command, "command line", concat("unknown option '", arg, "'"));
+    else if (scenePath.empty())
+      scenePath = arg;
+    else
+      throw InputError(command, "command line", concat("unexpected argument '", arg, "'"));
+  }
+  if (scenePath.empty()) throw InputError(command, "command line", "render needs a SCENE.toml");
+  if (output.empty()) throw InputError(command, "command line", "render needs -o OUT.png or OUT.exr");
+  const Scene scene = loadScene(scenePath, overrides);
+  if (!reference)
+    throw InputError(scenePath, "", "the GPU renderer is not implemented in this version; use --reference linear");
+  if (truth != "linear")
+    throw InputError(command, "--reference " + truth,
+                     truth == "trilinear" ? "the trilinear truth is not implemented yet" : "unknown truth (linear or trilinear)");
+  const std::string extension = output.size() > 4 ? output.substr(output.size() - 4) : "";
+  if (extension != ".png" && extension != ".exr") throw InputError(output, "", "output must end in .exr or .png");
+  Timer timer;
+  SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  std::fprintf(stderr, "%s: %s\n", scenePath.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
+  ReferenceOptions options;
+  options.threads = threads;
+  options.progress = isatty(STDERR_FILENO);
+  ReferenceStats stats;
+  const Image image = renderSceneReference(scene, sceneMesh.loaded.mesh, truth, options, &stats);
+  writeImage(output, image, scene.background);
+  std::fprintf(stderr, "%s: %s reference, %dx%d, %llu segments, %.0f ms (total %.0f ms)\n", output.c_str(), truth.c_str(),
+               image.width, image.height, (unsigned long long)stats.segments, stats.milliseconds, timer.elapsedMs());
+  if (stats.lostRays) std::fprintf(stderr, "%s: warning: %llu rays lost their walk\n", output.c_str(), (unsigned long long)stats.lostRays);
+  return 0;
+}
+
+}  // namespace cellproj

@@ -1,0 +1,42 @@
+#include "engine/reference/scene_reference.h"
+
+#include <cmath>
+#include <limits>
+
+#include "engine/core/error.h"
+#include "engine/optics/segment_integral.h"
+
+namespace cellproj {
+
+std::vector<double> sceneScalar(const Scene& scene, const Mesh& mesh) {
+  const FieldArray* field = scene.field.empty() ? (mesh.pointFields.empty() ? nullptr : &mesh.pointFields.front())
+                                                : mesh.findPointField(scene.field);
+  if (!field) throw InputError(scene.file, "key mesh.field", "the mesh has no point field to render");
+  std::vector<double> scalar = scalarFromField(*field, scene.component);
+  if (scene.normalize) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (double v : scalar)
+      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+    const double range = hi > lo ? hi - lo : 1.0;
+    for (double& v : scalar) v = (v - lo) / range;
+  }
+  return scalar;
+}
+
+Image renderSceneReference(const Scene& scene, const Mesh& mesh, const std::string& truth,
+                           const ReferenceOptions& options, ReferenceStats* stats) {
+  if (truth != "linear")
+    throw InputError(scene.file, "--reference " + truth,
+                     truth == "trilinear" ? "the trilinear truth is not implemented yet" : "unknown truth (linear or trilinear)");
+  std::vector<std::array<double, 5>> rows;
+  for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
+  const TransferFunction transfer = TransferFunction::fromRows(rows);
+  LinearReference reference(mesh, sceneScalar(scene, mesh));
+  const SegmentIntegral integral = [&transfer](double sFront, double sBack, double length) {
+    const SegmentOptics optics = integrateSegment(transfer, sFront, sBack, length);
+    return SegmentColor{optics.rgb.r, optics.rgb.g, optics.rgb.b, optics.alpha};
+  };
+  return reference.render(scene.camera, integral, options, stats);
+}
+
+}  // namespace cellproj

@@ -1,0 +1,22 @@
+// A scene rendered by the CPU reference: the scalar the scene names, its
+// transfer function (normalised if the scene says so), its camera.
+#pragma once
+
+#include <string>
+
+#include "engine/core/image.h"
+#include "engine/io/scene.h"
+#include "engine/reference/reference.h"
+
+namespace cellproj {
+
+// The scalar per point the scene renders (mesh.field and mesh.component),
+// mapped to [0, 1] when transfer.normalize is set.
+std::vector<double> sceneScalar(const Scene& scene, const Mesh& mesh);
+
+// truth: "linear" (the trilinear truth is its own issue); InputError for
+// anything else.
+Image renderSceneReference(const Scene& scene, const Mesh& mesh, const std::string& truth,
+                           const ReferenceOptions& options, ReferenceStats* stats);
+
+}  // namespace cellproj

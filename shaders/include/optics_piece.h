@@ -1,0 +1,144 @@
+// The emission–absorption integral over one ray piece along which extinction
+// and colour vary linearly (DESIGN.md §1), in float, for the GPU and for its
+// C++ twin (glsl_cpp.h). The double reference that this follows formula for
+// formula is engine/optics/segment_integral.h; its .cpp derives the forms.
+//
+// Units: tau is extinction per world unit, lengths are world units, so
+// tau * length is dimensionless. Colours going in are not premultiplied;
+// rgb coming out is premultiplied (the colour emitted towards the eye,
+// already attenuated inside the piece).
+//
+// Accuracy (tests/optics, against the double closed forms on the same float
+// inputs, for tau from 1e-3 to 1e3 per world unit and optical depths up to
+// 50): relative error below 1e-5 on rgb, alpha and transmittance. Measured
+// worst: rgb and alpha 8e-7 on that grid, the weights 2.4e-6 just above the
+// series bound; transmittance 2e-6, all of it the float rounding of the
+// optical depth (depth * 6e-8) that exp amplifies.
+#ifndef CELLPROJ_OPTICS_PIECE_H
+#define CELLPROJ_OPTICS_PIECE_H
+
+#include "glsl_cpp.h"
+#include "optics_special.h"
+
+CELLPROJ_SHARED_BEGIN
+
+// Value types, not buffer layouts (no std430 layout is promised; a buffer
+// of them would need its own static_asserts).
+//
+// A piece of ray, or several composited: rgb premultiplied, alpha its
+// opacity 1 - exp(-∫tau), transmittance exp(-∫tau). Both are kept because
+// 1 - alpha loses all its digits once alpha is near 1 (what lies behind an
+// almost opaque piece still needs its true, tiny, weight).
+struct SegmentOptics {
+  vec3 rgb;
+  float alpha;
+  float transmittance;
+};
+
+// The weights of a linear piece: rgb = front * C_front + back * C_back,
+// alpha = front + back (to rounding), transmittance = exp(-optical depth).
+struct PieceWeights {
+  float front;
+  float back;
+  float alpha;
+  float transmittance;
+};
+
+CELLPROJ_FN SegmentOptics transparentSegment() {
+  SegmentOptics s;
+  s.rgb = vec3(0.0f);
+  s.alpha = 0.0f;
+  s.transmittance = 1.0f;
+  return s;
+}
+
+// Where both ends have tau * length <= this, the series is used; above it
+// the erfcx/Dawson forms lose at most a factor 10 to cancellation.
+const float kPieceSeriesBound = 1.0f;
+// Terms of the series: within the bound the coefficients fall at least as
+// fast as those of exp(u + u²/2), below 1e-8 relative after 16.
+const int kPieceSeriesTerms = 16;
+
+// Weights of a piece with tau * length = tauLengthFront at the end nearer
+// the eye and tauLengthBack at the other (both >= 0; negative values are
+// taken as 0). See engine/optics/segment_integral.cpp for the derivation:
+// with u in [0, 1] along the piece, a = tauLengthFront, b = tauLengthBack,
+// T(u) = a u + d u², d = (b - a) / 2, and E = ∫_0^1 exp(-T(u)) du,
+//   front = 1 - E,   back = E - exp(-T(1)).
+CELLPROJ_FN PieceWeights linearPieceWeights(float tauLengthFront, float tauLengthBack) {
+  float a = max(tauLengthFront, 0.0f);
+  float b = max(tauLengthBack, 0.0f);
+  float opticalDepth = 0.5f * (a + b);
+  PieceWeights w;
+  w.front = 0.0f;
+  w.back = 0.0f;
+  w.alpha = 0.0f;
+  w.transmittance = 1.0f;
+  if (opticalDepth <= 0.0f) return w;
+  float d = 0.5f * (b - a);
+  w.transmittance = exp(-opticalDepth);
+  if (max(a, b) <= kPieceSeriesBound) {
+    // Thin piece: exp(-T(u)) = Σ c_m u^m with (m+1) c_{m+1} = -a c_m - 2d c_{m-1}
+    // (from f' = -(a + 2du) f), integrated term by term against
+    // (1-u) tau(u) and u tau(u). Every weight starts with its exact,
+    // positive, first-order term, so nothing cancels as the depth -> 0.
+    float previous = 0.0f;
+    float c = 1.0f;
+    for (int m = 0; m < kPieceSeriesTerms; ++m) {
+      float fm = float(m);
+      w.front += c * (a / ((fm + 1.0f) * (fm + 2.0f)) + 2.0f * d / ((fm + 2.0f) * (fm + 3.0f)));
+      w.back += c * (a / (fm + 2.0f) + 2.0f * d / (fm + 3.0f));
+      float next = -(a * c + 2.0f * d * previous) / (fm + 1.0f);
+      previous = c;
+      c = next;
+    }
+    w.alpha = w.front + w.back;  // GLSL has no expm1; this sum is as accurate
+    return w;
+  }
+  float meanExp;  // E
+  if (abs(d) < 1e-30f) {
+    // Constant tau (or a difference GPUs would flush to zero): E = (1 - e^-a) / a.
+    meanExp = (1.0f - w.transmittance) / opticalDepth;
+  } else if (d > 0.0f) {
+    // Increasing tau: complete the square, ∫ exp(-x²) = (sqrt(pi)/2) (erfc(x0) - erfc(x1)),
+    // and let erfcx carry the exponentials: exp(x0² - a²/4d) = 1, exp(x1² - a²/4d) = e^-T(1).
+    float r = sqrt(d);
+    meanExp = (0.886226925f / r) *
+              (erfcxApprox(a / (2.0f * r)) - w.transmittance * erfcxApprox(b / (2.0f * r)));
+  } else {
+    // Decreasing tau: ∫ exp(+y²) between y1 = b / 2r and y0 = a / 2r, through Dawson's F.
+    float r = sqrt(-d);
+    meanExp = (dawsonApprox(a / (2.0f * r)) - w.transmittance * dawsonApprox(b / (2.0f * r))) / r;
+  }
+  w.front = 1.0f - meanExp;
+  w.back = meanExp - w.transmittance;
+  w.alpha = 1.0f - w.transmittance;  // the depth exceeds 1/2 here: no cancellation
+  return w;
+}
+
+// The piece of length pieceLength (world units) with extinction tauFront,
+// tauBack (per world unit) and colours colorFront, colorBack (not
+// premultiplied) at its ends, front = nearer the eye; each varies linearly.
+CELLPROJ_FN SegmentOptics integrateLinearPiece(float tauFront, float tauBack, vec3 colorFront,
+                                               vec3 colorBack, float pieceLength) {
+  float len = max(pieceLength, 0.0f);
+  PieceWeights w = linearPieceWeights(tauFront * len, tauBack * len);
+  SegmentOptics s;
+  s.rgb = colorFront * w.front + colorBack * w.back;
+  s.alpha = w.alpha;
+  s.transmittance = w.transmittance;
+  return s;
+}
+
+// `back` seen through `front` (front nearer the eye).
+CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptics back) {
+  SegmentOptics s;
+  s.rgb = front.rgb + front.transmittance * back.rgb;
+  s.alpha = front.alpha + front.transmittance * back.alpha;
+  s.transmittance = front.transmittance * back.transmittance;
+  return s;
+}
+
+CELLPROJ_SHARED_END
+
+#endif  // CELLPROJ_OPTICS_PIECE_H

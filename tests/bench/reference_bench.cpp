@@ -1,0 +1,34 @@
+// Benchmarks of the CPU reference (not tests): the default twisted shell at
+// 641x465 with both truths. Run: build/tests/bench_reference
+#include <benchmark/benchmark.h>
+
+#include "engine/io/scene.h"
+#include "engine/reference/scene_reference.h"
+
+namespace {
+
+const cellproj::Scene& defaultScene() {
+  static const cellproj::Scene scene =
+      cellproj::loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml", {});
+  return scene;
+}
+
+void BM_LinearReferenceTwistedShell(benchmark::State& state) {
+  const cellproj::Scene& scene = defaultScene();
+  const cellproj::LoadedMesh loaded = cellproj::loadSceneMesh(scene);
+  cellproj::ReferenceOptions options;
+  options.threads = int(state.range(0));
+  uint64_t segments = 0;
+  for (auto _ : state) {
+    cellproj::ReferenceStats stats;
+    cellproj::Image image = cellproj::renderSceneReference(scene, loaded.mesh, "linear", options, &stats);
+    benchmark::DoNotOptimize(image.pixels.data());
+    segments = stats.segments;
+  }
+  state.counters["segments"] = double(segments);
+}
+BENCHMARK(BM_LinearReferenceTwistedShell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
