@@ -59,7 +59,11 @@ constexpr int kMaxSeriesTerms = 64;
 //   W_back  = Σ c_m (a / (m+2) + 2d / (m+3)).
 // The c_m fall at least as fast as the coefficients of e^{u + u²/2}
 // (1/m! times the involution numbers): below 1e-18 by m = 36.
-void thinPieceWeights(double a, double b, PieceWeights& w) {
+struct EndWeights {
+  double front, back;
+};
+
+EndWeights thinPieceWeights(double a, double b) {
   const double d = 0.5 * (b - a);
   const double scale = a + 2.0 * std::fabs(d);
   double previous = 0.0, c = 1.0;
@@ -74,8 +78,7 @@ void thinPieceWeights(double a, double b, PieceWeights& w) {
     // Both c_m and c_{m-1} feed the next terms (with a = 0 every odd c_m is 0).
     if ((std::fabs(c) + std::fabs(previous)) * scale <= 1e-18 * std::min(front, back)) break;
   }
-  w.front = front;
-  w.back = back;
+  return {front, back};
 }
 
 // E = ∫_0^1 exp(-a u - d u²) du outside the thin-piece range.
@@ -102,7 +105,9 @@ PieceWeights linearPieceWeights(double tauLengthFront, double tauLengthBack) {
   w.transmittance = std::exp(-opticalDepth);
   w.alpha = -std::expm1(-opticalDepth);
   if (std::max(a, b) <= kSeriesBound) {
-    thinPieceWeights(a, b, w);
+    const EndWeights thin = thinPieceWeights(a, b);
+    w.front = thin.front;
+    w.back = thin.back;
     return w;
   }
   const double mean = meanAttenuation(a, b, w.transmittance);

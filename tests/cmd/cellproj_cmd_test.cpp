@@ -155,3 +155,40 @@ TEST(CellprojRender, BadCommandLines) {
 }
 
 }  // namespace
+
+namespace {
+
+// `cellproj check` on every VTK legacy, VTK XML and PLOT3D file of
+// ../shared/data: the point and cell counts SOURCES.md gives.
+struct DataFile {
+  const char* arguments;  // relative to the data dir; "--solution" paths too
+  const char* points;
+  const char* fileCells;
+};
+
+TEST(CellprojCheck, EveryDataFileReportsSourcesCounts) {
+  const std::string data = std::string(CELLPROJ_DATA_DIR) + "/";
+  const DataFile files[] = {
+      {"combustor_plot3d/combxyz.bin --solution DATA/combustor_plot3d/combq.bin", "points: 47025", "file cells: 43008"},
+      {"bluntfin_plot3d/bluntfinxyz.bin --solution DATA/bluntfin_plot3d/bluntfinq.bin", "points: 40960",
+       "file cells: 37479"},
+      {"bluntfin_multiblock_plot3d/multi-bin.xyz --solution DATA/bluntfin_multiblock_plot3d/multi-bin.q",
+       "points: 2304", "file cells: 1694"},
+      {"spx_tet/spx.vtk", "points: 2896", "file cells: 12936"},
+      {"ugridex_mixed/uGridEx.vtk", "points: 27", "file cells: 12"},
+      {"hexa_amr/hexa.vtk", "points: 12167", "file cells: 10648"},
+      {"office_sgrid/office.binary.vtk", "points: 8400", "file cells: 7220"},
+      {"fire_ug/fire_ug.vtu", "points: 12323", "file cells: 10462"},
+      {"unisim_ii_d/UNISIM-II-D.vtu", "points: 58433", "file cells: 47610"},
+  };
+  for (const DataFile& file : files) {
+    std::string arguments = file.arguments;
+    for (size_t at; (at = arguments.find("DATA/")) != std::string::npos;) arguments.replace(at, 5, data);
+    Result r = run("check --cheap " + data + arguments);
+    EXPECT_EQ(r.exitCode, 0) << file.arguments << ": " << r.err;
+    EXPECT_NE(r.out.find(std::string(file.points) + "\n"), std::string::npos) << file.arguments << "\n" << r.out;
+    EXPECT_NE(r.out.find(std::string(file.fileCells) + "\n"), std::string::npos) << file.arguments << "\n" << r.out;
+  }
+}
+
+}  // namespace
