@@ -354,6 +354,7 @@ Image LinearReference::render(const Camera& camera, const SegmentIntegral& integ
   const int threadCount =
       options.threads > 0 ? options.threads : std::max(1, int(std::thread::hardware_concurrency()));
   std::atomic<int> nextRow{0}, rowsDone{0};
+  bool printedProgress = false;  // written by thread 0 only
   std::vector<ReferenceStats> threadStats(static_cast<size_t>(threadCount));
   auto worker = [&](int threadIndex) {
     std::vector<ExteriorHit> hits;
@@ -377,15 +378,18 @@ Image LinearReference::render(const Camera& camera, const SegmentIntegral& integ
         ++stats.rays;
       }
       const int done = ++rowsDone;
-      if (options.progress && threadIndex == 0)
+      // Progress only for renders that last: after the first second.
+      if (options.progress && threadIndex == 0 && timer.elapsedMs() > 1000.0) {
         std::fprintf(stderr, "\rreference: %3d%%", int(100.0 * done / camera.height));
+        printedProgress = true;
+      }
     }
   };
   std::vector<std::thread> threads;
   for (int k = 1; k < threadCount; ++k) threads.emplace_back(worker, k);
   worker(0);
   for (std::thread& thread : threads) thread.join();
-  if (options.progress) std::fprintf(stderr, "\rreference: 100%%\n");
+  if (printedProgress) std::fprintf(stderr, "\rreference: 100%%\n");
   if (statsOut) {
     *statsOut = {};
     for (const ReferenceStats& s : threadStats) {
