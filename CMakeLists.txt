@@ -18,6 +18,9 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# Only load the shared libraries a binary uses: OpenImageIO alone costs
+# 0.4 s of start-up (261 libraries) to every binary that merely links it.
+add_link_options(-Wl,--as-needed)
 if(CELLPROJ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
