@@ -58,6 +58,7 @@ cellproj_module(optics cellproj_core)
 # The GLSL/C++ shared math (shaders/include/optics_*.h) is included by bare name.
 target_include_directories(cellproj_optics PUBLIC ${CMAKE_SOURCE_DIR}/shaders/include)
 
+cellproj_module(sort cellproj_core)
 cellproj_module(reference cellproj_optics cellproj_io cellproj_mesh cellproj_core)
 find_package(Threads REQUIRED)
 target_link_libraries(cellproj_reference PUBLIC Threads::Threads)

@@ -23,6 +23,7 @@ cellproj_tests(mesh cellproj_mesh)
 cellproj_tests(geom cellproj_geom)
 cellproj_tests(io cellproj_io)
 cellproj_tests(cmd cellproj_io)
+cellproj_tests(sort cellproj_sort)
 cellproj_tests(reference cellproj_reference)
 cellproj_tests(optics cellproj_optics)
 
