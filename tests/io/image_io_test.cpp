@@ -14,7 +14,7 @@ Image gradientImage() {
   for (int y = 0; y < 3; ++y)
     for (int x = 0; x < 5; ++x) {
       const float a = 0.2f * float(x);
-      image.at(x, y) = {0.5f * a, 0.25f * a * float(y), 0.1f, a};
+      image.at(x, y) = {0.5f * a, 0.25f * a * float(y), 0.1f * a, a};  // premultiplied: rgb <= a
     }
   return image;
 }
