@@ -284,6 +284,90 @@ CELLPROJ_FN CellTriangles projectTetra(ProjectionParams params, vec3 p0, vec3 p1
   return result;
 }
 
+// Any convex zoo cell (DESIGN.md §2 step 4): up to 8 camera-space vertices
+// and up to 12 face polygons. A face is a triangle, a quadrilateral taken
+// whole (planar within tolerance: its plane through its first three
+// vertices gives depth and scalar), or one half of a quadrilateral the CPU
+// split along its lowest-index diagonal. faceCorners[f] holds the local
+// vertex indices (w = -1 for a triangle), front bit f of frontMask says
+// the eye is on its outer side. Pieces are fanned from their first vertex
+// into at most kMaxCellTriangles triangles.
+const int kMaxCellFaces = 12;
+const int kMaxCellTriangles = 24;
+
+struct CellFaces {
+  ivec4 corners[kMaxCellFaces];
+  int count;
+  uint frontMask;
+};
+
+struct CellGeometry {
+  vec3 points[8];
+  float scalars[8];
+};
+
+struct GenericCellTriangles {
+  ProjectedVertex vertices[3 * kMaxCellTriangles];
+  int triangleCount;
+  int pieceCount;  // polygons of the overlay (the paper's Figure 1 has 7 for a hexahedron)
+  int overflow;    // 1 when pieces needed more triangles than kMaxCellTriangles
+};
+
+CELLPROJ_FN Polygon2 facePolygon(CellGeometry cell, ProjectionParams params, ivec4 corners) {
+  Polygon2 polygon;
+  for (int k = 0; k < kMaxPolygon; ++k) polygon.points[k] = vec2(0.0f);
+  polygon.count = corners.w < 0 ? 3 : 4;
+  polygon.points[0] = projectToNdc(params, cell.points[corners.x]);
+  polygon.points[1] = projectToNdc(params, cell.points[corners.y]);
+  polygon.points[2] = projectToNdc(params, cell.points[corners.z]);
+  if (corners.w >= 0) polygon.points[3] = projectToNdc(params, cell.points[corners.w]);
+  return polygon;
+}
+
+CELLPROJ_FN ProjectedVertex genericPieceVertex(CellGeometry cell, ProjectionParams params, vec2 ndc, ivec4 front,
+                                               ivec4 back) {
+  return pieceVertex(params, ndc, cell.points[front.x], cell.points[front.y], cell.points[front.z],
+                     vec3(cell.scalars[front.x], cell.scalars[front.y], cell.scalars[front.z]), cell.points[back.x],
+                     cell.points[back.y], cell.points[back.z],
+                     vec3(cell.scalars[back.x], cell.scalars[back.y], cell.scalars[back.z]));
+}
+
+CELLPROJ_FN GenericCellTriangles projectCell(ProjectionParams params, CellGeometry cell, CellFaces faces) {
+  GenericCellTriangles result;
+  result.triangleCount = 0;
+  result.pieceCount = 0;
+  result.overflow = 0;
+  for (int f = 0; f < kMaxCellFaces; ++f) {
+    if (f >= faces.count) break;
+    if (((faces.frontMask >> uint(f)) & 1u) == 0u) continue;
+    Polygon2 front = facePolygon(cell, params, faces.corners[f]);
+    for (int b = 0; b < kMaxCellFaces; ++b) {
+      if (b >= faces.count) break;
+      if (((faces.frontMask >> uint(b)) & 1u) != 0u) continue;
+      Polygon2 piece = clipConvex(front, facePolygon(cell, params, faces.corners[b]));
+      if (piece.count < 3 || abs(signedArea2(piece)) <= 1e-12f) continue;
+      result.pieceCount += 1;
+      ProjectedVertex first = genericPieceVertex(cell, params, piece.points[0], faces.corners[f], faces.corners[b]);
+      ProjectedVertex previous = genericPieceVertex(cell, params, piece.points[1], faces.corners[f], faces.corners[b]);
+      for (int k = 2; k < kMaxPolygon; ++k) {
+        if (k >= piece.count) break;
+        if (result.triangleCount >= kMaxCellTriangles) {
+          result.overflow = 1;
+          break;
+        }
+        ProjectedVertex current = genericPieceVertex(cell, params, piece.points[k], faces.corners[f], faces.corners[b]);
+        int base = 3 * result.triangleCount;
+        result.vertices[base] = first;
+        result.vertices[base + 1] = previous;
+        result.vertices[base + 2] = current;
+        result.triangleCount += 1;
+        previous = current;
+      }
+    }
+  }
+  return result;
+}
+
 CELLPROJ_SHARED_END
 
 #endif  // CELLPROJ_CELL_PROJECTION_H

@@ -160,3 +160,99 @@ TEST(ProjectionTwin, PiecesTileTheProjectionOnce) {
 
 }  // namespace
 }  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+// Faces of a zoo cell for projectCell, every face whole (the cells below
+// are affine images of the reference shapes, so their quads are planar).
+g::CellFaces wholeFaces(CellType type, const Mesh& mesh, const ViewSetup& setup) {
+  const ZooType& zt = zoo(type);
+  g::CellFaces faces{};
+  faces.count = zt.faceCount;
+  faces.frontMask = 0;
+  for (int f = 0; f < zt.faceCount; ++f) {
+    const ZooFace& face = zt.faces[f];
+    faces.corners[f] = g::ivec4(face.vertices[0], face.vertices[1], face.vertices[2],
+                                face.vertexCount == 4 ? face.vertices[3] : -1);
+    const Vec3 a = mesh.points[face.vertices[0]], b = mesh.points[face.vertices[1]], c = mesh.points[face.vertices[2]];
+    const Vec3 n = glm::cross(b - a, c - a);
+    const bool front = setup.camera.ortho ? glm::dot(n, setup.frame.forward) < 0 : glm::dot(n, setup.camera.eye - a) > 0;
+    if (front) faces.frontMask |= 1u << f;
+  }
+  return faces;
+}
+
+TEST(ProjectionTwin, HexahedronGivesTheSevenPolygonsOfFigureOne) {
+  std::mt19937 rng(1);
+  ViewSetup setup = makeSetup(false, rng);
+  setup.camera.eye = {3.1, -2.3, 2.7};  // a generic direction: three faces in front
+  setup.camera.lookAt = {0.5, 0.5, 0.5};
+  setup.frame = cameraFrame(setup.camera);
+  Mesh mesh;
+  for (auto& p : referenceVertices(CellType::Hexahedron)) mesh.points.push_back({p[0], p[1], p[2]});
+  g::CellGeometry cell{};
+  for (int k = 0; k < 8; ++k) {
+    cell.points[k] = toCamera(setup, mesh.points[k]);
+    cell.scalars[k] = float(k);
+  }
+  const g::GenericCellTriangles out = g::projectCell(setup.params, cell, wholeFaces(CellType::Hexahedron, mesh, setup));
+  EXPECT_EQ(out.pieceCount, 7);
+  EXPECT_EQ(out.triangleCount, 2 * 1 + 5 * 2);  // two triangles and five quadrilaterals
+  EXPECT_EQ(out.overflow, 0);
+}
+
+TEST(ProjectionTwin, ZooCellPiecesMatchReferenceSegments) {
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int checked = 0;
+  for (int trial = 0; trial < 120; ++trial) {
+    const CellType type = std::array{CellType::Pyramid, CellType::Wedge, CellType::Hexahedron}[trial % 3];
+    ViewSetup setup = makeSetup(trial % 2 == 0, rng);
+    // An affine image of the reference shape: planar faces, convex.
+    glm::dmat3 m;
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m[c][r] = (r == c ? 1.0 : 0.0) + 0.4 * unit(rng);
+    if (glm::determinant(m) < 0.2) continue;
+    const Vec3 shift{0.3 * unit(rng), 0.3 * unit(rng), 0.3 * unit(rng)};
+    Mesh mesh;
+    std::vector<uint32_t> ids;
+    for (auto& p : referenceVertices(type)) {
+      ids.push_back(uint32_t(mesh.points.size()));
+      mesh.points.push_back(m * Vec3{p[0] - 0.5, p[1] - 0.5, p[2] - 0.5} + shift);
+    }
+    mesh.addCell(type, ids, 0);
+    std::vector<double> scalar;
+    for (size_t k = 0; k < ids.size(); ++k) scalar.push_back(glm::dot(Vec3{0.4, -0.3, 0.7}, mesh.points[k]) + 0.1);
+    LinearReference reference(mesh, scalar);
+    g::CellGeometry cell{};
+    for (size_t k = 0; k < ids.size(); ++k) {
+      cell.points[k] = toCamera(setup, mesh.points[k]);
+      cell.scalars[k] = float(scalar[k]);
+    }
+    const g::GenericCellTriangles out = g::projectCell(setup.params, cell, wholeFaces(type, mesh, setup));
+    ASSERT_EQ(out.overflow, 0);
+    for (int t = 0; t < out.triangleCount; ++t) {
+      g::vec4 surfaces(0.0f);
+      g::vec2 ndc(0.0f);
+      for (int k = 0; k < 3; ++k) {
+        surfaces += out.vertices[3 * t + k].surfaces / 3.0f;
+        ndc += g::vec2(out.vertices[3 * t + k].position) / 3.0f;
+      }
+      const g::PixelSegment segment = g::pixelSegment(setup.params, surfaces, ndc);
+      const std::vector<RaySegment> truth = reference.traceRay(worldRay(setup, ndc));
+      double thickness = 0;
+      for (const RaySegment& s : truth) thickness += s.tOut - s.tIn;
+      EXPECT_NEAR(segment.thickness, thickness, 2e-4) << cellTypeName(type) << " trial " << trial << " triangle " << t;
+      if (!truth.empty() && thickness > 1e-3) {
+        EXPECT_NEAR(segment.sFront, truth.front().sIn, 2e-4);
+        EXPECT_NEAR(segment.sBack, truth.back().sOut, 2e-4);
+      }
+      ++checked;
+    }
+  }
+  EXPECT_GT(checked, 300);
+}
+
+}  // namespace
+}  // namespace cellproj
