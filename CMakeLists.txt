@@ -63,6 +63,8 @@ cellproj_module(reference cellproj_optics cellproj_io cellproj_mesh cellproj_cor
 find_package(Threads REQUIRED)
 target_link_libraries(cellproj_reference PUBLIC Threads::Threads)
 
+cellproj_module(render cellproj_reference cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
+
 add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp)
 target_link_libraries(cellproj PRIVATE cellproj_reference cellproj_io)
 

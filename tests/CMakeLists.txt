@@ -25,6 +25,7 @@ cellproj_tests(io cellproj_io)
 cellproj_tests(cmd cellproj_io)
 cellproj_tests(sort cellproj_sort)
 cellproj_tests(reference cellproj_reference)
+cellproj_tests(render cellproj_render)
 cellproj_tests(optics cellproj_optics)
 
 # The shared optics headers must stay valid GLSL: compile a small compute

@@ -1,0 +1,59 @@
+// The CPU half of a frame (DESIGN.md §2 steps 1-3): camera-space points
+// (relative to the eye in double, then float), the arrow of every face the
+// projection uses, the back-to-front order, and the records the compute
+// stage reads. O(points + cells) per frame; no allocation once the buffers
+// have grown.
+//
+// Faces: triangles as they are; a quadrilateral whose warp (engine/geom
+// quadWarp) is at most `planarTolerance` is taken whole, any other is split
+// along its lowest-index diagonal into two triangles, which both of its
+// cells do alike. (DESIGN.md's `none` mode would take a warped quad whole
+// with depths from its bilinear patch; splitting it is the consistent
+// choice of the `faces` mode, used here until the subdivision work.)
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "engine/core/camera.h"
+#include "engine/mesh/mesh.h"
+#include "engine/sort/centroid_sort.h"
+#include "frame_constants.h"
+#include "zoo_faces.h"
+
+namespace cellproj {
+
+struct CellFrame {
+  std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
+  std::vector<glsl::CellRecord> cells;   // sorted back to front
+  glsl::FrameConstants constants{};
+  uint64_t skippedNearPlane = 0;         // cells reaching behind the near plane (not drawn)
+  double viewMs = 0, sortMs = 0;
+};
+
+class CellFrameBuilder {
+ public:
+  // scalar: per point of mesh.
+  CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, double planarTolerance = 1e-3);
+
+  void build(const Camera& camera, int colorMethod, CellFrame* frame);
+
+  uint64_t cellCount() const { return cellTypes_.size(); }
+  uint64_t splitQuads() const { return splitQuads_; }
+
+ private:
+  std::vector<Vec3> points_;
+  std::vector<double> scalar_;
+  std::vector<CellType> cellTypes_;
+  std::vector<std::array<uint32_t, 8>> cellPoints_;
+  std::vector<glsl::uvec4> staticInfo_;   // x, y, z of CellRecord::info
+  std::vector<uint32_t> planeOffsets_;     // per cell, into planes_; cellCount + 1 entries
+  std::vector<glm::dvec4> planes_;         // per face used: outward normal n and n . a
+  uint64_t splitQuads_ = 0;
+  std::vector<float> depths_;
+  std::vector<uint32_t> order_, frontBits_;
+  CentroidSorter sorter_;
+};
+
+}  // namespace cellproj

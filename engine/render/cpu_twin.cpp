@@ -1,0 +1,103 @@
+#include "engine/render/cpu_twin.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "zoo_faces.h"
+
+namespace cellproj {
+
+namespace g = cellproj::glsl;
+
+namespace {
+
+g::ProjectionParams paramsOf(const g::FrameConstants& c) {
+  g::ProjectionParams params;
+  params.tanHalfX = c.tanHalfX;
+  params.tanHalfY = c.tanHalfY;
+  params.halfX = c.halfX;
+  params.halfY = c.halfY;
+  params.ortho = c.ortho;
+  return params;
+}
+
+}  // namespace
+
+std::vector<g::ProjectedVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table) {
+  const g::ProjectionParams params = paramsOf(frame.constants);
+  std::vector<g::ProjectedVertex> out;
+  for (const g::CellRecord& record : frame.cells) {
+    g::CellGeometry geometry{};
+    const uint32_t ids[8] = {record.pointsLow.x,  record.pointsLow.y,  record.pointsLow.z,  record.pointsLow.w,
+                             record.pointsHigh.x, record.pointsHigh.y, record.pointsHigh.z, record.pointsHigh.w};
+    for (uint32_t k = 0; k < record.info.x; ++k) {
+      const g::vec4& p = frame.points[ids[k]];
+      geometry.points[k] = g::vec3(p);
+      geometry.scalars[k] = p.w;
+    }
+    const g::GenericCellTriangles projected = g::projectCell(params, geometry, g::decodeCellFaces(record.info));
+    for (int k = 0; k < 3 * projected.triangleCount; ++k) {
+      g::ProjectedVertex v = projected.vertices[k];
+      const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
+      v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+      out.push_back(v);
+    }
+  }
+  return out;
+}
+
+Image rasterizeOnCpu(const std::vector<g::ProjectedVertex>& vertices, const g::FrameConstants& constants, int width,
+                     int height) {
+  const g::ProjectionParams params = paramsOf(constants);
+  Image image(width, height);
+  // Pixel coordinates with y down (row 0 at the top), as the framebuffer.
+  auto toPixel = [&](const g::vec4& ndc) {
+    return glm::dvec2((ndc.x + 1.0) * 0.5 * width, (1.0 - ndc.y) * 0.5 * height);
+  };
+  for (size_t t = 0; t + 2 < vertices.size(); t += 3) {
+    const glm::dvec2 p0 = toPixel(vertices[t].position), p1 = toPixel(vertices[t + 1].position),
+                     p2 = toPixel(vertices[t + 2].position);
+    const double area = (p1.x - p0.x) * (p2.y - p0.y) - (p1.y - p0.y) * (p2.x - p0.x);
+    if (area == 0.0) continue;
+    const int x0 = std::max(0, int(std::floor(std::min({p0.x, p1.x, p2.x}))));
+    const int x1 = std::min(width - 1, int(std::ceil(std::max({p0.x, p1.x, p2.x}))));
+    const int y0 = std::max(0, int(std::floor(std::min({p0.y, p1.y, p2.y}))));
+    const int y1 = std::min(height - 1, int(std::ceil(std::max({p0.y, p1.y, p2.y}))));
+    // Edge function of a->b at c, oriented so that inside is positive; the
+    // top-left rule keeps a pixel centre on a shared edge in exactly one
+    // of the two triangles.
+    const double sign = area > 0 ? 1.0 : -1.0;
+    auto edge = [&](const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c) {
+      return sign * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x));
+    };
+    auto owns = [&](const glm::dvec2& a, const glm::dvec2& b, double value) {
+      if (value != 0.0) return value > 0.0;
+      const glm::dvec2 d = (b - a) * sign;
+      return (d.y == 0.0 && d.x > 0.0) || d.y < 0.0;  // top or left edge (y down)
+    };
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const glm::dvec2 c(x + 0.5, y + 0.5);
+        const double w0 = edge(p1, p2, c), w1 = edge(p2, p0, c), w2 = edge(p0, p1, c);
+        if (!owns(p1, p2, w0) || !owns(p2, p0, w1) || !owns(p0, p1, w2)) continue;
+        const double sum = w0 + w1 + w2;
+        const float b0 = float(w0 / sum), b1 = float(w1 / sum), b2 = float(w2 / sum);
+        const g::vec4 surfaces = b0 * vertices[t].surfaces + b1 * vertices[t + 1].surfaces + b2 * vertices[t + 2].surfaces;
+        const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
+        const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
+        float alpha;
+        if (constants.colorMethod == g::kColorAverage) {
+          alpha = color.a;
+        } else {
+          const g::PixelSegment segment = g::pixelSegment(params, surfaces, ndc);
+          alpha = 1.0f - std::exp(-color.a * segment.thickness);
+        }
+        const g::vec4 src(g::vec3(color) * alpha, alpha);
+        glm::vec4& dst = image.at(x, y);
+        dst = src + (1.0f - src.a) * dst;
+      }
+  }
+  return image;
+}
+
+}  // namespace cellproj

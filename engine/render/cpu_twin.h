@@ -1,0 +1,25 @@
+// CPU twins of the frame's GPU stages (DESIGN.md §4: a test runs the shader
+// and its twin on the same inputs): the compute stage (projectCell on every
+// sorted cell, then the per-vertex colour), and the raster pass (pixel
+// centres, the top-left rule, the blend src + (1 - src.a) dst in order).
+// Slow and exact to the float math of the shaders; for tests.
+#pragma once
+
+#include <vector>
+
+#include "cell_projection.h"
+#include "engine/core/image.h"
+#include "engine/render/cell_frame.h"
+#include "transfer_table.h"
+
+namespace cellproj {
+
+// The compute stage: all triangles of the frame in sorted order, coloured.
+std::vector<glsl::ProjectedVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table);
+
+// The raster pass over `vertices` (3 per triangle) into a width x height
+// image cleared to transparent black.
+Image rasterizeOnCpu(const std::vector<glsl::ProjectedVertex>& vertices, const glsl::FrameConstants& constants,
+                     int width, int height);
+
+}  // namespace cellproj

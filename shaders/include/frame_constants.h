@@ -1,0 +1,24 @@
+// Push constants of the frame's shaders, shared by C++ and GLSL
+// (glsl_cpp.h). std430 layout; engine/render static_asserts its size.
+#ifndef CELLPROJ_FRAME_CONSTANTS_H
+#define CELLPROJ_FRAME_CONSTANTS_H
+
+#include "glsl_cpp.h"
+
+CELLPROJ_SHARED_BEGIN
+
+// 32 bytes: projection (see cell_projection.h), colour method, cell count.
+struct FrameConstants {
+  float tanHalfX;
+  float tanHalfY;
+  float halfX;
+  float halfY;
+  int ortho;
+  int colorMethod;  // kColorAverage, kColorPixelExp, kColorThickExact (transfer_table.h)
+  uint cellCount;
+  uint pass;  // project_cells.comp: 0 counts triangles per cell, 1 writes them
+};
+
+CELLPROJ_SHARED_END
+
+#endif  // CELLPROJ_FRAME_CONSTANTS_H

@@ -1,0 +1,65 @@
+// DESIGN.md §2 step 4: one invocation per sorted cell. Output counts vary
+// per cell, so the frame runs this twice around a scan (Vulkan promises no
+// forward progress between workgroups, so no single-pass look-back):
+// pass 0 counts each cell's triangles, scan.comp turns the counts into
+// offsets, pass 1 projects again and writes the triangles at the cell's
+// offset, in sorted order, coloured per vertex (transfer_table.h).
+#version 450
+#extension GL_GOOGLE_include_directive : require
+
+#include "cell_projection.h"
+#include "frame_constants.h"
+#include "transfer_table.h"
+#include "zoo_faces.h"
+
+layout(local_size_x = 64) in;
+
+layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };  // camera space xyz, w = scalar
+layout(std430, binding = 1) readonly buffer Cells { CellRecord cells[]; };
+layout(std430, binding = 2) buffer Counts { uint counts[]; };    // pass 0 writes, scan reads
+layout(std430, binding = 3) readonly buffer Offsets { uint offsets[]; };  // exclusive, from scan.comp
+layout(std430, binding = 4) writeonly buffer Vertices { ProjectedVertex vertices[]; };
+layout(std430, binding = 5) readonly buffer Transfer { TransferTable table; };
+layout(std430, binding = 6) buffer Status { uint overflowCells; uint capacityTriangles; uint droppedTriangles; uint unused; };
+
+layout(push_constant) uniform Push { FrameConstants frame; };
+
+void main() {
+  uint cell = gl_GlobalInvocationID.x;
+  if (cell >= frame.cellCount) return;
+  ProjectionParams params;
+  params.tanHalfX = frame.tanHalfX;
+  params.tanHalfY = frame.tanHalfY;
+  params.halfX = frame.halfX;
+  params.halfY = frame.halfY;
+  params.ortho = frame.ortho;
+  CellRecord record = cells[cell];
+  CellGeometry geometry;
+  uint ids[8] = uint[8](record.pointsLow.x, record.pointsLow.y, record.pointsLow.z, record.pointsLow.w,
+                        record.pointsHigh.x, record.pointsHigh.y, record.pointsHigh.z, record.pointsHigh.w);
+  for (int k = 0; k < 8; ++k) {
+    vec4 p = k < int(record.info.x) ? points[ids[k]] : vec4(0.0);
+    geometry.points[k] = p.xyz;
+    geometry.scalars[k] = p.w;
+  }
+  GenericCellTriangles projected = projectCell(params, geometry, decodeCellFaces(record.info));
+  if (frame.pass == 0u) {
+    counts[cell] = uint(projected.triangleCount);
+    if (projected.overflow != 0) atomicAdd(overflowCells, 1u);
+    return;
+  }
+  uint base = offsets[cell];
+  for (int t = 0; t < kMaxCellTriangles; ++t) {
+    if (t >= projected.triangleCount) break;
+    if (base + uint(t) >= capacityTriangles) {
+      atomicAdd(droppedTriangles, 1u);
+      break;
+    }
+    for (int k = 0; k < 3; ++k) {
+      ProjectedVertex v = projected.vertices[3 * t + k];
+      PixelSegment segment = pixelSegment(params, v.surfaces, v.position.xy);
+      v.color = vertexColor(table, frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+      vertices[3u * (base + uint(t)) + uint(k)] = v;
+    }
+  }
+}

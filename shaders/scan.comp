@@ -1,0 +1,48 @@
+// Exclusive prefix sum of the per-cell triangle counts (one workgroup: its
+// invocations each sum a contiguous chunk, the chunk sums are scanned in
+// shared memory, then each chunk is written with its base). Writes the
+// indirect draw command for the raster pass: 3 vertices per triangle.
+#version 450
+
+layout(local_size_x = 256) in;
+
+layout(std430, binding = 0) readonly buffer Counts { uint counts[]; };
+layout(std430, binding = 1) writeonly buffer Offsets { uint offsets[]; };
+layout(std430, binding = 2) writeonly buffer Indirect { uint vertexCount; uint instanceCount; uint firstVertex; uint firstInstance; };
+layout(std430, binding = 3) buffer Status { uint overflowCells; uint capacityTriangles; uint droppedTriangles; uint totalTriangles; };
+
+layout(push_constant) uniform Push { uint cellCount; };
+
+shared uint chunkSums[256];
+
+void main() {
+  uint lane = gl_LocalInvocationID.x;
+  uint chunk = (cellCount + 255u) / 256u;
+  uint begin = min(lane * chunk, cellCount);
+  uint end = min(begin + chunk, cellCount);
+  uint sum = 0u;
+  for (uint k = begin; k < end; ++k) sum += counts[k];
+  chunkSums[lane] = sum;
+  barrier();
+  // Hillis–Steele inclusive scan of the 256 chunk sums.
+  for (uint stride = 1u; stride < 256u; stride *= 2u) {
+    uint add = lane >= stride ? chunkSums[lane - stride] : 0u;
+    barrier();
+    chunkSums[lane] += add;
+    barrier();
+  }
+  uint running = chunkSums[lane] - sum;  // exclusive base of this chunk
+  for (uint k = begin; k < end; ++k) {
+    offsets[k] = running;
+    running += counts[k];
+  }
+  if (lane == 255u) {
+    uint total = chunkSums[255];
+    totalTriangles = total;
+    uint drawn = min(total, capacityTriangles);
+    vertexCount = 3u * drawn;
+    instanceCount = 1u;
+    firstVertex = 0u;
+    firstInstance = 0u;
+  }
+}
