@@ -62,11 +62,18 @@ cellproj_module(sort cellproj_core)
 cellproj_module(reference cellproj_optics cellproj_io cellproj_mesh cellproj_core)
 find_package(Threads REQUIRED)
 target_link_libraries(cellproj_reference PUBLIC Threads::Threads)
+find_package(Vulkan REQUIRED)
+include(cmake/Shaders.cmake)
+cellproj_module(gpu cellproj_core)
+target_link_libraries(cellproj_gpu PUBLIC Vulkan::Vulkan)
 
-cellproj_module(render cellproj_reference cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
+cellproj_module(render cellproj_gpu cellproj_reference cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
+cellproj_add_shaders(TARGET cellproj_render
+  SOURCES shaders/project_cells.comp shaders/scan.comp shaders/blend.vert shaders/blend.frag shaders/floor.frag
+  INCLUDE_DIRS shaders/include)
 
-add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp)
-target_link_libraries(cellproj PRIVATE cellproj_reference cellproj_io)
+add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp)
+target_link_libraries(cellproj PRIVATE cellproj_render cellproj_reference cellproj_io)
 
 if(CELLPROJ_TESTS)
   enable_testing()

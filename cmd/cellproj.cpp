@@ -11,6 +11,7 @@
 namespace cellproj {
 int runCheck(const std::vector<std::string>& args);
 int runRender(const std::vector<std::string>& args);
+int runBench(const std::vector<std::string>& args);
 }
 
 namespace {
@@ -33,7 +34,8 @@ int main(int argc, char** argv) {
   try {
     if (command == "check") return cellproj::runCheck(args);
     if (command == "render") return cellproj::runRender(args);
-    if (command == "bench" || command == "view") {
+    if (command == "bench") return cellproj::runBench(args);
+    if (command == "view") {
       std::fprintf(stderr, "cellproj: '%s' is not implemented in this version\n", command.c_str());
       return 2;
     }

@@ -11,13 +11,45 @@
 #include "engine/core/timer.h"
 #include "engine/io/image_io.h"
 #include "engine/io/scene.h"
+#include "engine/gpu/context.h"
 #include "engine/reference/scene_reference.h"
+#include "engine/render/gpu_renderer.h"
+#include "engine/render/scene_render.h"
 
 namespace cellproj {
 
+namespace {
+
+int renderOnGpu(const Scene& scene, const std::string& output, const std::string& device) {
+  checkRenderSettings(scene);
+  Timer timer;
+  SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
+  RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  gpu::ContextOptions options;
+  options.deviceName = device;
+  gpu::Context context(options);
+  std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
+  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height);
+  GpuFrameStats stats;
+  GpuFrameTimings timings;
+  const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, &timings);
+  writeImage(output, image, scene.background);
+  std::fprintf(stderr, "%s: %dx%d, %llu of %llu cells, %llu triangles, frame %.1f ms (total %.0f ms)\n", output.c_str(),
+               image.width, image.height, (unsigned long long)stats.drawnCells, (unsigned long long)stats.cells,
+               (unsigned long long)stats.triangles, timings.total, timer.elapsedMs());
+  if (stats.skippedNearPlane)
+    std::fprintf(stderr, "%s: %llu cells reach behind the near plane and are not drawn\n", output.c_str(),
+                 (unsigned long long)stats.skippedNearPlane);
+  for (const std::string& message : context.validationMessages()) std::fprintf(stderr, "validation: %s\n", message.c_str());
+  return context.validationMessages().empty() ? 0 : 1;
+}
+
+}  // namespace
+
 int runRender(const std::vector<std::string>& args) {
   const std::string command = "cellproj render";
-  std::string scenePath, output, truth;
+  std::string scenePath, output, truth, device;
   bool reference = false;
   int threads = 0;
   std::vector<std::string> overrides;
@@ -29,6 +61,8 @@ int runRender(const std::vector<std::string>& args) {
     };
     if (arg == "-o")
       output = value("an output file");
+    else if (arg == "--device")
+      device = value("a device name");
     else if (arg == "--set")
       overrides.push_back(value("key=value"));
     else if (arg == "--threads") {
@@ -52,13 +86,11 @@ int runRender(const std::vector<std::string>& args) {
   if (scenePath.empty()) throw InputError(command, "command line", "render needs a SCENE.toml");
   if (output.empty()) throw InputError(command, "command line", "render needs -o OUT.png or OUT.exr");
   const Scene scene = loadScene(scenePath, overrides);
-  if (!reference)
-    throw InputError(scenePath, "", "the GPU renderer is not implemented in this version; use --reference linear");
-  if (truth != "linear")
-    throw InputError(command, "--reference " + truth,
-                     truth == "trilinear" ? "the trilinear truth is not implemented yet" : "unknown truth (linear or trilinear)");
   const std::string extension = output.size() > 4 ? output.substr(output.size() - 4) : "";
   if (extension != ".png" && extension != ".exr") throw InputError(output, "", "output must end in .exr or .png");
+  if (!reference) return renderOnGpu(scene, output, device);
+  if (truth != "linear" && truth != "trilinear")
+    throw InputError(command, "--reference " + truth, "unknown truth (linear or trilinear)");
   Timer timer;
   SceneMesh sceneMesh = prepareSceneMesh(scene, false);
   std::fprintf(stderr, "%s: %s\n", scenePath.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());

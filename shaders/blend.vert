@@ -14,8 +14,9 @@ layout(location = 2) noperspective out vec2 ndc;
 
 void main() {
   ProjectedVertex v = vertices[gl_VertexIndex];
-  // Our ndc has y up; Vulkan's framebuffer y runs down, so row 0 is the top.
-  gl_Position = vec4(v.position.x, -v.position.y, 0.5, 1.0);
+  // Our ndc has y up; the render target's viewport (engine/gpu, negative
+  // height) maps y = +1 to row 0, the top.
+  gl_Position = vec4(v.position.x, v.position.y, 0.5, 1.0);
   surfaces = v.surfaces;
   color = v.color;
   ndc = v.position.xy;

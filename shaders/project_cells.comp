@@ -16,7 +16,7 @@ layout(local_size_x = 64) in;
 
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };  // camera space xyz, w = scalar
 layout(std430, binding = 1) readonly buffer Cells { CellRecord cells[]; };
-layout(std430, binding = 2) buffer Counts { uint counts[]; };    // pass 0 writes, scan reads
+layout(std430, binding = 2) buffer Counts { uint counts_[]; };   // pass 0 writes, scan reads
 layout(std430, binding = 3) readonly buffer Offsets { uint offsets[]; };  // exclusive, from scan.comp
 layout(std430, binding = 4) writeonly buffer Vertices { ProjectedVertex vertices[]; };
 layout(std430, binding = 5) readonly buffer Transfer { TransferTable table; };
@@ -24,15 +24,43 @@ layout(std430, binding = 6) buffer Status { uint overflowCells; uint capacityTri
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 
+int transferCount() { return table.count.x; }
+vec4 transferNode(int node) { return table.nodes[node]; }
+float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
+#include "transfer_eval.h"
+
+// Where emitTriangle writes: the cell's first triangle slot and how many it
+// has written.
+uint outputBase;
+uint outputWritten;
+ProjectionParams projection;
+
+void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
+  uint slot = outputBase + outputWritten;
+  outputWritten += 1u;
+  if (slot >= capacityTriangles) {
+    atomicAdd(droppedTriangles, 1u);
+    return;
+  }
+  ProjectedVertex corners[3] = ProjectedVertex[3](a, b, c);
+  for (int k = 0; k < 3; ++k) {
+    ProjectedVertex v = corners[k];
+    PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
+    v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+    vertices[3u * slot + uint(k)] = v;
+  }
+}
+
+#include "cell_overlay.h"
+
 void main() {
   uint cell = gl_GlobalInvocationID.x;
   if (cell >= frame.cellCount) return;
-  ProjectionParams params;
-  params.tanHalfX = frame.tanHalfX;
-  params.tanHalfY = frame.tanHalfY;
-  params.halfX = frame.halfX;
-  params.halfY = frame.halfY;
-  params.ortho = frame.ortho;
+  projection.tanHalfX = frame.tanHalfX;
+  projection.tanHalfY = frame.tanHalfY;
+  projection.halfX = frame.halfX;
+  projection.halfY = frame.halfY;
+  projection.ortho = frame.ortho;
   CellRecord record = cells[cell];
   CellGeometry geometry;
   uint ids[8] = uint[8](record.pointsLow.x, record.pointsLow.y, record.pointsLow.z, record.pointsLow.w,
@@ -42,24 +70,14 @@ void main() {
     geometry.points[k] = p.xyz;
     geometry.scalars[k] = p.w;
   }
-  GenericCellTriangles projected = projectCell(params, geometry, decodeCellFaces(record.info));
+  CellFaces faces = decodeCellFaces(record.info);
   if (frame.pass == 0u) {
-    counts[cell] = uint(projected.triangleCount);
-    if (projected.overflow != 0) atomicAdd(overflowCells, 1u);
+    ivec2 counts = overlayCell(projection, geometry, faces, false, kMaxCellTriangles);
+    if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
+    counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
     return;
   }
-  uint base = offsets[cell];
-  for (int t = 0; t < kMaxCellTriangles; ++t) {
-    if (t >= projected.triangleCount) break;
-    if (base + uint(t) >= capacityTriangles) {
-      atomicAdd(droppedTriangles, 1u);
-      break;
-    }
-    for (int k = 0; k < 3; ++k) {
-      ProjectedVertex v = projected.vertices[3 * t + k];
-      PixelSegment segment = pixelSegment(params, v.surfaces, v.position.xy);
-      v.color = vertexColor(table, frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
-      vertices[3u * (base + uint(t)) + uint(k)] = v;
-    }
-  }
+  outputBase = offsets[cell];
+  outputWritten = 0u;
+  overlayCell(projection, geometry, faces, true, kMaxCellTriangles);
 }

@@ -2,20 +2,33 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # One test binary per engine folder: tests/<module>/*.cpp -> test_<module>.
+#   cellproj_tests(module libraries... [EXTRA_ENV NAME=VALUE])
+# EXTRA_ENV sets one more environment variable for the module's tests (as
+# the ENVIRONMENT_MODIFICATION property, since a second ENVIRONMENT entry
+# would need a ';' that gtest_discover_tests splits); modules without it get
+# exactly UBSAN_OPTIONS as before.
 function(cellproj_tests module)
+  cmake_parse_arguments(PARSE_ARGV 1 arg "" "EXTRA_ENV" "")
   file(GLOB sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(NOT sources)
     return()
   endif()
+  set(extra_properties "")
+  if(arg_EXTRA_ENV)
+    if(NOT arg_EXTRA_ENV MATCHES "^([A-Za-z_][A-Za-z0-9_]*)=(.*)$")
+      message(FATAL_ERROR "cellproj_tests(${module}): EXTRA_ENV must be NAME=VALUE, not '${arg_EXTRA_ENV}'")
+    endif()
+    set(extra_properties ENVIRONMENT_MODIFICATION "${CMAKE_MATCH_1}=set:${CMAKE_MATCH_2}")
+  endif()
   add_executable(test_${module} ${sources})
-  target_link_libraries(test_${module} PRIVATE ${ARGN} GTest::gtest_main)
+  target_link_libraries(test_${module} PRIVATE ${arg_UNPARSED_ARGUMENTS} GTest::gtest_main)
   target_include_directories(test_${module} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${module} PRIVATE
     CELLPROJ_DATA_DIR="${CELLPROJ_DATA_DIR}"
     CELLPROJ_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
     CELLPROJ_BINARY="$<TARGET_FILE:cellproj>")
   gtest_discover_tests(test_${module} DISCOVERY_MODE PRE_TEST
-    PROPERTIES ENVIRONMENT "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1")
+    PROPERTIES ENVIRONMENT "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" ${extra_properties})
 endfunction()
 
 cellproj_tests(core cellproj_core)
@@ -25,8 +38,19 @@ cellproj_tests(io cellproj_io)
 cellproj_tests(cmd cellproj_io)
 cellproj_tests(sort cellproj_sort)
 cellproj_tests(reference cellproj_reference)
-cellproj_tests(render cellproj_render)
+cellproj_tests(render cellproj_render cellproj_io
+  EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/gpu/lsan.supp")
 cellproj_tests(optics cellproj_optics)
+# Vulkan tests (validation on). Under AddressSanitizer, Mesa, LLVM and the
+# validation layer leak at exit; gpu/lsan.supp suppresses those libraries only.
+cellproj_tests(gpu cellproj_gpu EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/gpu/lsan.supp")
+if(TARGET test_gpu)
+  cellproj_add_shaders(TARGET test_gpu SOURCES
+    ${CMAKE_SOURCE_DIR}/shaders/gpu_selftest/fill.comp
+    ${CMAKE_SOURCE_DIR}/shaders/gpu_selftest/indirect.comp
+    ${CMAKE_SOURCE_DIR}/shaders/gpu_selftest/triangles.vert
+    ${CMAKE_SOURCE_DIR}/shaders/gpu_selftest/triangles.frag)
+endif()
 
 # The shared optics headers must stay valid GLSL: compile a small compute
 # shader that includes them to SPIR-V.

@@ -5,6 +5,7 @@
 
 #include "engine/core/error.h"
 #include "engine/optics/segment_integral.h"
+#include "engine/reference/trilinear_reference.h"
 
 namespace cellproj {
 
@@ -25,17 +26,22 @@ std::vector<double> sceneScalar(const Scene& scene, const Mesh& mesh) {
 
 Image renderSceneReference(const Scene& scene, const Mesh& mesh, const std::string& truth,
                            const ReferenceOptions& options, ReferenceStats* stats) {
-  if (truth != "linear")
-    throw InputError(scene.file, "--reference " + truth,
-                     truth == "trilinear" ? "the trilinear truth is not implemented yet" : "unknown truth (linear or trilinear)");
+  if (truth != "linear" && truth != "trilinear")
+    throw InputError(scene.file, "--reference " + truth, "unknown truth (linear or trilinear)");
   std::vector<std::array<double, 5>> rows;
   for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
   const TransferFunction transfer = TransferFunction::fromRows(rows);
-  LinearReference reference(mesh, sceneScalar(scene, mesh));
   const SegmentIntegral integral = [&transfer](double sFront, double sBack, double length) {
     const SegmentOptics optics = integrateSegment(transfer, sFront, sBack, length);
     return SegmentColor{optics.rgb.r, optics.rgb.g, optics.rgb.b, optics.alpha};
   };
+  if (truth == "trilinear") {
+    TrilinearSettings settings;
+    settings.breakpoints.assign(transfer.breakpoints().begin(), transfer.breakpoints().end());
+    const TrilinearReference reference(mesh, sceneScalar(scene, mesh), settings);
+    return reference.render(scene.camera, integral, options, stats);
+  }
+  const LinearReference reference(mesh, sceneScalar(scene, mesh));
   return reference.render(scene.camera, integral, options, stats);
 }
 

@@ -14,8 +14,7 @@ namespace cellproj {
 // mapped to [0, 1] when transfer.normalize is set.
 std::vector<double> sceneScalar(const Scene& scene, const Mesh& mesh);
 
-// truth: "linear" (the trilinear truth is its own issue); InputError for
-// anything else.
+// truth: "linear" or "trilinear"; InputError for anything else.
 Image renderSceneReference(const Scene& scene, const Mesh& mesh, const std::string& truth,
                            const ReferenceOptions& options, ReferenceStats* stats);
 

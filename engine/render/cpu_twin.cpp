@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cell_overlay.h"
 #include "zoo_faces.h"
 
 namespace cellproj {
@@ -21,22 +22,33 @@ g::ProjectionParams paramsOf(const g::FrameConstants& c) {
   return params;
 }
 
+g::CellProjection projectRecord(const CellFrame& frame, const g::CellRecord& record) {
+  g::CellGeometry geometry{};
+  const uint32_t ids[8] = {record.pointsLow.x,  record.pointsLow.y,  record.pointsLow.z,  record.pointsLow.w,
+                           record.pointsHigh.x, record.pointsHigh.y, record.pointsHigh.z, record.pointsHigh.w};
+  for (uint32_t k = 0; k < record.info.x; ++k) {
+    const g::vec4& p = frame.points[ids[k]];
+    geometry.points[k] = g::vec3(p);
+    geometry.scalars[k] = p.w;
+  }
+  return g::projectCellOnCpu(paramsOf(frame.constants), geometry, g::decodeCellFaces(record.info));
+}
+
 }  // namespace
+
+std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame) {
+  std::vector<uint32_t> counts;
+  counts.reserve(frame.cells.size());
+  for (const g::CellRecord& record : frame.cells) counts.push_back(uint32_t(std::min(projectRecord(frame, record).triangleCount, g::kMaxCellTriangles)));
+  return counts;
+}
 
 std::vector<g::ProjectedVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table) {
   const g::ProjectionParams params = paramsOf(frame.constants);
   std::vector<g::ProjectedVertex> out;
   for (const g::CellRecord& record : frame.cells) {
-    g::CellGeometry geometry{};
-    const uint32_t ids[8] = {record.pointsLow.x,  record.pointsLow.y,  record.pointsLow.z,  record.pointsLow.w,
-                             record.pointsHigh.x, record.pointsHigh.y, record.pointsHigh.z, record.pointsHigh.w};
-    for (uint32_t k = 0; k < record.info.x; ++k) {
-      const g::vec4& p = frame.points[ids[k]];
-      geometry.points[k] = g::vec3(p);
-      geometry.scalars[k] = p.w;
-    }
-    const g::GenericCellTriangles projected = g::projectCell(params, geometry, g::decodeCellFaces(record.info));
-    for (int k = 0; k < 3 * projected.triangleCount; ++k) {
+    const g::CellProjection projected = projectRecord(frame, record);
+    for (int k = 0; k < 3 * std::min(projected.triangleCount, g::kMaxCellTriangles); ++k) {
       g::ProjectedVertex v = projected.vertices[k];
       const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
       v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);

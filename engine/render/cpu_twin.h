@@ -10,12 +10,15 @@
 #include "cell_projection.h"
 #include "engine/core/image.h"
 #include "engine/render/cell_frame.h"
-#include "transfer_table.h"
+#include "transfer_eval.h"
 
 namespace cellproj {
 
 // The compute stage: all triangles of the frame in sorted order, coloured.
 std::vector<glsl::ProjectedVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table);
+
+// Triangles per sorted cell of the frame (the count pass).
+std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame);
 
 // The raster pass over `vertices` (3 per triangle) into a width x height
 // image cleared to transparent black.

@@ -45,7 +45,9 @@ struct ProjectionParams {
   int ortho;       // 1: orthographic
 };
 
-const int kMaxPolygon = 10;
+// Convex clipping of a quadrilateral by a quadrilateral gives at most 8
+// vertices.
+const int kMaxPolygon = 8;
 
 struct Polygon2 {
   vec2 points[kMaxPolygon];
@@ -213,87 +215,14 @@ CELLPROJ_FN PixelSegment pixelSegment(ProjectionParams params, vec4 surfaces, ve
   return segment;
 }
 
-// The pieces of one tetrahedron as triangles. p: camera-space vertices in
-// VTK order; s: their scalars; frontMask bit f: the eye is on the outer side
-// of local face f (faces as VTK orders them, outward: {0,1,3}, {1,2,3},
-// {2,0,3}, {0,2,1}). Pieces are fanned from their first vertex.
-const int kMaxTetraTriangles = 16;
-
-struct CellTriangles {
-  ProjectedVertex vertices[3 * kMaxTetraTriangles];
-  int triangleCount;
-};
-
-CELLPROJ_FN ivec3 tetraFace(int face) {
-  if (face == 0) return ivec3(0, 1, 3);
-  if (face == 1) return ivec3(1, 2, 3);
-  if (face == 2) return ivec3(2, 0, 3);
-  return ivec3(0, 2, 1);
-}
-
-CELLPROJ_FN CellTriangles projectTetra(ProjectionParams params, vec3 p0, vec3 p1, vec3 p2, vec3 p3, vec4 s,
-                                       uint frontMask) {
-  vec3 p[4];
-  p[0] = p0;
-  p[1] = p1;
-  p[2] = p2;
-  p[3] = p3;
-  vec2 ndc[4];
-  for (int k = 0; k < 4; ++k) ndc[k] = projectToNdc(params, p[k]);
-  CellTriangles result;
-  result.triangleCount = 0;
-  for (int f = 0; f < 4; ++f) {
-    if (((frontMask >> uint(f)) & 1u) == 0u) continue;
-    ivec3 fi = tetraFace(f);
-    Polygon2 front;
-    front.count = 3;
-    for (int k = 0; k < kMaxPolygon; ++k) front.points[k] = vec2(0.0f);
-    front.points[0] = ndc[fi.x];
-    front.points[1] = ndc[fi.y];
-    front.points[2] = ndc[fi.z];
-    for (int b = 0; b < 4; ++b) {
-      if (((frontMask >> uint(b)) & 1u) != 0u) continue;
-      ivec3 bi = tetraFace(b);
-      Polygon2 back;
-      back.count = 3;
-      for (int k = 0; k < kMaxPolygon; ++k) back.points[k] = vec2(0.0f);
-      back.points[0] = ndc[bi.x];
-      back.points[1] = ndc[bi.y];
-      back.points[2] = ndc[bi.z];
-      Polygon2 piece = clipConvex(front, back);
-      if (piece.count < 3 || abs(signedArea2(piece)) <= 1e-12f) continue;
-      vec3 fs = vec3(s[fi.x], s[fi.y], s[fi.z]);
-      vec3 bs = vec3(s[bi.x], s[bi.y], s[bi.z]);
-      ProjectedVertex first = pieceVertex(params, piece.points[0], p[fi.x], p[fi.y], p[fi.z], fs, p[bi.x], p[bi.y],
-                                          p[bi.z], bs);
-      ProjectedVertex previous = pieceVertex(params, piece.points[1], p[fi.x], p[fi.y], p[fi.z], fs, p[bi.x],
-                                             p[bi.y], p[bi.z], bs);
-      for (int k = 2; k < kMaxPolygon; ++k) {
-        if (k >= piece.count || result.triangleCount >= kMaxTetraTriangles) break;
-        ProjectedVertex current = pieceVertex(params, piece.points[k], p[fi.x], p[fi.y], p[fi.z], fs, p[bi.x],
-                                              p[bi.y], p[bi.z], bs);
-        int base = 3 * result.triangleCount;
-        result.vertices[base] = first;
-        result.vertices[base + 1] = previous;
-        result.vertices[base + 2] = current;
-        result.triangleCount += 1;
-        previous = current;
-      }
-    }
-  }
-  return result;
-}
-
 // Any convex zoo cell (DESIGN.md §2 step 4): up to 8 camera-space vertices
 // and up to 12 face polygons. A face is a triangle, a quadrilateral taken
 // whole (planar within tolerance: its plane through its first three
 // vertices gives depth and scalar), or one half of a quadrilateral the CPU
 // split along its lowest-index diagonal. faceCorners[f] holds the local
 // vertex indices (w = -1 for a triangle), front bit f of frontMask says
-// the eye is on its outer side. Pieces are fanned from their first vertex
-// into at most kMaxCellTriangles triangles.
+// the eye is on its outer side. The overlay itself is in cell_overlay.h.
 const int kMaxCellFaces = 12;
-const int kMaxCellTriangles = 24;
 
 struct CellFaces {
   ivec4 corners[kMaxCellFaces];
@@ -304,13 +233,6 @@ struct CellFaces {
 struct CellGeometry {
   vec3 points[8];
   float scalars[8];
-};
-
-struct GenericCellTriangles {
-  ProjectedVertex vertices[3 * kMaxCellTriangles];
-  int triangleCount;
-  int pieceCount;  // polygons of the overlay (the paper's Figure 1 has 7 for a hexahedron)
-  int overflow;    // 1 when pieces needed more triangles than kMaxCellTriangles
 };
 
 CELLPROJ_FN Polygon2 facePolygon(CellGeometry cell, ProjectionParams params, ivec4 corners) {
@@ -330,42 +252,6 @@ CELLPROJ_FN ProjectedVertex genericPieceVertex(CellGeometry cell, ProjectionPara
                      vec3(cell.scalars[front.x], cell.scalars[front.y], cell.scalars[front.z]), cell.points[back.x],
                      cell.points[back.y], cell.points[back.z],
                      vec3(cell.scalars[back.x], cell.scalars[back.y], cell.scalars[back.z]));
-}
-
-CELLPROJ_FN GenericCellTriangles projectCell(ProjectionParams params, CellGeometry cell, CellFaces faces) {
-  GenericCellTriangles result;
-  result.triangleCount = 0;
-  result.pieceCount = 0;
-  result.overflow = 0;
-  for (int f = 0; f < kMaxCellFaces; ++f) {
-    if (f >= faces.count) break;
-    if (((faces.frontMask >> uint(f)) & 1u) == 0u) continue;
-    Polygon2 front = facePolygon(cell, params, faces.corners[f]);
-    for (int b = 0; b < kMaxCellFaces; ++b) {
-      if (b >= faces.count) break;
-      if (((faces.frontMask >> uint(b)) & 1u) != 0u) continue;
-      Polygon2 piece = clipConvex(front, facePolygon(cell, params, faces.corners[b]));
-      if (piece.count < 3 || abs(signedArea2(piece)) <= 1e-12f) continue;
-      result.pieceCount += 1;
-      ProjectedVertex first = genericPieceVertex(cell, params, piece.points[0], faces.corners[f], faces.corners[b]);
-      ProjectedVertex previous = genericPieceVertex(cell, params, piece.points[1], faces.corners[f], faces.corners[b]);
-      for (int k = 2; k < kMaxPolygon; ++k) {
-        if (k >= piece.count) break;
-        if (result.triangleCount >= kMaxCellTriangles) {
-          result.overflow = 1;
-          break;
-        }
-        ProjectedVertex current = genericPieceVertex(cell, params, piece.points[k], faces.corners[f], faces.corners[b]);
-        int base = 3 * result.triangleCount;
-        result.vertices[base] = first;
-        result.vertices[base + 1] = previous;
-        result.vertices[base + 2] = current;
-        result.triangleCount += 1;
-        previous = current;
-      }
-    }
-  }
-  return result;
 }
 
 CELLPROJ_SHARED_END

@@ -5,7 +5,7 @@
 #include <random>
 
 #include "engine/optics/segment_integral.h"
-#include "transfer_table.h"
+#include "transfer_eval.h"
 
 namespace cellproj {
 namespace {

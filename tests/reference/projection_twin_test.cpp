@@ -5,7 +5,8 @@
 
 #include <random>
 
-#include "cell_projection.h"
+#include "cell_overlay.h"
+#include "zoo_faces.h"
 #include "engine/core/camera.h"
 #include "engine/reference/reference.h"
 
@@ -47,6 +48,20 @@ g::vec3 toCamera(const ViewSetup& setup, const Vec3& world) {
                  float(glm::dot(d, setup.frame.forward)));
 }
 
+// A tetrahedron as projectCellOnCpu takes it.
+g::CellProjection projectTetra(const g::ProjectionParams& params, const g::vec3 p[4], const g::vec4& s, uint32_t frontMask) {
+  g::CellGeometry cell{};
+  for (int k = 0; k < 4; ++k) {
+    cell.points[k] = p[k];
+    cell.scalars[k] = s[k];
+  }
+  g::CellFaces faces{};
+  faces.count = 4;
+  faces.frontMask = frontMask;
+  for (int f = 0; f < 4; ++f) faces.corners[f] = g::zooFace(4u, f);
+  return g::projectCellOnCpu(params, cell, faces);
+}
+
 Ray worldRay(const ViewSetup& setup, g::vec2 ndc) {
   const g::vec3 o = g::rayOrigin(setup.params, ndc), d = g::rayDirection(setup.params, ndc);
   const Vec3 origin = setup.camera.eye + double(o.x) * setup.frame.right + double(o.y) * setup.frame.trueUp;
@@ -75,14 +90,14 @@ TEST(ProjectionTwin, TetraPiecesMatchReferenceSegments) {
     uint32_t frontMask = 0;
     int fronts = 0;
     for (int f = 0; f < 4; ++f) {
-      const g::ivec3 fi = g::tetraFace(f);
+      const g::ivec4 fi = g::zooFace(4u, f);
       const Vec3 a = mesh.points[fi.x], b = mesh.points[fi.y], c = mesh.points[fi.z];
       const Vec3 n = glm::cross(b - a, c - a);
       const bool front = setup.camera.ortho ? glm::dot(n, setup.frame.forward) < 0 : glm::dot(n, setup.camera.eye - a) > 0;
       if (front) frontMask |= 1u << f, ++fronts;
     }
     const g::vec4 s{static_cast<float>(scalar[0]), static_cast<float>(scalar[1]), static_cast<float>(scalar[2]), static_cast<float>(scalar[3])};
-    const g::CellTriangles out = g::projectTetra(setup.params, p[0], p[1], p[2], p[3], s, frontMask);
+    const g::CellProjection out = projectTetra(setup.params, p, s, frontMask);
     // Shirley–Tuchman: 3 triangles when one vertex projects inside the
     // others' triangle (1 or 3 front faces), 4 otherwise (2 front faces).
     EXPECT_EQ(out.triangleCount, fronts == 2 ? 4 : 3) << trial;
@@ -131,11 +146,11 @@ TEST(ProjectionTwin, PiecesTileTheProjectionOnce) {
     for (int k = 0; k < 4; ++k) p[k] = toCamera(setup, world[k]);
     uint32_t frontMask = 0;
     for (int f = 0; f < 4; ++f) {
-      const g::ivec3 fi = g::tetraFace(f);
+      const g::ivec4 fi = g::zooFace(4u, f);
       const Vec3 n = glm::cross(world[fi.y] - world[fi.x], world[fi.z] - world[fi.x]);
       if (glm::dot(n, setup.camera.eye - world[fi.x]) > 0) frontMask |= 1u << f;
     }
-    const g::CellTriangles out = g::projectTetra(setup.params, p[0], p[1], p[2], p[3], g::vec4(0.0f), frontMask);
+    const g::CellProjection out = projectTetra(setup.params, p, g::vec4(0.0f), frontMask);
     double area = 0;
     for (int t = 0; t < out.triangleCount; ++t) {
       const g::vec2 a(out.vertices[3 * t].position), b(out.vertices[3 * t + 1].position), c(out.vertices[3 * t + 2].position);
@@ -151,7 +166,7 @@ TEST(ProjectionTwin, PiecesTileTheProjectionOnce) {
     double frontArea = 0;
     for (int f = 0; f < 4; ++f)
       if ((frontMask >> f) & 1u) {
-        const g::ivec3 fi = g::tetraFace(f);
+        const g::ivec4 fi = g::zooFace(4u, f);
         frontArea += tri(fi.x, fi.y, fi.z);
       }
     EXPECT_NEAR(area, frontArea, 1e-5 * std::max(1.0, frontArea)) << trial;
@@ -196,10 +211,9 @@ TEST(ProjectionTwin, HexahedronGivesTheSevenPolygonsOfFigureOne) {
     cell.points[k] = toCamera(setup, mesh.points[k]);
     cell.scalars[k] = float(k);
   }
-  const g::GenericCellTriangles out = g::projectCell(setup.params, cell, wholeFaces(CellType::Hexahedron, mesh, setup));
+  const g::CellProjection out = g::projectCellOnCpu(setup.params, cell, wholeFaces(CellType::Hexahedron, mesh, setup));
   EXPECT_EQ(out.pieceCount, 7);
   EXPECT_EQ(out.triangleCount, 2 * 1 + 5 * 2);  // two triangles and five quadrilaterals
-  EXPECT_EQ(out.overflow, 0);
 }
 
 TEST(ProjectionTwin, ZooCellPiecesMatchReferenceSegments) {
@@ -230,8 +244,7 @@ TEST(ProjectionTwin, ZooCellPiecesMatchReferenceSegments) {
       cell.points[k] = toCamera(setup, mesh.points[k]);
       cell.scalars[k] = float(scalar[k]);
     }
-    const g::GenericCellTriangles out = g::projectCell(setup.params, cell, wholeFaces(type, mesh, setup));
-    ASSERT_EQ(out.overflow, 0);
+    const g::CellProjection out = g::projectCellOnCpu(setup.params, cell, wholeFaces(type, mesh, setup));
     for (int t = 0; t < out.triangleCount; ++t) {
       g::vec4 surfaces(0.0f);
       g::vec2 ndc(0.0f);

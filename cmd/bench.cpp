@@ -1,0 +1,157 @@
+// `cellproj bench SCENE.toml [--frames N] [--json] [--floor] [--set key=value]... [--device NAME]`
+// Orbits the camera about look_at (around `up`, 2 degrees a frame) and
+// reports the median per stage (DESIGN.md §5). `total` runs from the start
+// of the frame's CPU work to its fence; nothing is read back. The floor is
+// the same triangles drawn again with trivial shaders and no compute.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/gpu/context.h"
+#include "engine/io/scene.h"
+#include "engine/render/cell_frame.h"
+#include "engine/render/cpu_twin.h"
+#include "engine/render/gpu_renderer.h"
+#include "engine/render/scene_render.h"
+
+namespace cellproj {
+
+namespace {
+
+double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  const size_t n = values.size();
+  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
+}
+
+Camera orbit(const Camera& camera, double degrees) {
+  Camera moved = camera;
+  const Vec3 axis = glm::normalize(camera.up);
+  const Vec3 offset = camera.eye - camera.lookAt;
+  const double angle = degrees * 3.14159265358979323846 / 180.0;
+  // Rodrigues' rotation of the eye about the up axis through look_at.
+  const Vec3 rotated = offset * std::cos(angle) + glm::cross(axis, offset) * std::sin(angle) +
+                       axis * glm::dot(axis, offset) * (1 - std::cos(angle));
+  moved.eye = camera.lookAt + rotated;
+  return moved;
+}
+
+}  // namespace
+
+int runBench(const std::vector<std::string>& args) {
+  const std::string command = "cellproj bench";
+  std::string scenePath, device;
+  std::vector<std::string> overrides;
+  int frames = 20;
+  bool json = false;
+  for (size_t k = 0; k < args.size(); ++k) {
+    const std::string& arg = args[k];
+    auto value = [&](const char* what) -> std::string {
+      if (k + 1 >= args.size()) throw InputError(command, "command line", concat(arg, " needs ", what));
+      return args[++k];
+    };
+    if (arg == "--frames") {
+      const std::string text = value("a frame count");
+      char* end = nullptr;
+      const long n = std::strtol(text.c_str(), &end, 10);
+      if (*end != '\0' || n < 1 || n > 100000) throw InputError(command, "command line", "--frames needs 1 to 100000");
+      frames = int(n);
+    } else if (arg == "--json") {
+      json = true;
+    } else if (arg == "--floor") {
+      // The floor is always measured; the flag is accepted for scripts.
+    } else if (arg == "--set") {
+      overrides.push_back(value("key=value"));
+    } else if (arg == "--device") {
+      device = value("a device name");
+    } else if (arg.rfind("-", 0) == 0) {
+      throw InputError(command, "command line", concat("unknown option '", arg, "'"));
+    } else if (scenePath.empty()) {
+      scenePath = arg;
+    } else {
+      throw InputError(command, "command line", concat("unexpected argument '", arg, "'"));
+    }
+  }
+  if (scenePath.empty()) throw InputError(command, "command line", "bench needs a SCENE.toml");
+  const Scene scene = loadScene(scenePath, overrides);
+  checkRenderSettings(scene);
+  SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  gpu::ContextOptions options;
+  options.deviceName = device;
+  gpu::Context context(options);
+  std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
+  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height);
+
+  // Triangles per cell type, from the CPU twin of the compute stage on the
+  // first frame's view (the GPU computes the same counts).
+  std::map<std::string, std::pair<uint64_t, uint64_t>> perType;  // type -> (cells, triangles)
+  {
+    CellFrameBuilder builder(setup.renderMesh, setup.scalar);
+    CellFrame frame;
+    builder.build(scene.camera, setup.colorMethod, &frame);
+    const std::vector<uint32_t> triangles = countTrianglesOnCpu(frame);
+    for (size_t k = 0; k < frame.cells.size(); ++k) {
+      const uint32_t n = frame.cells[k].info.x;
+      const char* name = n == 4 ? "tetra" : n == 5 ? "pyramid" : n == 6 ? "wedge" : "hexahedron";
+      ++perType[name].first;
+      perType[name].second += triangles[k];
+    }
+  }
+
+  std::vector<double> view, sort, upload, gpuMs, total, floorMs;
+  GpuFrameStats stats;
+  // One frame to warm up (pipelines, buffer growth), not counted.
+  renderer.render(scene.camera, setup.colorMethod, false, &stats, nullptr);
+  for (int frame = 0; frame < frames; ++frame) {
+    GpuFrameTimings t, f;
+    renderer.render(orbit(scene.camera, 2.0 * frame), setup.colorMethod, false, &stats, &t);
+    renderer.renderFloor(false, &f);
+    view.push_back(t.view);
+    sort.push_back(t.sort);
+    upload.push_back(t.upload);
+    gpuMs.push_back(t.gpu);
+    total.push_back(t.total);
+    floorMs.push_back(f.total);
+  }
+  const double floorMedian = median(floorMs), totalMedian = median(total);
+  if (json) {
+    std::printf("{\"scene\": \"%s\", \"device\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, "
+                "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", "
+                "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f}, "
+                "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_cells\": 0, "
+                "\"pool_cells\": %llu, \"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
+                "\"overflow_cells\": %llu, \"cells_by_type\": {",
+                scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
+                scene.subdivide.c_str(), scene.sort.c_str(), scene.color.c_str(), median(view), median(sort),
+                median(upload), median(gpuMs), totalMedian, floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,
+                (unsigned long long)sceneMesh.loaded.mesh.cellCount(), (unsigned long long)stats.cells,
+                (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
+                (unsigned long long)stats.skippedNearPlane, (unsigned long long)stats.overflowCells);
+    bool first = true;
+    for (auto& [name, counts] : perType) {
+      std::printf("%s\"%s\": {\"cells\": %llu, \"triangles_per_cell\": %.3f}", first ? "" : ", ", name.c_str(),
+                  (unsigned long long)counts.first, counts.first ? double(counts.second) / double(counts.first) : 0.0);
+      first = false;
+    }
+    std::printf("}}\n");
+  } else {
+    std::printf("%s: %d frames at %dx%d on %s\n", scenePath.c_str(), frames, scene.camera.width, scene.camera.height,
+                context.deviceName().c_str());
+    std::printf("median ms: view %.2f, sort %.2f, upload %.2f, gpu %.2f, total %.2f; floor %.2f (total/floor %.2f)\n",
+                median(view), median(sort), median(upload), median(gpuMs), totalMedian, floorMedian,
+                floorMedian > 0 ? totalMedian / floorMedian : 0.0);
+    std::printf("cells %llu, drawn %llu, triangles %llu, behind near plane %llu\n", (unsigned long long)stats.cells,
+                (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
+                (unsigned long long)stats.skippedNearPlane);
+  }
+  return 0;
+}
+
+}  // namespace cellproj

@@ -1,0 +1,238 @@
+#include "engine/render/gpu_renderer.h"
+
+#include <chrono>
+#include <cstring>
+
+#include "engine/core/error.h"
+#include "engine/core/timer.h"
+#include "engine/gpu/buffer.h"
+#include "engine/gpu/command.h"
+#include "engine/gpu/context.h"
+#include "engine/gpu/descriptor.h"
+#include "engine/gpu/pipeline.h"
+#include "engine/gpu/render_target.h"
+#include "spirv/blend.frag.h"
+#include "spirv/blend.vert.h"
+#include "spirv/floor.frag.h"
+#include "spirv/project_cells.comp.h"
+#include "spirv/scan.comp.h"
+
+namespace cellproj {
+
+namespace g = cellproj::glsl;
+
+namespace {
+
+// The status words of project_cells.comp and scan.comp (binding "Status").
+struct Status {
+  uint32_t overflowCells;
+  uint32_t capacityTriangles;
+  uint32_t droppedTriangles;
+  uint32_t totalTriangles;
+};
+
+constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
+
+}  // namespace
+
+glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& rows, const std::string& sceneFile) {
+  if (rows.empty() || rows.size() > size_t(g::kMaxTransferNodes))
+    throw InputError(sceneFile, "key transfer.points",
+                     concat("the GPU path takes 1 to ", g::kMaxTransferNodes, " points, not ", rows.size()));
+  g::TransferTable table{};
+  for (size_t k = 0; k < rows.size(); ++k) {
+    table.nodes[k] = g::vec4(float(rows[k][1]), float(rows[k][2]), float(rows[k][3]), float(rows[k][4]));
+    table.scalars[k / 4][k % 4] = float(rows[k][0]);
+  }
+  table.count = g::ivec4(int(rows.size()), 0, 0, 0);
+  return table;
+}
+
+struct GpuRenderer::Impl {
+  gpu::Context& context;
+  CellFrameBuilder builder;
+  CellFrame frame;
+  int width, height;
+  gpu::ComputePipeline project, scan;
+  gpu::GraphicsPipeline blend, floor;
+  gpu::Buffer points, cells, counts, offsets, vertices, transfer, status, indirect, image;
+  gpu::RenderTarget target;
+  gpu::DescriptorSet projectSet, scanSet, blendSet, floorSet;
+  gpu::CommandBuffer commands;
+  uint32_t capacityTriangles;
+  uint32_t lastVertexCount = 0;
+  g::FrameConstants lastConstants{};
+
+  Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h)
+      : context(ctx),
+        builder(mesh, std::move(scalar)),
+        width(w),
+        height(h),
+        project(ctx, {spirv_project_cells_comp, 7, sizeof(g::FrameConstants), "project_cells"}),
+        scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
+        blend(ctx, {spirv_blend_vert, spirv_blend_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
+                    "blend"}),
+        floor(ctx, {spirv_blend_vert, spirv_floor_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
+                    "floor"}),
+        points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)), "points"),
+        cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)), "cells"),
+        counts(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(4, mesh.cellCount() * 4), "counts"),
+        offsets(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(4, mesh.cellCount() * 4), "offsets"),
+        // A first guess of 4 triangles per cell (a tetrahedron's most); it
+        // grows to what a frame needs (render()).
+        vertices(ctx, gpu::BufferIntent::DeviceLocal,
+                 std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::ProjectedVertex), "vertices"),
+        transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
+        status(ctx, gpu::BufferIntent::Upload, sizeof(Status), "status"),
+        indirect(ctx, gpu::BufferIntent::DeviceLocal, 16, "indirect"),
+        image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
+        target(ctx, uint32_t(w), uint32_t(h), "target"),
+        projectSet(ctx, project.descriptorSetLayout()),
+        scanSet(ctx, scan.descriptorSetLayout()),
+        blendSet(ctx, blend.descriptorSetLayout()),
+        floorSet(ctx, floor.descriptorSetLayout()),
+        commands(ctx, "frame") {
+    capacityTriangles = uint32_t(vertices.size() / (3 * sizeof(g::ProjectedVertex)));
+    transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
+    bindSets();
+  }
+
+  void bindSets() {
+    projectSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status});
+    scanSet.bindStorageBuffers({&counts, &offsets, &indirect, &status});
+    blendSet.bindStorageBuffers({&vertices});
+    floorSet.bindStorageBuffers({&vertices});
+  }
+
+  void recordFrame(bool readback) {
+    const uint32_t cellCount = frame.constants.cellCount;
+    const uint32_t groups = (cellCount + kProjectGroup - 1) / kProjectGroup;
+    commands.begin();
+    if (cellCount > 0) {
+      g::FrameConstants constants = frame.constants;
+      commands.bindPipeline(project);
+      commands.bindDescriptorSet(project, projectSet);
+      constants.pass = 0;
+      commands.pushConstants(project, constants);
+      commands.dispatch(groups);
+      commands.barrier(gpu::kComputeWriteToComputeReadWrite);
+      commands.bindPipeline(scan);
+      commands.bindDescriptorSet(scan, scanSet);
+      commands.pushConstants(scan, cellCount);
+      commands.dispatch(1);
+      commands.barrier({gpu::kComputeWriteToComputeReadWrite, gpu::kComputeWriteToIndirectRead});
+      commands.bindPipeline(project);
+      commands.bindDescriptorSet(project, projectSet);
+      constants.pass = 1;
+      commands.pushConstants(project, constants);
+      commands.dispatch(groups);
+      commands.barrier(gpu::kComputeWriteToShaderRead);
+    }
+    commands.targetBarrier(target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
+    commands.beginRendering(target, gpu::Rgba{0.0f, 0.0f, 0.0f, 0.0f});
+    if (cellCount > 0) {
+      commands.setViewportAndScissor(target);
+      commands.bindPipeline(blend);
+      commands.bindDescriptorSet(blend, blendSet);
+      commands.pushConstants(blend, frame.constants);
+      commands.drawIndirect(indirect);
+    }
+    commands.endRendering();
+    if (readback) recordReadback();
+    commands.barrier(gpu::kComputeWriteToHostRead);
+    commands.end();
+  }
+
+  void recordReadback() {
+    commands.targetBarrier(target, gpu::TargetLayout::ColorAttachment, gpu::TargetLayout::TransferSrc);
+    commands.copyTargetToBuffer(target, image);
+    commands.barrier(gpu::kTransferWriteToHostRead);
+  }
+
+  Image readImage() const {
+    Image result(width, height);
+    image.read(std::as_writable_bytes(std::span<glm::vec4>(result.pixels)));
+    return result;
+  }
+};
+
+GpuRenderer::GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
+                         const glsl::TransferTable& transfer, int width, int height)
+    : impl_(std::make_unique<Impl>(context, renderMesh, std::move(scalar), transfer, width, height)) {}
+
+GpuRenderer::~GpuRenderer() = default;
+
+Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, GpuFrameStats* stats,
+                          GpuFrameTimings* timings) {
+  Impl& m = *impl_;
+  Timer total;
+  m.builder.build(camera, colorMethod, &m.frame);
+  Timer upload;
+  const uint32_t cellCount = m.frame.constants.cellCount;
+  m.points.writeValues(std::span<const g::vec4>(m.frame.points));
+  if (cellCount > 0) m.cells.writeValues(std::span<const g::CellRecord>(m.frame.cells));
+  const double uploadMs = upload.elapsedMs();
+  double gpuMs = 0;
+  Status result{};
+  uint64_t regrown = 0;
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    const Status reset{0, m.capacityTriangles, 0, 0};
+    m.status.writeValues(std::span<const Status>(&reset, 1));
+    m.recordFrame(readback);
+    Timer gpuTimer;
+    gpu::submitAndWait(m.context, m.commands);
+    gpuMs = gpuTimer.elapsedMs();
+    result = m.status.readValues<Status>(1)[0];
+    if (result.droppedTriangles == 0) break;
+    // The frame needed more triangles than the buffer holds: grow it to
+    // what this frame needs (and half as much again) and draw it again.
+    m.vertices.ensureSize(VkDeviceSize(result.totalTriangles) * 3 * sizeof(g::ProjectedVertex) * 3 / 2);
+    m.capacityTriangles = uint32_t(m.vertices.size() / (3 * sizeof(g::ProjectedVertex)));
+    m.bindSets();
+    ++regrown;
+  }
+  m.lastVertexCount = 3 * std::min(result.totalTriangles, m.capacityTriangles);
+  m.lastConstants = m.frame.constants;
+  if (stats) {
+    stats->cells = m.builder.cellCount();
+    stats->drawnCells = cellCount;
+    stats->skippedNearPlane = m.frame.skippedNearPlane;
+    stats->triangles = result.totalTriangles;
+    stats->overflowCells = result.overflowCells;
+    stats->regrownFrames += regrown;
+  }
+  if (timings) {
+    timings->view = m.frame.viewMs;
+    timings->sort = m.frame.sortMs;
+    timings->upload = uploadMs;
+    timings->gpu = gpuMs;
+    timings->total = total.elapsedMs();
+  }
+  return readback ? m.readImage() : Image();
+}
+
+Image GpuRenderer::renderFloor(bool readback, GpuFrameTimings* timings) {
+  Impl& m = *impl_;
+  Timer total;
+  m.commands.begin();
+  m.commands.targetBarrier(m.target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
+  m.commands.beginRendering(m.target, gpu::Rgba{0.0f, 0.0f, 0.0f, 0.0f});
+  if (m.lastVertexCount > 0) {
+    m.commands.setViewportAndScissor(m.target);
+    m.commands.bindPipeline(m.floor);
+    m.commands.bindDescriptorSet(m.floor, m.floorSet);
+    m.commands.pushConstants(m.floor, m.lastConstants);
+    m.commands.draw(m.lastVertexCount);
+  }
+  m.commands.endRendering();
+  if (readback) m.recordReadback();
+  m.commands.end();
+  gpu::submitAndWait(m.context, m.commands);
+  if (timings) {
+    *timings = {};
+    timings->gpu = timings->total = total.elapsedMs();
+  }
+  return readback ? m.readImage() : Image();
+}
+
+}  // namespace cellproj

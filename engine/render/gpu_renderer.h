@@ -1,0 +1,61 @@
+// The frame on the GPU (DESIGN.md §2): the CPU half from CellFrameBuilder,
+// then one submission that counts each sorted cell's triangles, scans the
+// counts, writes the triangles in sorted order (project_cells.comp,
+// scan.comp) and draws them in one indirect call into an RGBA32F target
+// with the premultiplied back-to-front blend (blend.vert/frag).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "engine/core/camera.h"
+#include "engine/core/image.h"
+#include "engine/mesh/mesh.h"
+#include "engine/render/cell_frame.h"
+#include "transfer_table.h"
+
+namespace cellproj {
+
+namespace gpu {
+class Context;
+}
+
+struct GpuFrameStats {
+  uint64_t cells = 0;             // cells of the render mesh
+  uint64_t drawnCells = 0;        // cells projected this frame
+  uint64_t skippedNearPlane = 0;  // cells reaching behind the near plane (not drawn yet)
+  uint64_t triangles = 0;         // triangles drawn
+  uint64_t overflowCells = 0;     // cells whose pieces needed more than kMaxCellTriangles
+  uint64_t regrownFrames = 0;     // frames drawn twice because the vertex buffer grew
+};
+
+// Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`).
+struct GpuFrameTimings {
+  double view = 0, sort = 0, upload = 0, gpu = 0, total = 0;
+};
+
+class GpuRenderer {
+ public:
+  // renderMesh: the cells to project (a tetrahedralized mesh for
+  // `subdivide = tets`); scalar: per point.
+  GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
+              const glsl::TransferTable& transfer, int width, int height);
+  ~GpuRenderer();
+
+  // Renders one frame. With readback, returns the image (premultiplied
+  // RGBA, row 0 at the top); without, an empty image (benchmarks).
+  // floorShaders: the `bench --floor` variant: the triangles of the last
+  // frame drawn again with trivial shaders and no compute.
+  Image render(const Camera& camera, int colorMethod, bool readback, GpuFrameStats* stats, GpuFrameTimings* timings);
+  Image renderFloor(bool readback, GpuFrameTimings* timings);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+// The scene's transfer function as the GPU table (at most kMaxTransferNodes
+// points; InputError beyond).
+glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& rows, const std::string& sceneFile);
+
+}  // namespace cellproj

@@ -1,0 +1,57 @@
+#include "engine/render/scene_render.h"
+
+#include "engine/core/error.h"
+#include "engine/reference/scene_reference.h"
+#include "engine/reference/tet_mesh.h"
+#include "engine/render/gpu_renderer.h"
+
+namespace cellproj {
+
+namespace {
+
+[[noreturn]] void notImplemented(const Scene& scene, const char* key, const std::string& value, const char* which) {
+  throw InputError(scene.file, std::string("key ") + key,
+                   concat("'", value, "' is not implemented yet on the GPU path (implemented: ", which, ")"));
+}
+
+}  // namespace
+
+void checkRenderSettings(const Scene& scene) {
+  if (scene.subdivide != "none" && scene.subdivide != "tets")
+    notImplemented(scene, "render.subdivide", scene.subdivide, "none, tets");
+  if (scene.sort != "centroid") notImplemented(scene, "render.sort", scene.sort, "centroid");
+  if (scene.color != "average" && scene.color != "pixel-exp" && scene.color != "thick-exact")
+    notImplemented(scene, "render.color", scene.color, "average, pixel-exp, thick-exact");
+}
+
+RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
+  checkRenderSettings(scene);
+  RenderSetup setup;
+  setup.colorMethod = scene.color == "average"     ? glsl::kColorAverage
+                      : scene.color == "pixel-exp" ? glsl::kColorPixelExp
+                                                   : glsl::kColorThickExact;
+  std::vector<std::array<double, 5>> rows;
+  for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
+  setup.transfer = makeTransferTable(rows, scene.file);
+  const std::vector<double> scalar = sceneScalar(scene, sceneMesh);
+  if (scene.subdivide == "none") {
+    setup.renderMesh = sceneMesh;
+  } else if (scene.subdivide == "tets") {
+    // Every cell split by the one split table: the `linear` truth's cells.
+    const TetMesh tetMesh = buildTetMesh(sceneMesh);
+    setup.renderMesh.points = tetMesh.points;
+    setup.renderMesh.cellTypes.assign(tetMesh.tets.size(), CellType::Tetra);
+    setup.renderMesh.connectivity.reserve(tetMesh.tets.size() * 4);
+    setup.renderMesh.cellOffsets.reserve(tetMesh.tets.size() + 1);
+    for (size_t tet = 0; tet < tetMesh.tets.size(); ++tet) {
+      setup.renderMesh.connectivity.insert(setup.renderMesh.connectivity.end(), tetMesh.tets[tet].begin(),
+                                           tetMesh.tets[tet].end());
+      setup.renderMesh.cellOffsets.push_back(uint32_t(setup.renderMesh.connectivity.size()));
+    }
+    setup.renderMesh.sourceCells = tetMesh.parentCells;
+  }
+  setup.scalar = scalar;
+  return setup;
+}
+
+}  // namespace cellproj

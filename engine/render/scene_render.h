@@ -1,0 +1,30 @@
+// A scene's [render] settings turned into what the frame needs: the cells
+// to project (`subdivide`), the colour method, the checks that a method is
+// implemented (DESIGN.md §5: a method value not implemented yet is bad
+// input naming the file, the key and the value).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "engine/io/scene.h"
+#include "engine/mesh/mesh.h"
+#include "transfer_eval.h"
+
+namespace cellproj {
+
+struct RenderSetup {
+  Mesh renderMesh;              // the scene mesh (`none`) or its tetrahedra (`tets`)
+  std::vector<double> scalar;   // per point of renderMesh
+  glsl::TransferTable transfer;
+  int colorMethod = 0;          // glsl::kColor*
+};
+
+// InputError for [render] settings this version does not implement
+// (cheap: call it before loading the mesh).
+void checkRenderSettings(const Scene& scene);
+
+// checkRenderSettings, then the render mesh, scalar and transfer table.
+RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh);
+
+}  // namespace cellproj

@@ -1,0 +1,122 @@
+// The transfer function evaluated in float, and the colour of a thick
+// vertex for each colour method of DESIGN.md §3, shared by the compute
+// shader and its C++ twin. The double original is engine/optics
+// (transfer_function.h, segment_integral.h); this follows it: piecewise
+// linear in s, clamped to the end values outside the breakpoints, segments
+// split at every breakpoint the scalar crosses and composited front to back.
+//
+// The table is read through three accessors, so that no function copies it
+// (a 656-byte struct passed by value is reloaded from the buffer at every
+// call on lavapipe): transferCount(), transferNode(i) (r, g, b, tau) and
+// transferScalar(i). GLSL: the shader defines them, after including
+// transfer_table.h and declaring its buffer, before including this file.
+// C++: they read the thread-local currentTransfer, which the overloads
+// taking a TransferTable at the end set.
+#ifndef CELLPROJ_TRANSFER_EVAL_H
+#define CELLPROJ_TRANSFER_EVAL_H
+
+#include "glsl_cpp.h"
+#include "optics_piece.h"
+#include "transfer_table.h"
+
+#ifdef __cplusplus
+namespace cellproj::glsl {
+inline thread_local const TransferTable* currentTransfer = nullptr;
+inline int transferCount() { return currentTransfer->count.x; }
+inline vec4 transferNode(int node) { return currentTransfer->nodes[node]; }
+inline float transferScalar(int node) { return currentTransfer->scalars[node / 4][node % 4]; }
+}  // namespace cellproj::glsl
+#endif
+
+CELLPROJ_SHARED_BEGIN
+
+// (r, g, b, tau) at s.
+CELLPROJ_FN vec4 evaluateTransfer(float s) {
+  int count = transferCount();
+  if (!(s > transferScalar(0))) return transferNode(0);
+  for (int node = 1; node < kMaxTransferNodes; ++node) {
+    if (node >= count) break;
+    float s1 = transferScalar(node);
+    if (s < s1) {
+      float s0 = transferScalar(node - 1);
+      float w = s1 > s0 ? (s - s0) / (s1 - s0) : 1.0f;
+      return mix(transferNode(node - 1), transferNode(node), w);
+    }
+  }
+  return transferNode(count - 1);
+}
+
+// The segment of `segmentLength` world units along which s runs linearly
+// from sFront to sBack: split at every breakpoint strictly between them.
+CELLPROJ_FN SegmentOptics integrateTransfer(float sFront, float sBack, float segmentLength) {
+  SegmentOptics total = transparentSegment();
+  if (!(segmentLength > 0.0f)) return total;
+  int count = transferCount();
+  bool rising = sBack >= sFront;
+  float span = sBack - sFront;
+  float previousS = sFront;
+  vec4 previous = evaluateTransfer(sFront);
+  for (int step = 0; step <= kMaxTransferNodes; ++step) {
+    if (step > count) break;
+    // The next breakpoint along the segment, or its end.
+    float nextS = sBack;
+    if (step < count) {
+      int node = rising ? step : count - 1 - step;
+      float b = transferScalar(node);
+      bool between = rising ? (b > previousS && b < sBack) : (b < previousS && b > sBack);
+      if (!between) continue;
+      nextS = b;
+    }
+    vec4 next = evaluateTransfer(nextS);
+    float fraction = abs(span) > 0.0f ? (nextS - previousS) / span : 1.0f;
+    SegmentOptics piece = integrateLinearPiece(previous.w, next.w, vec3(previous), vec3(next), fraction * segmentLength);
+    total = compositeFrontToBack(total, piece);
+    previousS = nextS;
+    previous = next;
+    if (step >= count) break;
+  }
+  return total;
+}
+
+// The colour attribute of a vertex whose ray runs through the cell from
+// sFront to sBack over `thickness` world units: rgb not premultiplied; a =
+// opacity (average) or mean tau (the others).
+CELLPROJ_FN vec4 vertexColor(int method, float sFront, float sBack, float thickness) {
+  vec4 front = evaluateTransfer(sFront);
+  vec4 back = evaluateTransfer(sBack);
+  vec3 meanColor = 0.5f * (vec3(front) + vec3(back));
+  float meanTau = 0.5f * (front.w + back.w);
+  if (method == kColorAverage) return vec4(meanColor, 1.0f - exp(-meanTau * thickness));
+  if (method == kColorThickExact && thickness > 0.0f) {
+    SegmentOptics exact = integrateTransfer(sFront, sBack, thickness);
+    if (exact.alpha > 1e-6f) return vec4(exact.rgb / exact.alpha, meanTau);
+  }
+  return vec4(meanColor, meanTau);
+}
+
+CELLPROJ_SHARED_END
+
+#ifdef __cplusplus
+namespace cellproj::glsl {
+// The same with an explicit table (C++ callers: the twin and tests).
+struct TransferScope {
+  explicit TransferScope(const TransferTable& table) : previous(currentTransfer) { currentTransfer = &table; }
+  ~TransferScope() { currentTransfer = previous; }
+  const TransferTable* previous;
+};
+inline vec4 evaluateTransfer(const TransferTable& table, float s) {
+  TransferScope scope(table);
+  return evaluateTransfer(s);
+}
+inline SegmentOptics integrateTransfer(const TransferTable& table, float sFront, float sBack, float segmentLength) {
+  TransferScope scope(table);
+  return integrateTransfer(sFront, sBack, segmentLength);
+}
+inline vec4 vertexColor(const TransferTable& table, int method, float sFront, float sBack, float thickness) {
+  TransferScope scope(table);
+  return vertexColor(method, sFront, sBack, thickness);
+}
+}  // namespace cellproj::glsl
+#endif
+
+#endif  // CELLPROJ_TRANSFER_EVAL_H

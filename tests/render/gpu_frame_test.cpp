@@ -1,0 +1,155 @@
+// The frame on the Vulkan device (lavapipe here), validation on: against
+// its CPU twins (same inputs, same outputs) and against the `linear`
+// reference where the method is exact.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "engine/io/generators.h"
+#include "engine/optics/segment_integral.h"
+#include "engine/reference/reference.h"
+#include "engine/reference/tet_mesh.h"
+#include "engine/render/cpu_twin.h"
+#include "engine/render/gpu_renderer.h"
+#include "gpu/gpu_test_support.h"
+
+namespace cellproj {
+namespace {
+
+namespace g = cellproj::glsl;
+
+using GpuFrame = cellproj::testing::GpuTest;
+
+std::vector<std::array<double, 5>> constantRows() { return {{0.0, 0.9, 0.5, 0.2, 3.0}, {1.0, 0.9, 0.5, 0.2, 3.0}}; }
+std::vector<std::array<double, 5>> rampRows() {
+  return {{-0.4, 0.1, 0.2, 0.9, 0.5}, {0.3, 0.9, 0.9, 0.9, 2.5}, {1.2, 0.9, 0.1, 0.1, 6.0}};
+}
+
+Camera obliqueCamera() {
+  Camera camera;
+  camera.eye = {2.6, -1.9, 2.2};
+  camera.lookAt = {0.5, 0.5, 0.5};
+  camera.fovYDeg = 40;
+  camera.width = 40;
+  camera.height = 30;
+  return camera;
+}
+
+Mesh tetrahedralized(const Mesh& mesh) {
+  const TetMesh tm = buildTetMesh(mesh);
+  Mesh out;
+  out.points = tm.points;
+  for (size_t t = 0; t < tm.tets.size(); ++t) out.addCell(CellType::Tetra, tm.tets[t], tm.parentCells[t]);
+  return out;
+}
+
+struct Errors {
+  double mean = 0, max = 0;
+  double fractionOver = 0;  // pixels with any channel off by more than 1/255
+};
+
+Errors compare(const Image& a, const Image& b) {
+  Errors e;
+  size_t over = 0;
+  for (size_t k = 0; k < a.pixels.size(); ++k) {
+    double pixelMax = 0;
+    for (int c = 0; c < 4; ++c) {
+      const double d = std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c]));
+      e.mean += d;
+      pixelMax = std::max(pixelMax, d);
+    }
+    e.max = std::max(e.max, pixelMax);
+    over += pixelMax > 1.0 / 255.0;
+  }
+  e.mean /= double(a.pixels.size() * 4);
+  e.fractionOver = double(over) / double(a.pixels.size());
+  return e;
+}
+
+Image referenceImage(const Mesh& mesh, const std::vector<double>& scalar, const Camera& camera,
+                     const std::vector<std::array<double, 5>>& rows) {
+  const TransferFunction tf = TransferFunction::fromRows(rows);
+  return LinearReference(mesh, scalar)
+      .render(
+          camera,
+          [&](double sf, double sb, double l) {
+            const SegmentOptics o = integrateSegment(tf, sf, sb, l);
+            return SegmentColor{o.rgb.r, o.rgb.g, o.rgb.b, o.alpha};
+          },
+          {}, nullptr);
+}
+
+TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {
+  BoxParams params;
+  params.cells = {2, 2, 2};
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar(box.mesh.pointCount(), 0.5);
+  const Camera camera = obliqueCamera();
+  const Image truth = referenceImage(box.mesh, scalar, camera, constantRows());
+  for (bool tets : {false, true}) {
+    const Mesh mesh = tets ? tetrahedralized(box.mesh) : box.mesh;
+    GpuRenderer renderer(context(), mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width, camera.height);
+    for (int method : {g::kColorPixelExp, g::kColorThickExact}) {
+      GpuFrameStats stats;
+      const Image image = renderer.render(camera, method, true, &stats, nullptr);
+      const Errors e = compare(image, truth);
+      EXPECT_LT(e.mean, 1e-3) << "tets " << tets << " method " << method;
+      EXPECT_LT(e.max, 1.0 / 255.0) << "tets " << tets << " method " << method;
+      EXPECT_EQ(stats.overflowCells, 0u);
+    }
+  }
+}
+
+TEST_F(GpuFrame, MatchesItsCpuTwin) {
+  BoxParams params;
+  params.cells = {2, 3, 2};
+  params.gradient = {0.3, -0.4, 0.8};
+  params.twistDeg = 40;  // warped quads: split faces take part too
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const g::TransferTable table = makeTransferTable(rampRows(), "test");
+  for (bool ortho : {false, true}) {
+    Camera camera = obliqueCamera();
+    camera.ortho = ortho;
+    camera.orthoHeight = 2.5;
+    for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
+      GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height);
+      GpuFrameStats stats;
+      const Image gpuImage = renderer.render(camera, method, true, &stats, nullptr);
+      CellFrameBuilder builder(box.mesh, scalar);
+      CellFrame frame;
+      builder.build(camera, method, &frame);
+      const std::vector<g::ProjectedVertex> vertices = projectFrameOnCpu(frame, table);
+      EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
+      const Image twin = rasterizeOnCpu(vertices, frame.constants, camera.width, camera.height);
+      const Errors e = compare(gpuImage, twin);
+      // Same float math; the raster's own interpolation differs from the
+      // twin's double barycentrics by rounding only.
+      EXPECT_LT(e.mean, 1e-5) << "ortho " << ortho << " method " << method;
+      EXPECT_LT(e.fractionOver, 0.002) << "ortho " << ortho << " method " << method;
+    }
+  }
+}
+
+TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
+  BoxParams params;
+  params.cells = {3, 3, 3};
+  params.gradient = {0.3, -0.4, 0.8};
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const Camera camera = obliqueCamera();
+  const Image truth = referenceImage(box.mesh, scalar, camera, rampRows());
+  const Mesh tets = tetrahedralized(box.mesh);
+  GpuRenderer renderer(context(), tets, scalar, makeTransferTable(rampRows(), "test"), camera.width, camera.height);
+  // Stated per method (measured on this scene: average 7e-3, pixel-exp
+  // 7e-4, thick-exact 4e-4 mean absolute error).
+  const double meanBound[3] = {1.5e-2, 1.5e-3, 1e-3};
+  for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
+    const Errors e = compare(renderer.render(camera, method, true, nullptr, nullptr), truth);
+    std::printf("method %d: mean %.2e max %.2e\n", method, e.mean, e.max);
+    EXPECT_LT(e.mean, meanBound[method]) << method;
+  }
+}
+
+}  // namespace
+}  // namespace cellproj
