@@ -70,14 +70,21 @@ void main() {
     geometry.points[k] = p.xyz;
     geometry.scalars[k] = p.w;
   }
-  CellFaces faces = decodeCellFaces(record.info);
+  bool tetra = record.info.x == 4u;
   if (frame.pass == 0u) {
-    ivec2 counts = overlayCell(projection, geometry, faces, false, kMaxCellTriangles);
+    if (tetra) {
+      counts_[cell] = uint(tetraTriangleCount(record.info.w));
+      return;
+    }
+    ivec2 counts = overlayCell(projection, geometry, decodeCellFaces(record.info), false, kMaxCellTriangles);
     if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
     counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
     return;
   }
   outputBase = offsets[cell];
   outputWritten = 0u;
-  overlayCell(projection, geometry, faces, true, kMaxCellTriangles);
+  if (tetra)
+    overlayTetra(projection, geometry, record.info.w);
+  else
+    overlayCell(projection, geometry, decodeCellFaces(record.info), true, kMaxCellTriangles);
 }

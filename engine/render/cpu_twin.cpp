@@ -31,6 +31,7 @@ g::CellProjection projectRecord(const CellFrame& frame, const g::CellRecord& rec
     geometry.points[k] = g::vec3(p);
     geometry.scalars[k] = p.w;
   }
+  if (record.info.x == 4u) return g::projectTetraOnCpu(paramsOf(frame.constants), geometry, record.info.w);
   return g::projectCellOnCpu(paramsOf(frame.constants), geometry, g::decodeCellFaces(record.info));
 }
 

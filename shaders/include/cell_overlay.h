@@ -13,6 +13,7 @@
 #define CELLPROJ_CELL_OVERLAY_H
 
 #include "cell_projection.h"
+#include "zoo_faces.h"
 
 #ifdef __cplusplus
 #include <vector>
@@ -30,7 +31,7 @@ inline void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c
 CELLPROJ_SHARED_BEGIN
 
 // Triangle slots a cell may use (the count pass caps its count there).
-const int kMaxCellTriangles = 24;
+const int kMaxCellTriangles = 48;
 
 // x: triangles, y: pieces (the paper's Figure 1 has 7 for a hexahedron).
 // With emit false nothing is computed beyond the clipped outlines (the
@@ -67,6 +68,113 @@ CELLPROJ_FN ivec2 overlayCell(ProjectionParams params, CellGeometry cell, CellFa
   return ivec2(triangles, pieces);
 }
 
+// Tetrahedra without clipping: Shirley–Tuchman's classes. Class 1 (one or
+// three front faces): the vertex opposite the lone face projects inside it,
+// three triangles share that thick vertex. Class 2 (two front faces): the
+// projections of the front faces' common edge and the back faces' common
+// edge cross at the thick vertex I, four triangles share it. The pieces
+// are those of overlayCell, found directly; every triangle is emitted, even
+// a degenerate one, so the count is tetraTriangleCount(frontMask).
+CELLPROJ_FN int tetraTriangleCount(uint frontMask) { return bitCount(frontMask & 15u) == 2 ? 4 : 3; }
+
+// The face opposite local vertex v (faces as zooFace(4u, f)).
+CELLPROJ_FN int tetraFaceOpposite(int v) {
+  if (v == 0) return 1;
+  if (v == 1) return 2;
+  if (v == 2) return 0;
+  return 3;
+}
+
+CELLPROJ_FN bool faceHas(ivec4 face, int v) { return face.x == v || face.y == v || face.z == v; }
+
+CELLPROJ_FN void emitTetraPiece(ProjectionParams params, CellGeometry cell, vec2 thick, int a, int b, ivec4 front,
+                                ivec4 back) {
+  ProjectedVertex v0 = genericPieceVertex(cell, params, thick, front, back);
+  ProjectedVertex v1 = genericPieceVertex(cell, params, projectToNdc(params, cell.points[a]), front, back);
+  ProjectedVertex v2 = genericPieceVertex(cell, params, projectToNdc(params, cell.points[b]), front, back);
+  emitTriangle(v0, v1, v2);
+}
+
+CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint frontMask) {
+  int fronts = bitCount(frontMask & 15u);
+  if (fronts != 2) {
+    // The lone face: the one front face, or the one back face.
+    int lone = 0;
+    for (int f = 0; f < 4; ++f) {
+      bool isFront = ((frontMask >> uint(f)) & 1u) != 0u;
+      if (isFront == (fronts == 1)) lone = f;
+    }
+    ivec4 face = zooFace(4u, lone);
+    int apex = 6 - face.x - face.y - face.z;  // vertices are 0..3
+    vec2 thick = projectToNdc(params, cell.points[apex]);
+    ivec3 corners = ivec3(face.x, face.y, face.z);
+    for (int k = 0; k < 3; ++k) {
+      int a = corners[k];
+      int b = corners[(k + 1) % 3];
+      int c = corners[(k + 2) % 3];
+      ivec4 side = zooFace(4u, tetraFaceOpposite(c));  // the face through a, b and the apex
+      if (fronts == 1)
+        emitTetraPiece(params, cell, thick, a, b, face, side);
+      else
+        emitTetraPiece(params, cell, thick, a, b, side, face);
+    }
+    return;
+  }
+  // Class 2: front faces f0, f1 share the edge (p, q); back faces share (r, s).
+  int f0 = -1;
+  int f1 = -1;
+  int b0 = -1;
+  int b1 = -1;
+  for (int f = 0; f < 4; ++f) {
+    bool isFront = ((frontMask >> uint(f)) & 1u) != 0u;
+    if (isFront) {
+      if (f0 < 0) f0 = f; else f1 = f;
+    } else {
+      if (b0 < 0) b0 = f; else b1 = f;
+    }
+  }
+  ivec4 front0 = zooFace(4u, f0);
+  ivec4 front1 = zooFace(4u, f1);
+  ivec4 back0 = zooFace(4u, b0);
+  ivec4 back1 = zooFace(4u, b1);
+  // Each front face lacks one vertex, which only the other front face has;
+  // the two vertices they share are the common edge (p, q).
+  int onlyFront1 = 6 - front0.x - front0.y - front0.z;  // in front1, not front0
+  int onlyFront0 = 6 - front1.x - front1.y - front1.z;  // in front0, not front1
+  int p = -1;
+  int q = -1;
+  for (int v = 0; v < 4; ++v) {
+    if (v == onlyFront0 || v == onlyFront1) continue;
+    if (p < 0) p = v; else q = v;
+  }
+  int r = onlyFront0;
+  int s = onlyFront1;
+  vec2 P = projectToNdc(params, cell.points[p]);
+  vec2 Q = projectToNdc(params, cell.points[q]);
+  vec2 R = projectToNdc(params, cell.points[r]);
+  vec2 S = projectToNdc(params, cell.points[s]);
+  // I = P + t (Q - P) on the line R + u (S - R).
+  vec2 pq = Q - P;
+  vec2 rs = S - R;
+  float denominator = pq.x * rs.y - pq.y * rs.x;
+  float t = denominator != 0.0f ? ((R.x - P.x) * rs.y - (R.y - P.y) * rs.x) / denominator : 0.5f;
+  vec2 thick = P + clamp(t, 0.0f, 1.0f) * pq;
+  // Outline edges (p, r), (r, q), (q, s), (s, p): each lies in one front
+  // face and one back face.
+  ivec4 outline[4];
+  outline[0] = ivec4(p, r, 0, 0);
+  outline[1] = ivec4(r, q, 0, 0);
+  outline[2] = ivec4(q, s, 0, 0);
+  outline[3] = ivec4(s, p, 0, 0);
+  for (int k = 0; k < 4; ++k) {
+    int a = outline[k].x;
+    int b = outline[k].y;
+    ivec4 front = faceHas(front0, a) && faceHas(front0, b) ? front0 : front1;
+    ivec4 back = faceHas(back0, a) && faceHas(back0, b) ? back0 : back1;
+    emitTetraPiece(params, cell, thick, a, b, front, back);
+  }
+}
+
 CELLPROJ_SHARED_END
 
 #ifdef __cplusplus
@@ -84,6 +192,15 @@ inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cel
   triangleSink = nullptr;
   result.triangleCount = counts.x;
   result.pieceCount = counts.y;
+  return result;
+}
+inline CellProjection projectTetraOnCpu(ProjectionParams params, CellGeometry cell, uint frontMask) {
+  CellProjection result;
+  triangleSink = &result.vertices;
+  overlayTetra(params, cell, frontMask);
+  triangleSink = nullptr;
+  result.triangleCount = int(result.vertices.size() / 3);
+  result.pieceCount = result.triangleCount;
   return result;
 }
 }  // namespace cellproj::glsl

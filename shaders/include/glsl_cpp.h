@@ -47,6 +47,7 @@ using glm::min;
 using glm::mix;
 using glm::normalize;
 using glm::sqrt;
+inline int bitCount(uint value) { return __builtin_popcount(value); }
 
 }  // namespace cellproj::glsl
 

@@ -1,5 +1,7 @@
 // Benchmarks of the CPU reference (not tests): the default twisted shell at
 // 641x465 with both truths. Run: build/tests/bench_reference
+// (BM_..Shell/N: N threads; the figure includes building the tetrahedra,
+// face topology and BVH, as a render does).
 #include <benchmark/benchmark.h>
 
 #include "engine/io/scene.h"
@@ -28,6 +30,22 @@ void BM_LinearReferenceTwistedShell(benchmark::State& state) {
   state.counters["segments"] = double(segments);
 }
 BENCHMARK(BM_LinearReferenceTwistedShell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+void BM_TrilinearReferenceTwistedShell(benchmark::State& state) {
+  const cellproj::Scene& scene = defaultScene();
+  const cellproj::LoadedMesh loaded = cellproj::loadSceneMesh(scene);
+  cellproj::ReferenceOptions options;
+  options.threads = int(state.range(0));
+  uint64_t segments = 0;
+  for (auto _ : state) {
+    cellproj::ReferenceStats stats;
+    cellproj::Image image = cellproj::renderSceneReference(scene, loaded.mesh, "trilinear", options, &stats);
+    benchmark::DoNotOptimize(image.pixels.data());
+    segments = stats.segments;
+  }
+  state.counters["segments"] = double(segments);
+}
+BENCHMARK(BM_TrilinearReferenceTwistedShell)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
 

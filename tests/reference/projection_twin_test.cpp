@@ -55,6 +55,17 @@ g::CellProjection projectTetra(const g::ProjectionParams& params, const g::vec3 
     cell.points[k] = p[k];
     cell.scalars[k] = s[k];
   }
+  return g::projectTetraOnCpu(params, cell, frontMask);
+}
+
+// The same through the general overlay (clipping), for comparison.
+g::CellProjection overlayTetraByClipping(const g::ProjectionParams& params, const g::vec3 p[4], const g::vec4& s,
+                                         uint32_t frontMask) {
+  g::CellGeometry cell{};
+  for (int k = 0; k < 4; ++k) {
+    cell.points[k] = p[k];
+    cell.scalars[k] = s[k];
+  }
   g::CellFaces faces{};
   faces.count = 4;
   faces.frontMask = frontMask;
@@ -101,6 +112,7 @@ TEST(ProjectionTwin, TetraPiecesMatchReferenceSegments) {
     // Shirley–Tuchman: 3 triangles when one vertex projects inside the
     // others' triangle (1 or 3 front faces), 4 otherwise (2 front faces).
     EXPECT_EQ(out.triangleCount, fronts == 2 ? 4 : 3) << trial;
+    EXPECT_EQ(overlayTetraByClipping(setup.params, p, s, frontMask).triangleCount, out.triangleCount) << trial;
     (fronts == 2 ? classTwo : classOne)++;
     for (int t = 0; t < out.triangleCount; ++t)
       for (int corner = 0; corner < 4; ++corner) {
