@@ -105,7 +105,7 @@ int runBench(const std::vector<std::string>& args) {
     }
   }
 
-  std::vector<double> view, sort, upload, gpuMs, total, floorMs;
+  std::vector<double> view, sort, upload, gpuMs, total, floorMs, countMs, scanMs, writeMs, rasterMs;
   GpuFrameStats stats;
   // One frame to warm up (pipelines, buffer growth), not counted.
   renderer.render(scene.camera, setup.colorMethod, false, &stats, nullptr);
@@ -119,18 +119,24 @@ int runBench(const std::vector<std::string>& args) {
     gpuMs.push_back(t.gpu);
     total.push_back(t.total);
     floorMs.push_back(f.total);
+    countMs.push_back(t.count);
+    scanMs.push_back(t.scan);
+    writeMs.push_back(t.write);
+    rasterMs.push_back(t.raster);
   }
   const double floorMedian = median(floorMs), totalMedian = median(total);
   if (json) {
     std::printf("{\"scene\": \"%s\", \"device\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, "
                 "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", "
                 "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f}, "
+                "\"shader_ms\": {\"count\": %.3f, \"scan\": %.3f, \"write\": %.3f, \"raster\": %.3f}, "
                 "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_cells\": 0, "
                 "\"pool_cells\": %llu, \"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
                 scene.subdivide.c_str(), scene.sort.c_str(), scene.color.c_str(), median(view), median(sort),
-                median(upload), median(gpuMs), totalMedian, floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,
+                median(upload), median(gpuMs), totalMedian, median(countMs), median(scanMs), median(writeMs),
+                median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,
                 (unsigned long long)sceneMesh.loaded.mesh.cellCount(), (unsigned long long)stats.cells,
                 (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.skippedNearPlane, (unsigned long long)stats.overflowCells);
@@ -147,6 +153,8 @@ int runBench(const std::vector<std::string>& args) {
     std::printf("median ms: view %.2f, sort %.2f, upload %.2f, gpu %.2f, total %.2f; floor %.2f (total/floor %.2f)\n",
                 median(view), median(sort), median(upload), median(gpuMs), totalMedian, floorMedian,
                 floorMedian > 0 ? totalMedian / floorMedian : 0.0);
+    std::printf("shaders (GPU timestamps): count %.2f, scan %.2f, write %.2f, raster %.2f\n", median(countMs),
+                median(scanMs), median(writeMs), median(rasterMs));
     std::printf("cells %llu, drawn %llu, triangles %llu, behind near plane %llu\n", (unsigned long long)stats.cells,
                 (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.skippedNearPlane);

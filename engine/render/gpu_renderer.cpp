@@ -11,6 +11,7 @@
 #include "engine/gpu/descriptor.h"
 #include "engine/gpu/pipeline.h"
 #include "engine/gpu/render_target.h"
+#include "engine/gpu/timestamps.h"
 #include "spirv/blend.frag.h"
 #include "spirv/blend.vert.h"
 #include "spirv/floor.frag.h"
@@ -59,6 +60,7 @@ struct GpuRenderer::Impl {
   gpu::RenderTarget target;
   gpu::DescriptorSet projectSet, scanSet, blendSet, floorSet;
   gpu::CommandBuffer commands;
+  gpu::TimestampPool timestamps;
   uint32_t capacityTriangles;
   uint32_t lastVertexCount = 0;
   g::FrameConstants lastConstants{};
@@ -91,7 +93,8 @@ struct GpuRenderer::Impl {
         scanSet(ctx, scan.descriptorSetLayout()),
         blendSet(ctx, blend.descriptorSetLayout()),
         floorSet(ctx, floor.descriptorSetLayout()),
-        commands(ctx, "frame") {
+        commands(ctx, "frame"),
+        timestamps(ctx, 4) {
     capacityTriangles = uint32_t(vertices.size() / (3 * sizeof(g::ProjectedVertex)));
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
     bindSets();
@@ -108,27 +111,35 @@ struct GpuRenderer::Impl {
     const uint32_t cellCount = frame.constants.cellCount;
     const uint32_t groups = (cellCount + kProjectGroup - 1) / kProjectGroup;
     commands.begin();
+    timestamps.reset(commands);
     if (cellCount > 0) {
       g::FrameConstants constants = frame.constants;
+      timestamps.begin(commands, "count");
       commands.bindPipeline(project);
       commands.bindDescriptorSet(project, projectSet);
       constants.pass = 0;
       commands.pushConstants(project, constants);
       commands.dispatch(groups);
+      timestamps.end(commands, "count");
       commands.barrier(gpu::kComputeWriteToComputeReadWrite);
+      timestamps.begin(commands, "scan");
       commands.bindPipeline(scan);
       commands.bindDescriptorSet(scan, scanSet);
       commands.pushConstants(scan, cellCount);
       commands.dispatch(1);
+      timestamps.end(commands, "scan");
       commands.barrier({gpu::kComputeWriteToComputeReadWrite, gpu::kComputeWriteToIndirectRead});
+      timestamps.begin(commands, "write");
       commands.bindPipeline(project);
       commands.bindDescriptorSet(project, projectSet);
       constants.pass = 1;
       commands.pushConstants(project, constants);
       commands.dispatch(groups);
+      timestamps.end(commands, "write");
       commands.barrier(gpu::kComputeWriteToShaderRead);
     }
     commands.targetBarrier(target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
+    timestamps.begin(commands, "raster");
     commands.beginRendering(target, gpu::Rgba{0.0f, 0.0f, 0.0f, 0.0f});
     if (cellCount > 0) {
       commands.setViewportAndScissor(target);
@@ -138,6 +149,7 @@ struct GpuRenderer::Impl {
       commands.drawIndirect(indirect);
     }
     commands.endRendering();
+    timestamps.end(commands, "raster");
     if (readback) recordReadback();
     commands.barrier(gpu::kComputeWriteToHostRead);
     commands.end();
@@ -207,6 +219,10 @@ Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, 
     timings->upload = uploadMs;
     timings->gpu = gpuMs;
     timings->total = total.elapsedMs();
+    timings->count = m.timestamps.milliseconds("count").value_or(0.0);
+    timings->scan = m.timestamps.milliseconds("scan").value_or(0.0);
+    timings->write = m.timestamps.milliseconds("write").value_or(0.0);
+    timings->raster = m.timestamps.milliseconds("raster").value_or(0.0);
   }
   return readback ? m.readImage() : Image();
 }

@@ -29,9 +29,12 @@ struct GpuFrameStats {
   uint64_t regrownFrames = 0;     // frames drawn twice because the vertex buffer grew
 };
 
-// Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`).
+// Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`);
+// count, scan, write and raster are GPU timestamps of the shaders (0 where
+// the device has none).
 struct GpuFrameTimings {
   double view = 0, sort = 0, upload = 0, gpu = 0, total = 0;
+  double count = 0, scan = 0, write = 0, raster = 0;
 };
 
 class GpuRenderer {
