@@ -69,7 +69,7 @@ target_link_libraries(cellproj_gpu PUBLIC Vulkan::Vulkan)
 
 cellproj_module(render cellproj_gpu cellproj_reference cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
 cellproj_add_shaders(TARGET cellproj_render
-  SOURCES shaders/project_cells.comp shaders/scan.comp shaders/blend.vert shaders/blend.frag shaders/floor.frag
+  SOURCES shaders/project_cells.comp shaders/project_tetra.comp shaders/scan.comp shaders/blend.vert shaders/blend.frag shaders/floor.frag
   INCLUDE_DIRS shaders/include)
 
 add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp)

@@ -70,12 +70,9 @@ void main() {
     geometry.points[k] = p.xyz;
     geometry.scalars[k] = p.w;
   }
-  bool tetra = record.info.x == 4u;
+  // Tetrahedra are project_tetra.comp's.
+  if (record.info.x == 4u) return;
   if (frame.pass == 0u) {
-    if (tetra) {
-      counts_[cell] = uint(tetraTriangleCount(record.info.w));
-      return;
-    }
     ivec2 counts = overlayCell(projection, geometry, decodeCellFaces(record.info), false, kMaxCellTriangles);
     if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
     counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
@@ -83,8 +80,5 @@ void main() {
   }
   outputBase = offsets[cell];
   outputWritten = 0u;
-  if (tetra)
-    overlayTetra(projection, geometry, record.info.w);
-  else
-    overlayCell(projection, geometry, decodeCellFaces(record.info), true, kMaxCellTriangles);
+  overlayCell(projection, geometry, decodeCellFaces(record.info), true, kMaxCellTriangles);
 }

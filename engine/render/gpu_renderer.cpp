@@ -16,6 +16,7 @@
 #include "spirv/blend.vert.h"
 #include "spirv/floor.frag.h"
 #include "spirv/project_cells.comp.h"
+#include "spirv/project_tetra.comp.h"
 #include "spirv/scan.comp.h"
 
 namespace cellproj {
@@ -54,14 +55,15 @@ struct GpuRenderer::Impl {
   CellFrameBuilder builder;
   CellFrame frame;
   int width, height;
-  gpu::ComputePipeline project, scan;
+  gpu::ComputePipeline project, projectTetra, scan;
   gpu::GraphicsPipeline blend, floor;
   gpu::Buffer points, cells, counts, offsets, vertices, transfer, status, indirect, image;
   gpu::RenderTarget target;
-  gpu::DescriptorSet projectSet, scanSet, blendSet, floorSet;
+  gpu::DescriptorSet projectSet, projectTetraSet, scanSet, blendSet, floorSet;
   gpu::CommandBuffer commands;
   gpu::TimestampPool timestamps;
   uint32_t capacityTriangles;
+  bool hasTetra = false, hasOther = false;  // which projection shaders the mesh needs
   uint32_t lastVertexCount = 0;
   g::FrameConstants lastConstants{};
 
@@ -71,6 +73,7 @@ struct GpuRenderer::Impl {
         width(w),
         height(h),
         project(ctx, {spirv_project_cells_comp, 7, sizeof(g::FrameConstants), "project_cells"}),
+        projectTetra(ctx, {spirv_project_tetra_comp, 7, sizeof(g::FrameConstants), "project_tetra"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
         blend(ctx, {spirv_blend_vert, spirv_blend_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "blend"}),
@@ -90,18 +93,21 @@ struct GpuRenderer::Impl {
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
         target(ctx, uint32_t(w), uint32_t(h), "target"),
         projectSet(ctx, project.descriptorSetLayout()),
+        projectTetraSet(ctx, projectTetra.descriptorSetLayout()),
         scanSet(ctx, scan.descriptorSetLayout()),
         blendSet(ctx, blend.descriptorSetLayout()),
         floorSet(ctx, floor.descriptorSetLayout()),
         commands(ctx, "frame"),
         timestamps(ctx, 4) {
     capacityTriangles = uint32_t(vertices.size() / (3 * sizeof(g::ProjectedVertex)));
+    for (CellType type : mesh.cellTypes) (type == CellType::Tetra ? hasTetra : hasOther) = true;
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
     bindSets();
   }
 
   void bindSets() {
     projectSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status});
+    projectTetraSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status});
     scanSet.bindStorageBuffers({&counts, &offsets, &indirect, &status});
     blendSet.bindStorageBuffers({&vertices});
     floorSet.bindStorageBuffers({&vertices});
@@ -115,11 +121,8 @@ struct GpuRenderer::Impl {
     if (cellCount > 0) {
       g::FrameConstants constants = frame.constants;
       timestamps.begin(commands, "count");
-      commands.bindPipeline(project);
-      commands.bindDescriptorSet(project, projectSet);
       constants.pass = 0;
-      commands.pushConstants(project, constants);
-      commands.dispatch(groups);
+      dispatchProjection(constants, groups);
       timestamps.end(commands, "count");
       commands.barrier(gpu::kComputeWriteToComputeReadWrite);
       timestamps.begin(commands, "scan");
@@ -130,11 +133,8 @@ struct GpuRenderer::Impl {
       timestamps.end(commands, "scan");
       commands.barrier({gpu::kComputeWriteToComputeReadWrite, gpu::kComputeWriteToIndirectRead});
       timestamps.begin(commands, "write");
-      commands.bindPipeline(project);
-      commands.bindDescriptorSet(project, projectSet);
       constants.pass = 1;
-      commands.pushConstants(project, constants);
-      commands.dispatch(groups);
+      dispatchProjection(constants, groups);
       timestamps.end(commands, "write");
       commands.barrier(gpu::kComputeWriteToShaderRead);
     }
@@ -153,6 +153,24 @@ struct GpuRenderer::Impl {
     if (readback) recordReadback();
     commands.barrier(gpu::kComputeWriteToHostRead);
     commands.end();
+  }
+
+  // Each shader projects the cells of its kind and skips the others; both
+  // count into, and write at, one scan's offsets (no barrier between them:
+  // they touch disjoint cells).
+  void dispatchProjection(const g::FrameConstants& constants, uint32_t groups) {
+    if (hasTetra) {
+      commands.bindPipeline(projectTetra);
+      commands.bindDescriptorSet(projectTetra, projectTetraSet);
+      commands.pushConstants(projectTetra, constants);
+      commands.dispatch(groups);
+    }
+    if (hasOther) {
+      commands.bindPipeline(project);
+      commands.bindDescriptorSet(project, projectSet);
+      commands.pushConstants(project, constants);
+      commands.dispatch(groups);
+    }
   }
 
   void recordReadback() {
