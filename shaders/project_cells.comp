@@ -35,6 +35,9 @@ uint outputBase;
 uint outputWritten;
 ProjectionParams projection;
 
+// overlayTetra's hook; tetrahedra are project_tetra.comp's.
+ProjectedVertex prepareTetraVertex(ProjectedVertex v) { return v; }
+
 void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
   uint slot = outputBase + outputWritten;
   outputWritten += 1u;

@@ -34,6 +34,14 @@ uint outputBase;
 uint outputWritten;
 ProjectionParams projection;
 
+// Each distinct vertex is coloured once (overlayTetra calls this 5 times a
+// tetrahedron); emitTriangle only stores.
+ProjectedVertex prepareTetraVertex(ProjectedVertex v) {
+  PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
+  v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+  return v;
+}
+
 void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
   uint slot = outputBase + outputWritten;
   outputWritten += 1u;
@@ -41,12 +49,6 @@ void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
     atomicAdd(droppedTriangles, 1u);
     return;
   }
-  PixelSegment sa = pixelSegment(projection, a.surfaces, a.position.xy);
-  a.color = vertexColor(frame.colorMethod, sa.sFront, sa.sBack, sa.thickness);
-  PixelSegment sb = pixelSegment(projection, b.surfaces, b.position.xy);
-  b.color = vertexColor(frame.colorMethod, sb.sFront, sb.sBack, sb.thickness);
-  PixelSegment sc = pixelSegment(projection, c.surfaces, c.position.xy);
-  c.color = vertexColor(frame.colorMethod, sc.sFront, sc.sBack, sc.thickness);
   vertices[3u * slot] = a;
   vertices[3u * slot + 1u] = b;
   vertices[3u * slot + 2u] = c;

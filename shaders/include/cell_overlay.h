@@ -6,6 +6,8 @@
 //
 // GLSL: the shader defines
 //   void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c)
+//   ProjectedVertex prepareTetraVertex(ProjectedVertex v)  (overlayTetra's
+//     hook, called once per distinct vertex; e.g. to colour it)
 // after including cell_projection.h and before including this file.
 // C++: triangles go to the thread-local vector triangleSink (if set); the
 // twin helper projectCellOnCpu below sets it.
@@ -19,6 +21,7 @@
 #include <vector>
 namespace cellproj::glsl {
 inline thread_local std::vector<ProjectedVertex>* triangleSink = nullptr;
+inline ProjectedVertex prepareTetraVertex(ProjectedVertex v) { return v; }
 inline void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
   if (!triangleSink) return;
   triangleSink->push_back(a);
@@ -87,14 +90,12 @@ CELLPROJ_FN int tetraFaceOpposite(int v) {
 
 CELLPROJ_FN bool faceHas(ivec4 face, int v) { return face.x == v || face.y == v || face.z == v; }
 
-CELLPROJ_FN void emitTetraPiece(ProjectionParams params, CellGeometry cell, vec2 thick, int a, int b, ivec4 front,
-                                ivec4 back) {
-  ProjectedVertex v0 = genericPieceVertex(cell, params, thick, front, back);
-  ProjectedVertex v1 = genericPieceVertex(cell, params, projectToNdc(params, cell.points[a]), front, back);
-  ProjectedVertex v2 = genericPieceVertex(cell, params, projectToNdc(params, cell.points[b]), front, back);
-  emitTriangle(v0, v1, v2);
-}
-
+// A tetrahedron has at most 5 distinct piece vertices: its 4 vertices and
+// the thick vertex. Each is made once and handed to prepareTetraVertex()
+// once (the shader colours it there), then the triangles are emitted from
+// them. A cell vertex on the outline is a profile vertex (zero thickness):
+// any front and back face through it give it the same surfaces; the class-1
+// apex lies on all three side faces likewise.
 CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint frontMask) {
   int fronts = bitCount(frontMask & 15u);
   if (fronts != 2) {
@@ -106,21 +107,23 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
     }
     ivec4 face = zooFace(4u, lone);
     int apex = 6 - face.x - face.y - face.z;  // vertices are 0..3
-    vec2 thick = projectToNdc(params, cell.points[apex]);
-    ivec3 corners = ivec3(face.x, face.y, face.z);
-    for (int k = 0; k < 3; ++k) {
-      int a = corners[k];
-      int b = corners[(k + 1) % 3];
-      int c = corners[(k + 2) % 3];
-      ivec4 side = zooFace(4u, tetraFaceOpposite(c));  // the face through a, b and the apex
-      if (fronts == 1)
-        emitTetraPiece(params, cell, thick, a, b, face, side);
-      else
-        emitTetraPiece(params, cell, thick, a, b, side, face);
-    }
+    ivec4 side = zooFace(4u, tetraFaceOpposite(face.z));  // through face.x, face.y and the apex
+    ivec4 front = fronts == 1 ? face : side;
+    ivec4 back = fronts == 1 ? side : face;
+    ProjectedVertex thick = prepareTetraVertex(
+        genericPieceVertex(cell, params, projectToNdc(params, cell.points[apex]), front, back));
+    ProjectedVertex corner0 = prepareTetraVertex(
+        genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.x]), front, back));
+    ProjectedVertex corner1 = prepareTetraVertex(
+        genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.y]), front, back));
+    ProjectedVertex corner2 = prepareTetraVertex(
+        genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.z]), face, face));
+    emitTriangle(thick, corner0, corner1);
+    emitTriangle(thick, corner1, corner2);
+    emitTriangle(thick, corner2, corner0);
     return;
   }
-  // Class 2: front faces f0, f1 share the edge (p, q); back faces share (r, s).
+  // Class 2: front faces share the edge (p, q); back faces share (r, s).
   int f0 = -1;
   int f1 = -1;
   int b0 = -1;
@@ -136,19 +139,16 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   ivec4 front0 = zooFace(4u, f0);
   ivec4 front1 = zooFace(4u, f1);
   ivec4 back0 = zooFace(4u, b0);
-  ivec4 back1 = zooFace(4u, b1);
   // Each front face lacks one vertex, which only the other front face has;
   // the two vertices they share are the common edge (p, q).
-  int onlyFront1 = 6 - front0.x - front0.y - front0.z;  // in front1, not front0
-  int onlyFront0 = 6 - front1.x - front1.y - front1.z;  // in front0, not front1
+  int r = 6 - front1.x - front1.y - front1.z;  // in front0 only
+  int s = 6 - front0.x - front0.y - front0.z;  // in front1 only
   int p = -1;
   int q = -1;
   for (int v = 0; v < 4; ++v) {
-    if (v == onlyFront0 || v == onlyFront1) continue;
+    if (v == r || v == s) continue;
     if (p < 0) p = v; else q = v;
   }
-  int r = onlyFront0;
-  int s = onlyFront1;
   vec2 P = projectToNdc(params, cell.points[p]);
   vec2 Q = projectToNdc(params, cell.points[q]);
   vec2 R = projectToNdc(params, cell.points[r]);
@@ -158,21 +158,17 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   vec2 rs = S - R;
   float denominator = pq.x * rs.y - pq.y * rs.x;
   float t = denominator != 0.0f ? ((R.x - P.x) * rs.y - (R.y - P.y) * rs.x) / denominator : 0.5f;
-  vec2 thick = P + clamp(t, 0.0f, 1.0f) * pq;
-  // Outline edges (p, r), (r, q), (q, s), (s, p): each lies in one front
-  // face and one back face.
-  ivec4 outline[4];
-  outline[0] = ivec4(p, r, 0, 0);
-  outline[1] = ivec4(r, q, 0, 0);
-  outline[2] = ivec4(q, s, 0, 0);
-  outline[3] = ivec4(s, p, 0, 0);
-  for (int k = 0; k < 4; ++k) {
-    int a = outline[k].x;
-    int b = outline[k].y;
-    ivec4 front = faceHas(front0, a) && faceHas(front0, b) ? front0 : front1;
-    ivec4 back = faceHas(back0, a) && faceHas(back0, b) ? back0 : back1;
-    emitTetraPiece(params, cell, thick, a, b, front, back);
-  }
+  // The thick vertex lies in both front faces and both back faces.
+  ProjectedVertex thick = prepareTetraVertex(genericPieceVertex(cell, params, P + clamp(t, 0.0f, 1.0f) * pq, front0, back0));
+  ProjectedVertex vp = prepareTetraVertex(genericPieceVertex(cell, params, P, front0, front0));
+  ProjectedVertex vq = prepareTetraVertex(genericPieceVertex(cell, params, Q, front0, front0));
+  ProjectedVertex vr = prepareTetraVertex(genericPieceVertex(cell, params, R, front0, front0));
+  ProjectedVertex vs = prepareTetraVertex(genericPieceVertex(cell, params, S, front1, front1));
+  // Outline (p, r, q, s): each edge lies in one front and one back face.
+  emitTriangle(thick, vp, vr);
+  emitTriangle(thick, vr, vq);
+  emitTriangle(thick, vq, vs);
+  emitTriangle(thick, vs, vp);
 }
 
 CELLPROJ_SHARED_END

@@ -88,7 +88,8 @@ TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {
   const Image truth = referenceImage(box.mesh, scalar, camera, constantRows());
   for (bool tets : {false, true}) {
     const Mesh mesh = tets ? tetrahedralized(box.mesh) : box.mesh;
-    GpuRenderer renderer(context(), mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width, camera.height);
+    GpuRenderer renderer(context(), mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width,
+                         camera.height);
     for (int method : {g::kColorPixelExp, g::kColorThickExact}) {
       GpuFrameStats stats;
       const Image image = renderer.render(camera, method, true, &stats, nullptr);
@@ -108,27 +109,29 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
   const LoadedMesh box = makeBox(params);
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const g::TransferTable table = makeTransferTable(rampRows(), "test");
-  for (bool ortho : {false, true}) {
-    Camera camera = obliqueCamera();
-    camera.ortho = ortho;
-    camera.orthoHeight = 2.5;
-    for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
-      GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height);
-      GpuFrameStats stats;
-      const Image gpuImage = renderer.render(camera, method, true, &stats, nullptr);
-      CellFrameBuilder builder(box.mesh, scalar);
-      CellFrame frame;
-      builder.build(camera, method, &frame);
-      const std::vector<g::ProjectedVertex> vertices = projectFrameOnCpu(frame, table);
-      EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
-      const Image twin = rasterizeOnCpu(vertices, frame.constants, camera.width, camera.height);
-      const Errors e = compare(gpuImage, twin);
-      // Same float math; the raster's own interpolation differs from the
-      // twin's double barycentrics by rounding only.
-      EXPECT_LT(e.mean, 1e-5) << "ortho " << ortho << " method " << method;
-      EXPECT_LT(e.fractionOver, 0.002) << "ortho " << ortho << " method " << method;
+  const Mesh tets = tetrahedralized(box.mesh);
+  for (bool ortho : {false, true})
+    for (const Mesh* mesh : {&box.mesh, &tets}) {
+      Camera camera = obliqueCamera();
+      camera.ortho = ortho;
+      camera.orthoHeight = 2.5;
+      GpuRenderer renderer(context(), *mesh, scalar, table, camera.width, camera.height);
+      for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
+        GpuFrameStats stats;
+        const Image gpuImage = renderer.render(camera, method, true, &stats, nullptr);
+        CellFrameBuilder builder(*mesh, scalar);
+        CellFrame frame;
+        builder.build(camera, method, &frame);
+        const std::vector<g::ProjectedVertex> vertices = projectFrameOnCpu(frame, table);
+        EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
+        const Image twin = rasterizeOnCpu(vertices, frame.constants, camera.width, camera.height);
+        const Errors e = compare(gpuImage, twin);
+        // Same float math; the raster's own interpolation differs from the
+        // twin's double barycentrics by rounding only.
+        EXPECT_LT(e.mean, 1e-5) << "ortho " << ortho << " method " << method;
+        EXPECT_LT(e.fractionOver, 0.002) << "ortho " << ortho << " method " << method;
+      }
     }
-  }
 }
 
 TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
