@@ -25,7 +25,7 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
     for (int k = 0; k < zt.vertexCount; ++k) local[k] = ids[k];
     cellPoints_[cellIndex] = local;
     const uint32_t mask = diagonalMask(type, ids);
-    uint32_t splitBits = 0, diagonalBits = 0;
+    uint32_t quadBits = 0, diagonalBits = 0;
     int quad = 0;
     auto addPlane = [&](uint32_t a, uint32_t b, uint32_t c) {
       const Vec3 pa = points_[a], pb = points_[b], pc = points_[c];
@@ -39,16 +39,11 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
         addPlane(v0, v1, v2);
         continue;
       }
+      // Both halves of every quad, in decodeCellFaces' order: the frame
+      // decides per view whether the quad takes part whole or split.
       const uint32_t v3 = ids[face.vertices[3]];
-      const bool oneThree = (mask >> quad) & 1u;
-      ++quad;
-      if (quadWarp(points_[v0], points_[v1], points_[v2], points_[v3]) <= planarTolerance) {
-        addPlane(v0, v1, v2);
-        continue;
-      }
-      splitBits |= 1u << f;
-      ++splitQuads_;
-      if (oneThree) {
+      quadBits |= 1u << f;
+      if ((mask >> quad) & 1u) {
         diagonalBits |= 1u << f;
         addPlane(v1, v2, v3);
         addPlane(v1, v3, v0);
@@ -56,11 +51,41 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
         addPlane(v0, v1, v2);
         addPlane(v0, v2, v3);
       }
+      ++quad;
+      if (quadWarp(points_[v0], points_[v1], points_[v2], points_[v3]) > planarTolerance) ++warpedQuads_;
     }
-    staticInfo_[cellIndex] = glsl::uvec4(zt.vertexCount, splitBits, diagonalBits, 0u);
+    staticInfo_[cellIndex] = glsl::uvec4(zt.vertexCount, quadBits, diagonalBits, 0u);
     planeOffsets_[cellIndex + 1] = uint32_t(planes_.size());
   }
 }
+
+namespace {
+
+// Is the projection of the quad (a, b, c, d) convex? Decided on the quad
+// in a canonical vertex order (from its lowest id, towards the lower of
+// that vertex's neighbours), so that both cells of the face compute the
+// same products and agree.
+bool projectedQuadConvex(const std::vector<glsl::vec4>& camera, bool ortho, std::array<uint32_t, 4> ids) {
+  int start = 0;
+  for (int k = 1; k < 4; ++k)
+    if (ids[k] < ids[start]) start = k;
+  const bool forward = ids[(start + 1) % 4] < ids[(start + 3) % 4];
+  glm::vec2 q[4];
+  for (int k = 0; k < 4; ++k) {
+    const glsl::vec4& p = camera[ids[forward ? (start + k) % 4 : (start + 4 - k) % 4]];
+    q[k] = ortho ? glm::vec2(p.x, p.y) : glm::vec2(p.x / p.z, p.y / p.z);
+  }
+  int positive = 0, negative = 0;
+  for (int k = 0; k < 4; ++k) {
+    const glm::vec2 e0 = q[(k + 1) % 4] - q[k], e1 = q[(k + 2) % 4] - q[(k + 1) % 4];
+    const float cross = e0.x * e1.y - e0.y * e1.x;
+    positive += cross > 0;
+    negative += cross < 0;
+  }
+  return positive == 4 || negative == 4;
+}
+
+}  // namespace
 
 void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* frame) {
   Timer timer;
@@ -78,6 +103,7 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   const size_t cellCount = cellTypes_.size();
   depths_.resize(cellCount);
   frontBits_.resize(cellCount);
+  splitBits_.resize(cellCount);
   frame->skippedNearPlane = 0;
   for (size_t cellIndex = 0; cellIndex < cellCount; ++cellIndex) {
     const int n = int(staticInfo_[cellIndex].x);
@@ -97,13 +123,40 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     // Perspective: distance to the eye (squared: the same order);
     // orthographic: depth along the view axis.
     depths_[cellIndex] = camera.ortho ? centroid.z : glm::dot(centroid, centroid);
-    uint32_t bits = 0;
-    for (uint32_t plane = planeOffsets_[cellIndex], bit = 0; plane < planeOffsets_[cellIndex + 1]; ++plane, ++bit) {
+    // Arrows: the eye outside a (sub)face's plane makes it a front face. A
+    // quad takes part whole when its halves agree and its projection is
+    // convex, else as its two triangles (DESIGN.md §2 step 4).
+    auto front = [&](uint32_t plane) {
       const glm::dvec4& p = planes_[plane];
       const Vec3 normal{p.x, p.y, p.z};
-      const bool front = camera.ortho ? glm::dot(normal, axes.forward) < 0 : glm::dot(normal, eye) - p.w > 0;
-      bits |= uint32_t(front) << bit;
+      return camera.ortho ? glm::dot(normal, axes.forward) < 0 : glm::dot(normal, eye) - p.w > 0;
+    };
+    const glsl::uvec4& info = staticInfo_[cellIndex];
+    const ZooType& zt = zoo(cellTypes_[cellIndex]);
+    uint32_t bits = 0, bit = 0, splitBits = 0;
+    uint32_t plane = planeOffsets_[cellIndex];
+    for (int f = 0; f < zt.faceCount; ++f) {
+      if (!((info.y >> f) & 1u)) {
+        bits |= uint32_t(front(plane++)) << bit++;
+        continue;
+      }
+      const bool first = front(plane), second = front(plane + 1);
+      plane += 2;
+      const ZooFace& face = zt.faces[f];
+      const auto& ids = cellPoints_[cellIndex];
+      const bool whole = first == second &&
+                         projectedQuadConvex(frame->points, camera.ortho,
+                                             {ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]],
+                                              ids[face.vertices[3]]});
+      if (whole) {
+        bits |= uint32_t(first) << bit++;
+      } else {
+        splitBits |= 1u << f;
+        bits |= uint32_t(first) << bit++;
+        bits |= uint32_t(second) << bit++;
+      }
     }
+    splitBits_[cellIndex] = splitBits;
     frontBits_[cellIndex] = bits;
   }
   frame->viewMs = timer.elapsedMs();
@@ -118,6 +171,7 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     record.pointsLow = glsl::uvec4(ids[0], ids[1], ids[2], ids[3]);
     record.pointsHigh = glsl::uvec4(ids[4], ids[5], ids[6], ids[7]);
     record.info = staticInfo_[cellIndex];
+    record.info.y = splitBits_[cellIndex];
     record.info.w = frontBits_[cellIndex];
   }
   frame->sortMs = timer.elapsedMs();

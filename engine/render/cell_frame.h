@@ -4,12 +4,11 @@
 // stage reads. O(points + cells) per frame; no allocation once the buffers
 // have grown.
 //
-// Faces: triangles as they are; a quadrilateral whose warp (engine/geom
-// quadWarp) is at most `planarTolerance` is taken whole, any other is split
-// along its lowest-index diagonal into two triangles, which both of its
-// cells do alike. (DESIGN.md's `none` mode would take a warped quad whole
-// with depths from its bilinear patch; splitting it is the consistent
-// choice of the `faces` mode, used here until the subdivision work.)
+// Faces: triangles as they are. A quadrilateral takes part whole when the
+// eye is on the same side of both halves of its lowest-index diagonal and
+// its projection is convex (depth and scalar then come from the half under
+// each piece vertex: the paper's §4), else as those two triangles; both of
+// its cells decide alike, per frame.
 #pragma once
 
 #include <array>
@@ -40,19 +39,20 @@ class CellFrameBuilder {
   void build(const Camera& camera, int colorMethod, CellFrame* frame);
 
   uint64_t cellCount() const { return cellTypes_.size(); }
-  uint64_t splitQuads() const { return splitQuads_; }
+  // Quads warped beyond planarTolerance (statistics).
+  uint64_t warpedQuads() const { return warpedQuads_; }
 
  private:
   std::vector<Vec3> points_;
   std::vector<double> scalar_;
   std::vector<CellType> cellTypes_;
   std::vector<std::array<uint32_t, 8>> cellPoints_;
-  std::vector<glsl::uvec4> staticInfo_;   // x, y, z of CellRecord::info
+  std::vector<glsl::uvec4> staticInfo_;   // x: vertex count, y: quad faces, z: diagonal bits
   std::vector<uint32_t> planeOffsets_;     // per cell, into planes_; cellCount + 1 entries
   std::vector<glm::dvec4> planes_;         // per face used: outward normal n and n . a
-  uint64_t splitQuads_ = 0;
+  uint64_t warpedQuads_ = 0;
   std::vector<float> depths_;
-  std::vector<uint32_t> order_, frontBits_;
+  std::vector<uint32_t> order_, frontBits_, splitBits_;
   CentroidSorter sorter_;
 };
 

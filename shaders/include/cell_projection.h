@@ -246,8 +246,28 @@ CELLPROJ_FN Polygon2 facePolygon(CellGeometry cell, ProjectionParams params, ive
   return polygon;
 }
 
-CELLPROJ_FN ProjectedVertex genericPieceVertex(CellGeometry cell, ProjectionParams params, vec2 ndc, ivec4 front,
-                                               ivec4 back) {
+// The triangle of a face that carries depth and scalar at `ndc`: the face
+// itself for a triangle; for a quadrilateral taken whole (corners with its
+// diagonal from x to z, decodeCellFaces), the half (x, y, z) or (x, z, w) on
+// whose side of the projected diagonal the point lies. This is the paper's
+// §4 approximation of a non-planar face (exact for a planar one), the same
+// for both cells of the face.
+CELLPROJ_FN ivec3 carrierTriangle(CellGeometry cell, ProjectionParams params, ivec4 face, vec2 ndc) {
+  if (face.w < 0) return ivec3(face.x, face.y, face.z);
+  vec2 a = projectToNdc(params, cell.points[face.x]);
+  vec2 c = projectToNdc(params, cell.points[face.z]);
+  vec2 b = projectToNdc(params, cell.points[face.y]);
+  vec2 ac = c - a;
+  float sideOfB = ac.x * (b.y - a.y) - ac.y * (b.x - a.x);
+  float sideOfPoint = ac.x * (ndc.y - a.y) - ac.y * (ndc.x - a.x);
+  if (sideOfB * sideOfPoint >= 0.0f) return ivec3(face.x, face.y, face.z);
+  return ivec3(face.x, face.z, face.w);
+}
+
+CELLPROJ_FN ProjectedVertex genericPieceVertex(CellGeometry cell, ProjectionParams params, vec2 ndc, ivec4 frontFace,
+                                               ivec4 backFace) {
+  ivec3 front = carrierTriangle(cell, params, frontFace, ndc);
+  ivec3 back = carrierTriangle(cell, params, backFace, ndc);
   return pieceVertex(params, ndc, cell.points[front.x], cell.points[front.y], cell.points[front.z],
                      vec3(cell.scalars[front.x], cell.scalars[front.y], cell.scalars[front.z]), cell.points[back.x],
                      cell.points[back.y], cell.points[back.z],

@@ -15,7 +15,8 @@ struct CellRecord {
   uvec4 pointsHigh;  // local vertices 4-7 (unused ones 0)
   uvec4 info;        // x: vertex count (4 tetra, 5 pyramid, 6 wedge, 8 hexahedron)
                      // y: bit f: quad face f is split into two triangles
-                     // z: bit f: its diagonal runs from face vertex 1 to 3 (else 0 to 2)
+                     // z: bit f: quad face f's lowest-index diagonal runs from face
+                     //    vertex 1 to 3 (else 0 to 2), split or not
                      // w: front bits, one per face taken whole or per half of a split
                      //    quad, in face order (bit set: the eye is outside)
 };
@@ -69,8 +70,11 @@ CELLPROJ_FN CellFaces decodeCellFaces(uvec4 info) {
     if (f >= faceCount) break;
     ivec4 face = zooFace(info.x, f);
     bool split = face.w >= 0 && ((info.y >> uint(f)) & 1u) != 0u;
+    bool oneThree = face.w >= 0 && ((info.z >> uint(f)) & 1u) != 0u;
     if (!split) {
-      faces.corners[faces.count] = face;
+      // Whole: rotated so that its diagonal runs from corner x to corner z
+      // (carrierTriangle, cell_projection.h); the orientation is kept.
+      faces.corners[faces.count] = oneThree ? ivec4(face.y, face.z, face.w, face.x) : face;
       faces.count += 1;
     } else if (((info.z >> uint(f)) & 1u) != 0u) {
       faces.corners[faces.count] = ivec4(face.y, face.z, face.w, -1);
