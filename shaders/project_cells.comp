@@ -35,8 +35,12 @@ uint outputBase;
 uint outputWritten;
 ProjectionParams projection;
 
-// overlayTetra's hook; tetrahedra are project_tetra.comp's.
-ProjectedVertex prepareTetraVertex(ProjectedVertex v) { return v; }
+// Each distinct piece vertex is coloured once; emitTriangle only stores.
+ProjectedVertex preparePieceVertex(ProjectedVertex v) {
+  PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
+  v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+  return v;
+}
 
 void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
   uint slot = outputBase + outputWritten;
@@ -45,13 +49,9 @@ void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
     atomicAdd(droppedTriangles, 1u);
     return;
   }
-  ProjectedVertex corners[3] = ProjectedVertex[3](a, b, c);
-  for (int k = 0; k < 3; ++k) {
-    ProjectedVertex v = corners[k];
-    PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
-    v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
-    vertices[3u * slot + uint(k)] = v;
-  }
+  vertices[3u * slot] = a;
+  vertices[3u * slot + 1u] = b;
+  vertices[3u * slot + 2u] = c;
 }
 
 #include "cell_overlay.h"

@@ -36,7 +36,7 @@ ProjectionParams projection;
 
 // Each distinct vertex is coloured once (overlayTetra calls this 5 times a
 // tetrahedron); emitTriangle only stores.
-ProjectedVertex prepareTetraVertex(ProjectedVertex v) {
+ProjectedVertex preparePieceVertex(ProjectedVertex v) {
   PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
   v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
   return v;

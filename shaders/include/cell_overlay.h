@@ -6,8 +6,8 @@
 //
 // GLSL: the shader defines
 //   void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c)
-//   ProjectedVertex prepareTetraVertex(ProjectedVertex v)  (overlayTetra's
-//     hook, called once per distinct vertex; e.g. to colour it)
+//   ProjectedVertex preparePieceVertex(ProjectedVertex v)  (called once per
+//     distinct piece vertex before it is emitted; the shaders colour it)
 // after including cell_projection.h and before including this file.
 // C++: triangles go to the thread-local vector triangleSink (if set); the
 // twin helper projectCellOnCpu below sets it.
@@ -21,7 +21,7 @@
 #include <vector>
 namespace cellproj::glsl {
 inline thread_local std::vector<ProjectedVertex>* triangleSink = nullptr;
-inline ProjectedVertex prepareTetraVertex(ProjectedVertex v) { return v; }
+inline ProjectedVertex preparePieceVertex(ProjectedVertex v) { return v; }
 inline void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
   if (!triangleSink) return;
   triangleSink->push_back(a);
@@ -57,11 +57,14 @@ CELLPROJ_FN ivec2 overlayCell(ProjectionParams params, CellGeometry cell, CellFa
         triangles += piece.count - 2;
         continue;
       }
-      ProjectedVertex first = genericPieceVertex(cell, params, piece.points[0], faces.corners[f], faces.corners[b]);
-      ProjectedVertex previous = genericPieceVertex(cell, params, piece.points[1], faces.corners[f], faces.corners[b]);
+      ProjectedVertex first =
+          preparePieceVertex(genericPieceVertex(cell, params, piece.points[0], faces.corners[f], faces.corners[b]));
+      ProjectedVertex previous =
+          preparePieceVertex(genericPieceVertex(cell, params, piece.points[1], faces.corners[f], faces.corners[b]));
       for (int k = 2; k < kMaxPolygon; ++k) {
         if (k >= piece.count) break;
-        ProjectedVertex current = genericPieceVertex(cell, params, piece.points[k], faces.corners[f], faces.corners[b]);
+        ProjectedVertex current =
+            preparePieceVertex(genericPieceVertex(cell, params, piece.points[k], faces.corners[f], faces.corners[b]));
         if (triangles < maxTriangles) emitTriangle(first, previous, current);
         triangles += 1;
         previous = current;
@@ -91,7 +94,7 @@ CELLPROJ_FN int tetraFaceOpposite(int v) {
 CELLPROJ_FN bool faceHas(ivec4 face, int v) { return face.x == v || face.y == v || face.z == v; }
 
 // A tetrahedron has at most 5 distinct piece vertices: its 4 vertices and
-// the thick vertex. Each is made once and handed to prepareTetraVertex()
+// the thick vertex. Each is made once and handed to preparePieceVertex()
 // once (the shader colours it there), then the triangles are emitted from
 // them. A cell vertex on the outline is a profile vertex (zero thickness):
 // any front and back face through it give it the same surfaces; the class-1
@@ -110,13 +113,13 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
     ivec4 side = zooFace(4u, tetraFaceOpposite(face.z));  // through face.x, face.y and the apex
     ivec4 front = fronts == 1 ? face : side;
     ivec4 back = fronts == 1 ? side : face;
-    ProjectedVertex thick = prepareTetraVertex(
+    ProjectedVertex thick = preparePieceVertex(
         genericPieceVertex(cell, params, projectToNdc(params, cell.points[apex]), front, back));
-    ProjectedVertex corner0 = prepareTetraVertex(
+    ProjectedVertex corner0 = preparePieceVertex(
         genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.x]), front, back));
-    ProjectedVertex corner1 = prepareTetraVertex(
+    ProjectedVertex corner1 = preparePieceVertex(
         genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.y]), front, back));
-    ProjectedVertex corner2 = prepareTetraVertex(
+    ProjectedVertex corner2 = preparePieceVertex(
         genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.z]), face, face));
     emitTriangle(thick, corner0, corner1);
     emitTriangle(thick, corner1, corner2);
@@ -159,11 +162,11 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   float denominator = pq.x * rs.y - pq.y * rs.x;
   float t = denominator != 0.0f ? ((R.x - P.x) * rs.y - (R.y - P.y) * rs.x) / denominator : 0.5f;
   // The thick vertex lies in both front faces and both back faces.
-  ProjectedVertex thick = prepareTetraVertex(genericPieceVertex(cell, params, P + clamp(t, 0.0f, 1.0f) * pq, front0, back0));
-  ProjectedVertex vp = prepareTetraVertex(genericPieceVertex(cell, params, P, front0, front0));
-  ProjectedVertex vq = prepareTetraVertex(genericPieceVertex(cell, params, Q, front0, front0));
-  ProjectedVertex vr = prepareTetraVertex(genericPieceVertex(cell, params, R, front0, front0));
-  ProjectedVertex vs = prepareTetraVertex(genericPieceVertex(cell, params, S, front1, front1));
+  ProjectedVertex thick = preparePieceVertex(genericPieceVertex(cell, params, P + clamp(t, 0.0f, 1.0f) * pq, front0, back0));
+  ProjectedVertex vp = preparePieceVertex(genericPieceVertex(cell, params, P, front0, front0));
+  ProjectedVertex vq = preparePieceVertex(genericPieceVertex(cell, params, Q, front0, front0));
+  ProjectedVertex vr = preparePieceVertex(genericPieceVertex(cell, params, R, front0, front0));
+  ProjectedVertex vs = preparePieceVertex(genericPieceVertex(cell, params, S, front1, front1));
   // Outline (p, r, q, s): each edge lies in one front and one back face.
   emitTriangle(thick, vp, vr);
   emitTriangle(thick, vr, vq);
