@@ -7,6 +7,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
+#include "engine/reference/line_bvh.h"
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
 
@@ -16,48 +17,12 @@ namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
-struct Box {
-  Vec3 lo{kInf}, hi{-kInf};
-  void grow(const Vec3& p) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
-  void grow(const Box& b) {
-    lo = glm::min(lo, b.lo);
-    hi = glm::max(hi, b.hi);
-  }
-};
-
-struct BvhNode {
-  Box box;
-  uint32_t first = 0;  // leaf: first triangle in order; inner: right child (left is next node)
-  uint32_t count = 0;  // 0 for inner nodes
-};
-
 // A hit of the ray's line with an exterior triangle.
 struct ExteriorHit {
   double t;
   uint32_t exteriorIndex;
   bool entering;  // the ray crosses the triangle inwards
 };
-
-// Does the whole line o + t d (any t) meet the box?
-bool lineHitsBox(const Box& box, const Vec3& origin, const Vec3& inverseDirection) {
-  double tNear = -kInf, tFar = kInf;
-  for (int axis = 0; axis < 3; ++axis) {
-    double t0 = (box.lo[axis] - origin[axis]) * inverseDirection[axis];
-    double t1 = (box.hi[axis] - origin[axis]) * inverseDirection[axis];
-    if (std::isnan(t0) || std::isnan(t1)) {
-      // Direction component 0 and the origin on a slab plane: inside iff within.
-      if (origin[axis] < box.lo[axis] || origin[axis] > box.hi[axis]) return false;
-      continue;
-    }
-    if (t0 > t1) std::swap(t0, t1);
-    tNear = std::max(tNear, t0);
-    tFar = std::min(tFar, t1);
-  }
-  return tNear <= tFar;
-}
 
 }  // namespace
 
@@ -69,8 +34,7 @@ struct LinearReference::Impl {
   std::vector<glm::dvec4> linearScalar;
   // Exterior triangles in outward order, as point ids.
   std::vector<std::array<uint32_t, 3>> exteriorTriangles;
-  std::vector<BvhNode> nodes;
-  std::vector<uint32_t> order;  // exterior triangle indices in BVH leaf order
+  LineBvh bvh;  // over exteriorTriangles
 
   // The ray's direction and two unit vectors perpendicular to it: the
   // directions of the symbolic perturbation that breaks ties.
@@ -125,83 +89,26 @@ struct LinearReference::Impl {
   }
 
   void buildBvh() {
-    const size_t n = exteriorTriangles.size();
-    std::vector<Box> boxes(n);
-    std::vector<Vec3> centres(n);
-    for (size_t k = 0; k < n; ++k) {
+    std::vector<Box> boxes(exteriorTriangles.size());
+    for (size_t k = 0; k < boxes.size(); ++k)
       for (uint32_t id : exteriorTriangles[k]) boxes[k].grow(tm.points[id]);
-      centres[k] = (boxes[k].lo + boxes[k].hi) * 0.5;
-    }
-    order.resize(n);
-    for (size_t k = 0; k < n; ++k) order[k] = uint32_t(k);
-    nodes.clear();
-    nodes.reserve(2 * n + 1);
-    struct Task {
-      uint32_t node, begin, end;
-    };
-    std::vector<Task> stack;
-    nodes.push_back({});
-    stack.push_back({0, 0, uint32_t(n)});
-    while (!stack.empty()) {
-      Task task = stack.back();
-      stack.pop_back();
-      Box box, centreBox;
-      for (uint32_t k = task.begin; k < task.end; ++k) {
-        box.grow(boxes[order[k]]);
-        centreBox.grow(centres[order[k]]);
-      }
-      nodes[task.node].box = box;
-      if (task.end - task.begin <= 4) {
-        nodes[task.node].first = task.begin;
-        nodes[task.node].count = task.end - task.begin;
-        continue;
-      }
-      const Vec3 extent = centreBox.hi - centreBox.lo;
-      const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
-      const uint32_t mid = (task.begin + task.end) / 2;
-      std::nth_element(order.begin() + task.begin, order.begin() + mid, order.begin() + task.end,
-                       [&](uint32_t a, uint32_t b) { return centres[a][axis] < centres[b][axis]; });
-      const uint32_t left = uint32_t(nodes.size());
-      nodes.push_back({});
-      const uint32_t right = uint32_t(nodes.size());
-      nodes.push_back({});
-      nodes[task.node].first = right;
-      nodes[task.node].count = 0;
-      (void)left;
-      stack.push_back({right, mid, task.end});
-      stack.push_back({left, task.begin, mid});
-    }
+    bvh.build(boxes);
   }
 
-  // Children of inner node k: k's left child is stored right after it only
-  // for the root layout above; keep explicit indices instead.
+  // Every crossing of the ray's line (both sides of the eye) with the
+  // exterior triangles.
   void collectHits(const Ray& ray, std::vector<ExteriorHit>* hits) const {
     hits->clear();
-    if (nodes.empty() || exteriorTriangles.empty()) return;
-    const Vec3 inverse{1.0 / ray.direction.x, 1.0 / ray.direction.y, 1.0 / ray.direction.z};
     const RayFrame frame(ray.direction);
-    uint32_t stack[128];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const BvhNode& node = nodes[stack[--top]];
-      if (!lineHitsBox(node.box, ray.origin, inverse)) continue;
-      if (node.count == 0) {
-        stack[top++] = node.first;      // right
-        stack[top++] = node.first - 1;  // left was pushed just before right
-        continue;
-      }
-      for (uint32_t k = node.first; k < node.first + node.count; ++k) {
-        const uint32_t index = order[k];
-        const auto& tri = exteriorTriangles[index];
-        const Vec3 p[3] = {tm.points[tri[0]] - ray.origin, tm.points[tri[1]] - ray.origin, tm.points[tri[2]] - ray.origin};
-        const int crossing = pierce(frame, p, tri.data());
-        if (crossing == 0) continue;
-        double t = planeT(ray.direction, p[0], p[1], p[2]);
-        if (std::isnan(t)) continue;
-        hits->push_back({t, index, crossing < 0});
-      }
-    }
+    bvh.visitLine(ray.origin, ray.direction, [&](uint32_t index) {
+      const auto& tri = exteriorTriangles[index];
+      const Vec3 p[3] = {tm.points[tri[0]] - ray.origin, tm.points[tri[1]] - ray.origin, tm.points[tri[2]] - ray.origin};
+      const int crossing = pierce(frame, p, tri.data());
+      if (crossing == 0) return;
+      const double t = planeT(ray.direction, p[0], p[1], p[2]);
+      if (std::isnan(t)) return;
+      hits->push_back({t, index, crossing < 0});
+    });
     std::sort(hits->begin(), hits->end(), [](const ExteriorHit& a, const ExteriorHit& b) {
       return a.t < b.t || (a.t == b.t && a.entering < b.entering);
     });

@@ -56,6 +56,7 @@
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
 #include "engine/mesh/topology.h"
+#include "engine/reference/line_bvh.h"
 
 namespace cellproj {
 
@@ -83,12 +84,10 @@ double sq(double x) { return x * x; }
 struct RayContext {
   Vec3 o, d;  // origin, unit direction
   Vec3 u, w;  // unit vectors perpendicular to d: projection axes and the perturbation directions
-  Vec3 inverse;
   explicit RayContext(const Ray& ray) : o(ray.origin), d(ray.direction) {
     const Vec3 axis = std::abs(d.x) < 0.5 ? Vec3{1, 0, 0} : (std::abs(d.y) < 0.5 ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
     u = glm::normalize(glm::cross(d, axis));
     w = glm::cross(d, u);
-    inverse = Vec3{1.0 / d.x, 1.0 / d.y, 1.0 / d.z};
   }
 };
 
@@ -418,42 +417,7 @@ bool invert(const CellMap& m, const Vec3& target, Vec3* xi) {
   return r2 <= 1e6 * tolerance2;
 }
 
-// ---------------------------------------------------------------- BVH
-
-struct Box {
-  Vec3 lo{kInf}, hi{-kInf};
-  void grow(const Vec3& p) {
-    lo = glm::min(lo, p);
-    hi = glm::max(hi, p);
-  }
-  void grow(const Box& b) {
-    lo = glm::min(lo, b.lo);
-    hi = glm::max(hi, b.hi);
-  }
-};
-
-struct BvhNode {
-  Box box;
-  uint32_t first = 0;  // leaf: first item in order; inner: right child (the left child is right - 1)
-  uint32_t count = 0;  // 0 for inner nodes
-};
-
-// Does the whole line o + t d (any t) meet the box?
-bool lineHitsBox(const Box& box, const Vec3& origin, const Vec3& inverseDirection) {
-  double tNear = -kInf, tFar = kInf;
-  for (int axis = 0; axis < 3; ++axis) {
-    double t0 = (box.lo[axis] - origin[axis]) * inverseDirection[axis];
-    double t1 = (box.hi[axis] - origin[axis]) * inverseDirection[axis];
-    if (std::isnan(t0) || std::isnan(t1)) {
-      if (origin[axis] < box.lo[axis] || origin[axis] > box.hi[axis]) return false;
-      continue;
-    }
-    if (t0 > t1) std::swap(t0, t1);
-    tNear = std::max(tNear, t0);
-    tFar = std::min(tFar, t1);
-  }
-  return tNear <= tFar;
-}
+// ---------------------------------------------------------------- BVH (line_bvh.h)
 
 // A crossing of the ray's line with an exterior face, from the cell's side.
 struct BoundaryHit {
@@ -529,8 +493,7 @@ struct TrilinearReference::Impl {
   std::vector<Slot> slots;
 
   std::vector<uint32_t> boundarySlots;  // slots of faces with one cell, or three and more
-  std::vector<BvhNode> nodes;
-  std::vector<uint32_t> order;  // boundarySlots indices in BVH leaf order
+  LineBvh bvh;  // over boundarySlots
 
   // ------------------------------------------------------------ construction
 
@@ -610,52 +573,12 @@ struct TrilinearReference::Impl {
   }
 
   void buildBvh() {
-    const size_t n = boundarySlots.size();
-    std::vector<Box> boxes(n);
-    std::vector<Vec3> centres(n);
-    for (size_t k = 0; k < n; ++k) {
+    std::vector<Box> boxes(boundarySlots.size());
+    for (size_t k = 0; k < boxes.size(); ++k) {
       const Face& face = faces[slots[boundarySlots[k]].face];
       for (int v = 0; v < face.count; ++v) boxes[k].grow(points[face.ids[v]]);
-      centres[k] = (boxes[k].lo + boxes[k].hi) * 0.5;
     }
-    order.resize(n);
-    for (size_t k = 0; k < n; ++k) order[k] = uint32_t(k);
-    nodes.clear();
-    nodes.reserve(2 * n + 1);
-    struct Task {
-      uint32_t node, begin, end;
-    };
-    std::vector<Task> stack;
-    nodes.push_back({});
-    stack.push_back({0, 0, uint32_t(n)});
-    while (!stack.empty()) {
-      const Task task = stack.back();
-      stack.pop_back();
-      Box box, centreBox;
-      for (uint32_t k = task.begin; k < task.end; ++k) {
-        box.grow(boxes[order[k]]);
-        centreBox.grow(centres[order[k]]);
-      }
-      nodes[task.node].box = box;
-      if (task.end - task.begin <= 4) {
-        nodes[task.node].first = task.begin;
-        nodes[task.node].count = task.end - task.begin;
-        continue;
-      }
-      const Vec3 extent = centreBox.hi - centreBox.lo;
-      const int axis = extent.x >= extent.y && extent.x >= extent.z ? 0 : (extent.y >= extent.z ? 1 : 2);
-      const uint32_t mid = (task.begin + task.end) / 2;
-      std::nth_element(order.begin() + task.begin, order.begin() + mid, order.begin() + task.end,
-                       [&](uint32_t a, uint32_t b) { return centres[a][axis] < centres[b][axis]; });
-      const uint32_t left = uint32_t(nodes.size());
-      nodes.push_back({});
-      const uint32_t right = uint32_t(nodes.size());
-      nodes.push_back({});
-      nodes[task.node].first = right;
-      nodes[task.node].count = 0;
-      stack.push_back({right, mid, task.end});
-      stack.push_back({left, task.begin, mid});
-    }
+    bvh.build(boxes);
   }
 
   // ------------------------------------------------------------ geometry queries
@@ -733,26 +656,13 @@ struct TrilinearReference::Impl {
   // before entering at equal t).
   void collectBoundaryHits(const RayContext& ray, std::vector<BoundaryHit>* hits) const {
     hits->clear();
-    if (nodes.empty() || boundarySlots.empty()) return;
-    uint32_t stack[128];
-    int top = 0;
-    stack[top++] = 0;
-    while (top > 0) {
-      const BvhNode& node = nodes[stack[--top]];
-      if (!lineHitsBox(node.box, ray.o, ray.inverse)) continue;
-      if (node.count == 0) {
-        stack[top++] = node.first;
-        stack[top++] = node.first - 1;
-        continue;
-      }
-      for (uint32_t k = node.first; k < node.first + node.count; ++k) {
-        const uint32_t slotIndex = boundarySlots[order[k]];
-        const Slot& slot = slots[slotIndex];
-        FaceHit found[2];
-        const int n = faceHits(slot.face, ray, found);
-        for (int h = 0; h < n; ++h) hits->push_back({found[h], slotIndex, found[h].dir * slot.orient < 0});
-      }
-    }
+    bvh.visitLine(ray.o, ray.d, [&](uint32_t item) {
+      const uint32_t slotIndex = boundarySlots[item];
+      const Slot& slot = slots[slotIndex];
+      FaceHit found[2];
+      const int n = faceHits(slot.face, ray, found);
+      for (int h = 0; h < n; ++h) hits->push_back({found[h], slotIndex, found[h].dir * slot.orient < 0});
+    });
     std::sort(hits->begin(), hits->end(), [](const BoundaryHit& a, const BoundaryHit& b) {
       return a.hit.t < b.hit.t || (a.hit.t == b.hit.t && a.entering < b.entering);
     });
