@@ -24,6 +24,22 @@ void checkRenderSettings(const Scene& scene) {
     notImplemented(scene, "render.color", scene.color, "average, pixel-exp, thick-exact");
 }
 
+Mesh tetrahedralize(const Mesh& mesh) {
+  const TetMesh tetMesh = buildTetMesh(mesh);
+  Mesh out;
+  out.points = tetMesh.points;
+  out.pointFields = mesh.pointFields;
+  out.cellTypes.assign(tetMesh.tets.size(), CellType::Tetra);
+  out.connectivity.reserve(tetMesh.tets.size() * 4);
+  out.cellOffsets.reserve(tetMesh.tets.size() + 1);
+  for (const auto& tet : tetMesh.tets) {
+    out.connectivity.insert(out.connectivity.end(), tet.begin(), tet.end());
+    out.cellOffsets.push_back(uint32_t(out.connectivity.size()));
+  }
+  out.sourceCells = tetMesh.parentCells;
+  return out;
+}
+
 RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   checkRenderSettings(scene);
   RenderSetup setup;
@@ -36,19 +52,8 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   const std::vector<double> scalar = sceneScalar(scene, sceneMesh);
   if (scene.subdivide == "none") {
     setup.renderMesh = sceneMesh;
-  } else if (scene.subdivide == "tets") {
-    // Every cell split by the one split table: the `linear` truth's cells.
-    const TetMesh tetMesh = buildTetMesh(sceneMesh);
-    setup.renderMesh.points = tetMesh.points;
-    setup.renderMesh.cellTypes.assign(tetMesh.tets.size(), CellType::Tetra);
-    setup.renderMesh.connectivity.reserve(tetMesh.tets.size() * 4);
-    setup.renderMesh.cellOffsets.reserve(tetMesh.tets.size() + 1);
-    for (size_t tet = 0; tet < tetMesh.tets.size(); ++tet) {
-      setup.renderMesh.connectivity.insert(setup.renderMesh.connectivity.end(), tetMesh.tets[tet].begin(),
-                                           tetMesh.tets[tet].end());
-      setup.renderMesh.cellOffsets.push_back(uint32_t(setup.renderMesh.connectivity.size()));
-    }
-    setup.renderMesh.sourceCells = tetMesh.parentCells;
+  } else {
+    setup.renderMesh = tetrahedralize(sceneMesh);
   }
   setup.scalar = scalar;
   return setup;

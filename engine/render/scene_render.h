@@ -20,6 +20,10 @@ struct RenderSetup {
   int colorMethod = 0;          // glsl::kColor*
 };
 
+// Every cell of `mesh` as the tetrahedra of the one split table (the
+// `linear` truth's cells), sourceCells naming each tetrahedron's cell.
+Mesh tetrahedralize(const Mesh& mesh);
+
 // InputError for [render] settings this version does not implement
 // (cheap: call it before loading the mesh).
 void checkRenderSettings(const Scene& scene);

@@ -9,6 +9,7 @@
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
 #include "engine/render/cpu_twin.h"
+#include "engine/render/scene_render.h"
 
 namespace cellproj {
 namespace {
@@ -41,13 +42,6 @@ Image referenceImage(const Mesh& mesh, const std::vector<double>& scalar, const 
       {}, nullptr);
 }
 
-Mesh tetrahedralized(const Mesh& mesh) {
-  const TetMesh tm = buildTetMesh(mesh);
-  Mesh out;
-  out.points = tm.points;
-  for (size_t t = 0; t < tm.tets.size(); ++t) out.addCell(CellType::Tetra, tm.tets[t], tm.parentCells[t]);
-  return out;
-}
 
 struct Errors {
   double mean = 0, max = 0;
@@ -94,7 +88,7 @@ TEST(FrameTwin, ConstantCellsAreExactWithPixelExpAndThickExact) {
   const Image truth = referenceImage(box.mesh, scalar, camera, tf.cpu);
   for (int method : {g::kColorPixelExp, g::kColorThickExact}) {
     for (bool tets : {false, true}) {
-      const Mesh mesh = tets ? tetrahedralized(box.mesh) : box.mesh;
+      const Mesh mesh = tets ? tetrahedralize(box.mesh) : box.mesh;
       const Errors e = compare(twinImage(mesh, scalar, camera, tf.gpu, method), truth);
       std::printf("method %d tets %d: mean %.2e max %.2e\n", method, int(tets), e.mean, e.max);
       EXPECT_LT(e.mean, 1e-3) << method << " tets " << tets;
@@ -136,7 +130,7 @@ TEST(FrameTwin, LinearFieldPerspectiveErrorsAreSmall) {
   const Camera camera = obliqueCamera();
   const Image truth = referenceImage(box.mesh, scalar, camera, tf.cpu);
   for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
-    const Errors e = compare(twinImage(tetrahedralized(box.mesh), scalar, camera, tf.gpu, method), truth);
+    const Errors e = compare(twinImage(tetrahedralize(box.mesh), scalar, camera, tf.gpu, method), truth);
     RecordProperty("method" + std::to_string(method) + "_mean", std::to_string(e.mean));
     std::printf("method %d: mean %.2e max %.2e\n", method, e.mean, e.max);
     EXPECT_LT(e.mean, 0.02) << method;

@@ -10,6 +10,7 @@
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
 #include "engine/render/cpu_twin.h"
+#include "engine/render/scene_render.h"
 #include "engine/render/gpu_renderer.h"
 #include "gpu/gpu_test_support.h"
 
@@ -35,13 +36,6 @@ Camera obliqueCamera() {
   return camera;
 }
 
-Mesh tetrahedralized(const Mesh& mesh) {
-  const TetMesh tm = buildTetMesh(mesh);
-  Mesh out;
-  out.points = tm.points;
-  for (size_t t = 0; t < tm.tets.size(); ++t) out.addCell(CellType::Tetra, tm.tets[t], tm.parentCells[t]);
-  return out;
-}
 
 struct Errors {
   double mean = 0, max = 0;
@@ -87,7 +81,7 @@ TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {
   const Camera camera = obliqueCamera();
   const Image truth = referenceImage(box.mesh, scalar, camera, constantRows());
   for (bool tets : {false, true}) {
-    const Mesh mesh = tets ? tetrahedralized(box.mesh) : box.mesh;
+    const Mesh mesh = tets ? tetrahedralize(box.mesh) : box.mesh;
     GpuRenderer renderer(context(), mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width,
                          camera.height);
     for (int method : {g::kColorPixelExp, g::kColorThickExact}) {
@@ -109,7 +103,7 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
   const LoadedMesh box = makeBox(params);
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const g::TransferTable table = makeTransferTable(rampRows(), "test");
-  const Mesh tets = tetrahedralized(box.mesh);
+  const Mesh tets = tetrahedralize(box.mesh);
   for (bool ortho : {false, true})
     for (const Mesh* mesh : {&box.mesh, &tets}) {
       Camera camera = obliqueCamera();
@@ -142,7 +136,7 @@ TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const Camera camera = obliqueCamera();
   const Image truth = referenceImage(box.mesh, scalar, camera, rampRows());
-  const Mesh tets = tetrahedralized(box.mesh);
+  const Mesh tets = tetrahedralize(box.mesh);
   GpuRenderer renderer(context(), tets, scalar, makeTransferTable(rampRows(), "test"), camera.width, camera.height);
   // Stated per method (measured on this scene: average 7e-3, pixel-exp
   // 7e-4, thick-exact 4e-4 mean absolute error).
