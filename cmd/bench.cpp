@@ -81,11 +81,11 @@ int runBench(const std::vector<std::string>& args) {
   if (scenePath.empty()) throw InputError(command, "command line", "bench needs a SCENE.toml");
   const Scene scene = loadScene(scenePath, overrides);
   checkRenderSettings(scene);
-  SceneMesh sceneMesh = prepareSceneMesh(scene, false);
-  RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   gpu::ContextOptions options;
   options.deviceName = device;
   gpu::Context context(options);
+  SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height);
 

@@ -23,12 +23,14 @@ namespace {
 int renderOnGpu(const Scene& scene, const std::string& output, const std::string& device) {
   checkRenderSettings(scene);
   Timer timer;
-  SceneMesh sceneMesh = prepareSceneMesh(scene, false);
-  std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
-  RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  // The device first: a --device that matches nothing is bad input, told
+  // before any work.
   gpu::ContextOptions options;
   options.deviceName = device;
   gpu::Context context(options);
+  SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
+  RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height);
   GpuFrameStats stats;

@@ -153,6 +153,9 @@ TEST(CellprojRender, BadCommandLines) {
                  "key render.subdivide: 'faces' is not implemented yet on the GPU path");
   expectBadInput("render " + scene + " --reference linear -o /tmp/x.jpg", "output must end in .exr or .png");
   expectBadInput("render " + scene + " --set render.sort=bogus --reference -o /tmp/x.png", "unknown value 'bogus'");
+  expectBadInput("render " + scene + " --device no-such-device -o /tmp/x.png",
+                 "--device: no usable Vulkan device matches \"no-such-device\"");
+  expectBadInput("bench " + scene + " --frames 0", "--frames needs 1 to 100000");
 }
 
 }  // namespace
