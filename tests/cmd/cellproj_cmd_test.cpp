@@ -61,6 +61,13 @@ void expectBadInput(const std::string& arguments, const std::string& message) {
   EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
 }
 
+TEST(CellprojBadInput, UnsupportedFormatsAreNamed) {
+  expectBadInput("check " + cellproj::testing::dataPath("disk_out_ref_exodus/disk_out_ref.ex2"),
+                 "byte 0: a netCDF file (Exodus II?): not supported yet");
+  expectBadInput("check " + cellproj::testing::dataPath("globe_silo/globe.silo"), "byte 0: an HDF5 file");
+  expectBadInput("check " + cellproj::testing::dataPath("z1plt_silo/z1plt.silo"), "byte 0: a PDB file (Silo)");
+}
+
 TEST(CellprojBadInput, MissingFile) { expectBadInput("check /nonexistent/mesh.vtk", "/nonexistent/mesh.vtk: cannot open"); }
 
 TEST(CellprojBadInput, TruncatedFile) {
