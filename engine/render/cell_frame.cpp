@@ -3,14 +3,13 @@
 #include <cmath>
 
 #include "engine/core/timer.h"
-#include "engine/geom/geom.h"
 
 namespace cellproj {
 
 static_assert(sizeof(glsl::FrameConstants) == 32, "FrameConstants is 32 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 
-CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, double planarTolerance)
+CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar)
     : points_(mesh.points), scalar_(std::move(scalar)), cellTypes_(mesh.cellTypes) {
   const size_t cellCount = mesh.cellCount();
   cellPoints_.resize(cellCount);
@@ -52,7 +51,6 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
         addPlane(v0, v2, v3);
       }
       ++quad;
-      if (quadWarp(points_[v0], points_[v1], points_[v2], points_[v3]) > planarTolerance) ++warpedQuads_;
     }
     staticInfo_[cellIndex] = glsl::uvec4(zt.vertexCount, quadBits, diagonalBits, 0u);
     planeOffsets_[cellIndex + 1] = uint32_t(planes_.size());

@@ -34,13 +34,11 @@ struct CellFrame {
 class CellFrameBuilder {
  public:
   // scalar: per point of mesh.
-  CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, double planarTolerance = 1e-3);
+  CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar);
 
   void build(const Camera& camera, int colorMethod, CellFrame* frame);
 
   uint64_t cellCount() const { return cellTypes_.size(); }
-  // Quads warped beyond planarTolerance (statistics).
-  uint64_t warpedQuads() const { return warpedQuads_; }
 
  private:
   std::vector<Vec3> points_;
@@ -50,7 +48,6 @@ class CellFrameBuilder {
   std::vector<glsl::uvec4> staticInfo_;   // x: vertex count, y: quad faces, z: diagonal bits
   std::vector<uint32_t> planeOffsets_;     // per cell, into planes_; cellCount + 1 entries
   std::vector<glm::dvec4> planes_;         // per face used: outward normal n and n . a
-  uint64_t warpedQuads_ = 0;
   std::vector<float> depths_;
   std::vector<uint32_t> order_, frontBits_, splitBits_;
   CentroidSorter sorter_;

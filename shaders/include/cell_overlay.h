@@ -91,8 +91,6 @@ CELLPROJ_FN int tetraFaceOpposite(int v) {
   return 3;
 }
 
-CELLPROJ_FN bool faceHas(ivec4 face, int v) { return face.x == v || face.y == v || face.z == v; }
-
 // A tetrahedron has at most 5 distinct piece vertices: its 4 vertices and
 // the thick vertex. Each is made once and handed to preparePieceVertex()
 // once (the shader colours it there), then the triangles are emitted from
