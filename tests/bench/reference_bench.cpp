@@ -15,7 +15,8 @@ const cellproj::Scene& defaultScene() {
   return scene;
 }
 
-void BM_LinearReferenceTwistedShell(benchmark::State& state) {
+// One render of the shell with `truth` on state.range(0) threads.
+void referenceTwistedShell(benchmark::State& state, const char* truth) {
   const cellproj::Scene& scene = defaultScene();
   const cellproj::LoadedMesh loaded = cellproj::loadSceneMesh(scene);
   cellproj::ReferenceOptions options;
@@ -23,28 +24,17 @@ void BM_LinearReferenceTwistedShell(benchmark::State& state) {
   uint64_t segments = 0;
   for (auto _ : state) {
     cellproj::ReferenceStats stats;
-    cellproj::Image image = cellproj::renderSceneReference(scene, loaded.mesh, "linear", options, &stats);
+    cellproj::Image image = cellproj::renderSceneReference(scene, loaded.mesh, truth, options, &stats);
     benchmark::DoNotOptimize(image.pixels.data());
     segments = stats.segments;
   }
   state.counters["segments"] = double(segments);
 }
+
+void BM_LinearReferenceTwistedShell(benchmark::State& state) { referenceTwistedShell(state, "linear"); }
 BENCHMARK(BM_LinearReferenceTwistedShell)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
 
-void BM_TrilinearReferenceTwistedShell(benchmark::State& state) {
-  const cellproj::Scene& scene = defaultScene();
-  const cellproj::LoadedMesh loaded = cellproj::loadSceneMesh(scene);
-  cellproj::ReferenceOptions options;
-  options.threads = int(state.range(0));
-  uint64_t segments = 0;
-  for (auto _ : state) {
-    cellproj::ReferenceStats stats;
-    cellproj::Image image = cellproj::renderSceneReference(scene, loaded.mesh, "trilinear", options, &stats);
-    benchmark::DoNotOptimize(image.pixels.data());
-    segments = stats.segments;
-  }
-  state.counters["segments"] = double(segments);
-}
+void BM_TrilinearReferenceTwistedShell(benchmark::State& state) { referenceTwistedShell(state, "trilinear"); }
 BENCHMARK(BM_TrilinearReferenceTwistedShell)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(3);
 
 }  // namespace
