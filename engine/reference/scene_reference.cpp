@@ -24,6 +24,13 @@ std::vector<double> sceneScalar(const Scene& scene, const Mesh& mesh) {
   return scalar;
 }
 
+SegmentIntegral transferIntegral(const TransferFunction& transfer) {
+  return [&transfer](double sFront, double sBack, double length) {
+    const SegmentOptics optics = integrateSegment(transfer, sFront, sBack, length);
+    return SegmentColor{optics.rgb.r, optics.rgb.g, optics.rgb.b, optics.alpha};
+  };
+}
+
 Image renderSceneReference(const Scene& scene, const Mesh& mesh, const std::string& truth,
                            const ReferenceOptions& options, ReferenceStats* stats) {
   if (truth != "linear" && truth != "trilinear")
@@ -31,10 +38,7 @@ Image renderSceneReference(const Scene& scene, const Mesh& mesh, const std::stri
   std::vector<std::array<double, 5>> rows;
   for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
   const TransferFunction transfer = TransferFunction::fromRows(rows);
-  const SegmentIntegral integral = [&transfer](double sFront, double sBack, double length) {
-    const SegmentOptics optics = integrateSegment(transfer, sFront, sBack, length);
-    return SegmentColor{optics.rgb.r, optics.rgb.g, optics.rgb.b, optics.alpha};
-  };
+  const SegmentIntegral integral = transferIntegral(transfer);
   if (truth == "trilinear") {
     TrilinearSettings settings;
     settings.breakpoints.assign(transfer.breakpoints().begin(), transfer.breakpoints().end());

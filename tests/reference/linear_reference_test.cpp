@@ -5,44 +5,14 @@
 
 #include "engine/io/generators.h"
 #include "engine/reference/reference.h"
+#include "support/reference_optics.h"
 
 namespace cellproj {
 namespace {
 
-// Constant colour (1, 1, 1) and constant extinction tau: a segment of length
-// l has alpha = 1 - exp(-tau l) and premultiplied colour alpha.
-SegmentIntegral constantOptics(double tau) {
-  return [tau](double, double, double length) {
-    const double alpha = -std::expm1(-tau * length);
-    return SegmentColor{alpha, alpha, alpha, alpha};
-  };
-}
-
-// Emission only where colour = scalar and tau constant, integrated exactly
-// over a linear scalar: red = ∫ s(t) tau e^{-tau t} dt (closed form below),
-// green = the scalar at entry, blue = at exit (for order checks; they are not
-// composited meaningfully beyond one segment, so tests use them per ray).
-SegmentIntegral linearColorOptics(double tau) {
-  return [tau](double sFront, double sBack, double length) {
-    // s(t) = s0 + k t; ∫_0^l (s0 + k t) tau e^{-tau t} dt
-    //      = s0 (1 - e^{-tau l}) + k (1 - e^{-tau l} (1 + tau l)) / tau.
-    const double k = length > 0 ? (sBack - sFront) / length : 0.0;
-    const double e = std::exp(-tau * length);
-    const double red = sFront * (1 - e) + k * (1 - e * (1 + tau * length)) / tau;
-    return SegmentColor{red, 0.0, 0.0, 1 - e};
-  };
-}
-
-Camera orthoCamera(Vec3 eye, Vec3 lookAt, Vec3 up, double height, int pixels) {
-  Camera camera;
-  camera.eye = eye;
-  camera.lookAt = lookAt;
-  camera.up = up;
-  camera.ortho = true;
-  camera.orthoHeight = height;
-  camera.width = camera.height = pixels;
-  return camera;
-}
+using testing::constantOptics;
+using testing::linearColorOptics;
+using testing::orthoCamera;
 
 LoadedMesh box(std::array<int64_t, 3> cells, bool tets, std::array<double, 3> gradient = {1, 0, 0}) {
   BoxParams params;

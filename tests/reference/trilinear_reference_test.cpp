@@ -19,49 +19,17 @@
 #include "engine/optics/segment_integral.h"
 #include "engine/reference/reference.h"
 #include "engine/reference/scene_reference.h"
+#include "support/reference_optics.h"
 
 namespace cellproj {
 namespace {
 
-// Constant colour 1 and extinction tau: alpha = 1 - exp(-tau l).
-SegmentIntegral constantOptics(double tau) {
-  return [tau](double, double, double length) {
-    const double alpha = -std::expm1(-tau * length);
-    return SegmentColor{alpha, alpha, alpha, alpha};
-  };
-}
-
-// Colour = scalar, constant tau, exact for a linear scalar:
-// red = s0 (1 - e^{-tau l}) + k (1 - e^{-tau l}(1 + tau l)) / tau.
-SegmentIntegral linearColorOptics(double tau) {
-  return [tau](double sFront, double sBack, double length) {
-    const double k = length > 0 ? (sBack - sFront) / length : 0.0;
-    const double e = std::exp(-tau * length);
-    const double red = sFront * (1 - e) + k * (1 - e * (1 + tau * length)) / tau;
-    return SegmentColor{red, 0.0, 0.0, 1 - e};
-  };
-}
-
-SegmentIntegral transferOptics(const TransferFunction& transfer) {
-  return [&transfer](double sFront, double sBack, double length) {
-    const SegmentOptics optics = integrateSegment(transfer, sFront, sBack, length);
-    return SegmentColor{optics.rgb.r, optics.rgb.g, optics.rgb.b, optics.alpha};
-  };
-}
+using testing::constantOptics;
+using testing::linearColorOptics;
+using testing::orthoCamera;
 
 std::vector<double> breakpointsOf(const TransferFunction& transfer) {
   return {transfer.breakpoints().begin(), transfer.breakpoints().end()};
-}
-
-Camera orthoCamera(Vec3 eye, Vec3 lookAt, Vec3 up, double height, int pixels) {
-  Camera camera;
-  camera.eye = eye;
-  camera.lookAt = lookAt;
-  camera.up = up;
-  camera.ortho = true;
-  camera.orthoHeight = height;
-  camera.width = camera.height = pixels;
-  return camera;
 }
 
 Camera perspectiveCamera(Vec3 eye, Vec3 lookAt, double fov, int width, int height) {
@@ -225,9 +193,9 @@ TEST(TrilinearReference, PlanarBoxLinearFieldMatchesLinearTruth) {
   for (const Camera& camera : cameras) {
     ReferenceStats stats;
     TrilinearStats details;
-    const Image expected = linear.render(camera, transferOptics(transfer), {}, nullptr);
-    const Image image = trilinear.render(camera, transferOptics(transfer), {}, &stats, &details);
-    const Image blindImage = blind.render(camera, transferOptics(transfer), {}, nullptr);
+    const Image expected = linear.render(camera, transferIntegral(transfer), {}, nullptr);
+    const Image image = trilinear.render(camera, transferIntegral(transfer), {}, &stats, &details);
+    const Image blindImage = blind.render(camera, transferIntegral(transfer), {}, nullptr);
     int covered = 0;
     EXPECT_LT(maxDifference(image, expected, &covered), 1e-6) << camera.ortho;
     EXPECT_LT(maxDifference(blindImage, expected), 1e-6) << camera.ortho;
@@ -431,8 +399,8 @@ TEST(TrilinearReference, UnitCubeTrilinearFieldThroughTransferFunction) {
   TrilinearReference informed(cube.mesh, cube.scalar, settings);
   TrilinearReference blind(cube.mesh, cube.scalar);
   const Camera camera = perspectiveCamera({2.3, 2.1, 2.0}, {0.5, 0.5, 0.5}, 36, 16, 16);
-  const Image a = informed.render(camera, transferOptics(transfer), {}, nullptr);
-  const Image b = blind.render(camera, transferOptics(transfer), {}, nullptr);
+  const Image a = informed.render(camera, transferIntegral(transfer), {}, nullptr);
+  const Image b = blind.render(camera, transferIntegral(transfer), {}, nullptr);
   const CameraFrame frame = cameraFrame(camera);
   for (int y = 0; y < camera.height; ++y)
     for (int x = 0; x < camera.width; ++x) {
@@ -804,9 +772,9 @@ TEST(TrilinearReference, QuadratureToleranceOnATwistedShell) {
   TrilinearStats a, b;
   ReferenceStats stats;
   const Image coarse =
-      TrilinearReference(mesh.mesh, field(mesh), normal).render(camera, transferOptics(transfer), {}, &stats, &a);
+      TrilinearReference(mesh.mesh, field(mesh), normal).render(camera, transferIntegral(transfer), {}, &stats, &a);
   const Image precise =
-      TrilinearReference(mesh.mesh, field(mesh), fine).render(camera, transferOptics(transfer), {}, nullptr, &b);
+      TrilinearReference(mesh.mesh, field(mesh), fine).render(camera, transferIntegral(transfer), {}, nullptr, &b);
   int covered = 0;
   EXPECT_LT(maxDifference(coarse, precise, &covered), 1e-6);
   EXPECT_GT(covered, 150);
@@ -832,7 +800,7 @@ TEST(TrilinearReference, DISABLED_TwistedShellSceneBenchmark) {
   const double buildMs = build.elapsedMs();
   ReferenceStats stats;
   TrilinearStats details;
-  const Image image = ref.render(scene.camera, transferOptics(transfer), {}, &stats, &details);
+  const Image image = ref.render(scene.camera, transferIntegral(transfer), {}, &stats, &details);
   std::printf(
       "trilinear twisted shell %dx%d: build %.0f ms, render %.0f ms; %llu rays, %llu cell segments, "
       "%llu pieces, %llu breakpoint splits, %llu depth-capped, %llu Newton failures, %llu tie fallbacks, "
@@ -844,7 +812,7 @@ TEST(TrilinearReference, DISABLED_TwistedShellSceneBenchmark) {
       (unsigned long long)stats.lostRays);
   ReferenceStats linearStats;
   const Image linear = LinearReference(loaded.mesh, sceneScalar(scene, loaded.mesh))
-                           .render(scene.camera, transferOptics(transfer), {}, &linearStats);
+                           .render(scene.camera, transferIntegral(transfer), {}, &linearStats);
   double diff = 0, mean = 0;
   for (size_t k = 0; k < image.pixels.size(); ++k) {
     const double d = std::abs(image.pixels[k].a - linear.pixels[k].a);

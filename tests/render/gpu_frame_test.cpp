@@ -13,11 +13,15 @@
 #include "engine/render/scene_render.h"
 #include "engine/render/gpu_renderer.h"
 #include "gpu/gpu_test_support.h"
+#include "support/reference_optics.h"
 
 namespace cellproj {
 namespace {
 
 namespace g = cellproj::glsl;
+using testing::compareImages;
+using testing::ImageErrors;
+using testing::linearReferenceImage;
 
 using GpuFrame = cellproj::testing::GpuTest;
 
@@ -37,49 +41,13 @@ Camera obliqueCamera() {
 }
 
 
-struct Errors {
-  double mean = 0, max = 0;
-  double fractionOver = 0;  // pixels with any channel off by more than 1/255
-};
-
-Errors compare(const Image& a, const Image& b) {
-  Errors e;
-  size_t over = 0;
-  for (size_t k = 0; k < a.pixels.size(); ++k) {
-    double pixelMax = 0;
-    for (int c = 0; c < 4; ++c) {
-      const double d = std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c]));
-      e.mean += d;
-      pixelMax = std::max(pixelMax, d);
-    }
-    e.max = std::max(e.max, pixelMax);
-    over += pixelMax > 1.0 / 255.0;
-  }
-  e.mean /= double(a.pixels.size() * 4);
-  e.fractionOver = double(over) / double(a.pixels.size());
-  return e;
-}
-
-Image referenceImage(const Mesh& mesh, const std::vector<double>& scalar, const Camera& camera,
-                     const std::vector<std::array<double, 5>>& rows) {
-  const TransferFunction tf = TransferFunction::fromRows(rows);
-  return LinearReference(mesh, scalar)
-      .render(
-          camera,
-          [&](double sf, double sb, double l) {
-            const SegmentOptics o = integrateSegment(tf, sf, sb, l);
-            return SegmentColor{o.rgb.r, o.rgb.g, o.rgb.b, o.alpha};
-          },
-          {}, nullptr);
-}
-
 TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {
   BoxParams params;
   params.cells = {2, 2, 2};
   const LoadedMesh box = makeBox(params);
   const std::vector<double> scalar(box.mesh.pointCount(), 0.5);
   const Camera camera = obliqueCamera();
-  const Image truth = referenceImage(box.mesh, scalar, camera, constantRows());
+  const Image truth = linearReferenceImage(box.mesh, scalar, camera, constantRows());
   for (bool tets : {false, true}) {
     const Mesh mesh = tets ? tetrahedralize(box.mesh) : box.mesh;
     GpuRenderer renderer(context(), mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width,
@@ -87,7 +55,7 @@ TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {
     for (int method : {g::kColorPixelExp, g::kColorThickExact}) {
       GpuFrameStats stats;
       const Image image = renderer.render(camera, method, true, &stats, nullptr);
-      const Errors e = compare(image, truth);
+      const ImageErrors e = compareImages(image, truth);
       EXPECT_LT(e.mean, 1e-3) << "tets " << tets << " method " << method;
       EXPECT_LT(e.max, 1.0 / 255.0) << "tets " << tets << " method " << method;
       EXPECT_EQ(stats.overflowCells, 0u);
@@ -119,7 +87,7 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
         const std::vector<g::ProjectedVertex> vertices = projectFrameOnCpu(frame, table);
         EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
         const Image twin = rasterizeOnCpu(vertices, frame.constants, camera.width, camera.height);
-        const Errors e = compare(gpuImage, twin);
+        const ImageErrors e = compareImages(gpuImage, twin);
         // Same float math; the raster's own interpolation differs from the
         // twin's double barycentrics by rounding only.
         EXPECT_LT(e.mean, 1e-5) << "ortho " << ortho << " method " << method;
@@ -135,14 +103,14 @@ TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
   const LoadedMesh box = makeBox(params);
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const Camera camera = obliqueCamera();
-  const Image truth = referenceImage(box.mesh, scalar, camera, rampRows());
+  const Image truth = linearReferenceImage(box.mesh, scalar, camera, rampRows());
   const Mesh tets = tetrahedralize(box.mesh);
   GpuRenderer renderer(context(), tets, scalar, makeTransferTable(rampRows(), "test"), camera.width, camera.height);
   // Stated per method (measured on this scene: average 7e-3, pixel-exp
   // 7e-4, thick-exact 4e-4 mean absolute error).
   const double meanBound[3] = {1.5e-2, 1.5e-3, 1e-3};
   for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
-    const Errors e = compare(renderer.render(camera, method, true, nullptr, nullptr), truth);
+    const ImageErrors e = compareImages(renderer.render(camera, method, true, nullptr, nullptr), truth);
     std::printf("method %d: mean %.2e max %.2e\n", method, e.mean, e.max);
     EXPECT_LT(e.mean, meanBound[method]) << method;
   }

@@ -1,0 +1,81 @@
+// Helpers of the tests that hold renderers against the CPU reference:
+// closed-form segment optics, cameras, the reference image of a mesh, and
+// image differences.
+#pragma once
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "engine/core/camera.h"
+#include "engine/core/image.h"
+#include "engine/optics/transfer_function.h"
+#include "engine/reference/reference.h"
+#include "engine/reference/scene_reference.h"
+
+namespace cellproj::testing {
+
+// Constant colour (1, 1, 1) and constant extinction tau: a segment of length
+// l has alpha = 1 - exp(-tau l) and premultiplied colour alpha.
+inline SegmentIntegral constantOptics(double tau) {
+  return [tau](double, double, double length) {
+    const double alpha = -std::expm1(-tau * length);
+    return SegmentColor{alpha, alpha, alpha, alpha};
+  };
+}
+
+// Colour = scalar (red only), constant tau, exact for a linear scalar
+// s(t) = s0 + k t: red = s0 (1 - e^{-tau l}) + k (1 - e^{-tau l} (1 + tau l)) / tau.
+inline SegmentIntegral linearColorOptics(double tau) {
+  return [tau](double sFront, double sBack, double length) {
+    const double k = length > 0 ? (sBack - sFront) / length : 0.0;
+    const double e = std::exp(-tau * length);
+    const double red = sFront * (1 - e) + k * (1 - e * (1 + tau * length)) / tau;
+    return SegmentColor{red, 0.0, 0.0, 1 - e};
+  };
+}
+
+inline Camera orthoCamera(Vec3 eye, Vec3 lookAt, Vec3 up, double height, int pixels) {
+  Camera camera;
+  camera.eye = eye;
+  camera.lookAt = lookAt;
+  camera.up = up;
+  camera.ortho = true;
+  camera.orthoHeight = height;
+  camera.width = camera.height = pixels;
+  return camera;
+}
+
+// The `linear` reference of a mesh through a transfer function given as
+// [s, r, g, b, tau] rows.
+inline Image linearReferenceImage(const Mesh& mesh, const std::vector<double>& scalar, const Camera& camera,
+                                  const std::vector<std::array<double, 5>>& rows) {
+  const TransferFunction transfer = TransferFunction::fromRows(rows);
+  return LinearReference(mesh, scalar).render(camera, transferIntegral(transfer), {}, nullptr);
+}
+
+struct ImageErrors {
+  double mean = 0, max = 0;  // absolute, over all four channels
+  double fractionOver = 0;   // pixels with any channel off by more than 1/255
+};
+
+inline ImageErrors compareImages(const Image& a, const Image& b) {
+  ImageErrors e;
+  size_t over = 0;
+  for (size_t k = 0; k < a.pixels.size(); ++k) {
+    double pixelMax = 0;
+    for (int c = 0; c < 4; ++c) {
+      const double d = std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c]));
+      e.mean += d;
+      pixelMax = std::max(pixelMax, d);
+    }
+    e.max = std::max(e.max, pixelMax);
+    over += pixelMax > 1.0 / 255.0;
+  }
+  e.mean /= double(a.pixels.size() * 4);
+  e.fractionOver = double(over) / double(a.pixels.size());
+  return e;
+}
+
+}  // namespace cellproj::testing
