@@ -9,9 +9,8 @@
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 
-layout(location = 0) noperspective in vec4 surfaces;
+layout(location = 0) noperspective in vec2 depths;
 layout(location = 1) noperspective in vec4 color;
-layout(location = 2) noperspective in vec2 ndc;
 layout(location = 0) out vec4 result;
 
 void main() {
@@ -25,8 +24,9 @@ void main() {
     params.halfX = frame.halfX;
     params.halfY = frame.halfY;
     params.ortho = frame.ortho;
-    PixelSegment segment = pixelSegment(params, surfaces, ndc);
-    alpha = 1.0 - exp(-color.a * segment.thickness);
+    // The pixel centre in ndc (row 0 at the top is ndc y = +1).
+    vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
+    alpha = 1.0 - exp(-color.a * pixelThickness(params, depths, ndc));
   }
   result = vec4(color.rgb * alpha, alpha);
 }

@@ -1,14 +1,21 @@
 // Exclusive prefix sum of the per-cell triangle counts (one workgroup: its
 // invocations each sum a contiguous chunk, the chunk sums are scanned in
 // shared memory, then each chunk is written with its base). Writes the
-// indirect draw command for the raster pass: 3 vertices per triangle.
+// indexed indirect draw command for the raster pass: 3 indices per
+// triangle.
 #version 450
 
 layout(local_size_x = 256) in;
 
 layout(std430, binding = 0) readonly buffer Counts { uint counts[]; };
 layout(std430, binding = 1) writeonly buffer Offsets { uint offsets[]; };
-layout(std430, binding = 2) writeonly buffer Indirect { uint vertexCount; uint instanceCount; uint firstVertex; uint firstInstance; };
+layout(std430, binding = 2) writeonly buffer Indirect {  // VkDrawIndexedIndirectCommand
+  uint indexCount;
+  uint instanceCount;
+  uint firstIndex;
+  int vertexOffset;
+  uint firstInstance;
+};
 layout(std430, binding = 3) buffer Status { uint overflowCells; uint capacityTriangles; uint droppedTriangles; uint totalTriangles; };
 
 layout(push_constant) uniform Push { uint cellCount; };
@@ -40,9 +47,10 @@ void main() {
     uint total = chunkSums[255];
     totalTriangles = total;
     uint drawn = min(total, capacityTriangles);
-    vertexCount = 3u * drawn;
+    indexCount = 3u * drawn;
     instanceCount = 1u;
-    firstVertex = 0u;
+    firstIndex = 0u;
+    vertexOffset = 0;
     firstInstance = 0u;
   }
 }

@@ -156,6 +156,21 @@ void CommandBuffer::drawIndirect(const Buffer& buffer, VkDeviceSize offsetBytes,
   vkCmdDrawIndirect(buffer_, buffer.handle(), offsetBytes, drawCount, uint32_t(sizeof(VkDrawIndirectCommand)));
 }
 
+void CommandBuffer::bindIndexBuffer(const Buffer& buffer, VkDeviceSize offsetBytes) {
+  requireRecording("bindIndexBuffer");
+  vkCmdBindIndexBuffer(buffer_, buffer.handle(), offsetBytes, VK_INDEX_TYPE_UINT32);
+}
+
+void CommandBuffer::drawIndexed(uint32_t indexCount, uint32_t firstIndex) {
+  requireRecording("drawIndexed");
+  vkCmdDrawIndexed(buffer_, indexCount, 1, firstIndex, 0, 0);
+}
+
+void CommandBuffer::drawIndexedIndirect(const Buffer& buffer, VkDeviceSize offsetBytes) {
+  requireRecording("drawIndexedIndirect");
+  vkCmdDrawIndexedIndirect(buffer_, buffer.handle(), offsetBytes, 1, uint32_t(sizeof(VkDrawIndexedIndirectCommand)));
+}
+
 void CommandBuffer::copyBuffer(const Buffer& source, const Buffer& destination, VkDeviceSize bytes,
                                VkDeviceSize sourceOffset, VkDeviceSize destinationOffset) {
   requireRecording("copyBuffer");

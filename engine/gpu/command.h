@@ -55,6 +55,11 @@ inline constexpr MemoryDependency kComputeWriteToShaderRead{
 inline constexpr MemoryDependency kComputeWriteToIndirectRead{
     VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
     VK_PIPELINE_STAGE_2_DRAW_INDIRECT_BIT, VK_ACCESS_2_INDIRECT_COMMAND_READ_BIT};
+// Compute shader storage writes -> the index fetch of a draw (indices
+// written by a compute stage).
+inline constexpr MemoryDependency kComputeWriteToIndexRead{
+    VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
+    VK_PIPELINE_STAGE_2_INDEX_INPUT_BIT, VK_ACCESS_2_INDEX_READ_BIT};
 // Compute writes -> a later dispatch's reads and writes (count, scan, write).
 inline constexpr MemoryDependency kComputeWriteToComputeReadWrite{
     VK_PIPELINE_STAGE_2_COMPUTE_SHADER_BIT, VK_ACCESS_2_SHADER_STORAGE_WRITE_BIT,
@@ -139,6 +144,13 @@ class CommandBuffer {
   // `buffer` at offsetBytes (a multiple of 4); drawCount > 1 needs
   // OptionalFeatures::multiDrawIndirect.
   void drawIndirect(const Buffer& buffer, VkDeviceSize offsetBytes = 0, uint32_t drawCount = 1);
+  // Indexed draws read 32-bit indices from the buffer bound here (made with
+  // BufferIntent::DeviceLocal); gl_VertexIndex is the index.
+  void bindIndexBuffer(const Buffer& buffer, VkDeviceSize offsetBytes = 0);
+  void drawIndexed(uint32_t indexCount, uint32_t firstIndex = 0);
+  // One VkDrawIndexedIndirectCommand (20 bytes) read from `buffer` at
+  // offsetBytes (a multiple of 4).
+  void drawIndexedIndirect(const Buffer& buffer, VkDeviceSize offsetBytes = 0);
 
   // Transfers (outside rendering).
   void copyBuffer(const Buffer& source, const Buffer& destination, VkDeviceSize bytes, VkDeviceSize sourceOffset = 0,

@@ -6,7 +6,7 @@
 
 namespace cellproj {
 
-static_assert(sizeof(glsl::FrameConstants) == 32, "FrameConstants is 32 bytes in std430");
+static_assert(sizeof(glsl::FrameConstants) == 40, "FrameConstants is 40 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 
 CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar)
@@ -184,6 +184,8 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   c.colorMethod = colorMethod;
   c.cellCount = uint32_t(drawn);
   c.pass = 0;
+  c.ndcPerPixelX = float(2.0 / camera.width);
+  c.ndcPerPixelY = float(2.0 / camera.height);
 }
 
 }  // namespace cellproj

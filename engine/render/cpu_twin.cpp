@@ -44,32 +44,33 @@ std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame) {
   return counts;
 }
 
-std::vector<g::ProjectedVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table) {
+std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table) {
   const g::ProjectionParams params = paramsOf(frame.constants);
-  std::vector<g::ProjectedVertex> out;
+  std::vector<g::RasterVertex> out;
   for (const g::CellRecord& record : frame.cells) {
     const g::CellProjection projected = projectRecord(frame, record);
     for (int k = 0; k < 3 * std::min(projected.triangleCount, g::kMaxCellTriangles); ++k) {
       g::ProjectedVertex v = projected.vertices[k];
       const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
       v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);
-      out.push_back(v);
+      out.push_back(g::rasterVertex(v));
     }
   }
   return out;
 }
 
-Image rasterizeOnCpu(const std::vector<g::ProjectedVertex>& vertices, const g::FrameConstants& constants, int width,
+Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::FrameConstants& constants, int width,
                      int height) {
   const g::ProjectionParams params = paramsOf(constants);
   Image image(width, height);
   // Pixel coordinates with y down (row 0 at the top), as the framebuffer.
-  auto toPixel = [&](const g::vec4& ndc) {
+  auto toPixel = [&](const g::vec4& geometry) {
+    const g::vec2 ndc(geometry);
     return glm::dvec2((ndc.x + 1.0) * 0.5 * width, (1.0 - ndc.y) * 0.5 * height);
   };
   for (size_t t = 0; t + 2 < vertices.size(); t += 3) {
-    const glm::dvec2 p0 = toPixel(vertices[t].position), p1 = toPixel(vertices[t + 1].position),
-                     p2 = toPixel(vertices[t + 2].position);
+    const glm::dvec2 p0 = toPixel(vertices[t].geometry), p1 = toPixel(vertices[t + 1].geometry),
+                     p2 = toPixel(vertices[t + 2].geometry);
     const double area = (p1.x - p0.x) * (p2.y - p0.y) - (p1.y - p0.y) * (p2.x - p0.x);
     if (area == 0.0) continue;
     const int x0 = std::max(0, int(std::floor(std::min({p0.x, p1.x, p2.x}))));
@@ -95,15 +96,14 @@ Image rasterizeOnCpu(const std::vector<g::ProjectedVertex>& vertices, const g::F
         if (!owns(p1, p2, w0) || !owns(p2, p0, w1) || !owns(p0, p1, w2)) continue;
         const double sum = w0 + w1 + w2;
         const float b0 = float(w0 / sum), b1 = float(w1 / sum), b2 = float(w2 / sum);
-        const g::vec4 surfaces = b0 * vertices[t].surfaces + b1 * vertices[t + 1].surfaces + b2 * vertices[t + 2].surfaces;
+        const g::vec4 geometry = b0 * vertices[t].geometry + b1 * vertices[t + 1].geometry + b2 * vertices[t + 2].geometry;
         const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
         float alpha;
         if (constants.colorMethod == g::kColorAverage) {
           alpha = color.a;
         } else {
-          const g::PixelSegment segment = g::pixelSegment(params, surfaces, ndc);
-          alpha = 1.0f - std::exp(-color.a * segment.thickness);
+          alpha = 1.0f - std::exp(-color.a * g::pixelThickness(params, g::vec2(geometry.z, geometry.w), ndc));
         }
         const g::vec4 src(g::vec3(color) * alpha, alpha);
         glm::vec4& dst = image.at(x, y);

@@ -14,15 +14,17 @@
 
 namespace cellproj {
 
-// The compute stage: all triangles of the frame in sorted order, coloured.
-std::vector<glsl::ProjectedVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table);
+// The compute stage: all triangles of the frame in sorted order, coloured,
+// as the raster pass reads them (3 vertices per triangle, the indices
+// resolved).
+std::vector<glsl::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table);
 
 // Triangles per sorted cell of the frame (the count pass).
 std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame);
 
 // The raster pass over `vertices` (3 per triangle) into a width x height
 // image cleared to transparent black.
-Image rasterizeOnCpu(const std::vector<glsl::ProjectedVertex>& vertices, const glsl::FrameConstants& constants,
+Image rasterizeOnCpu(const std::vector<glsl::RasterVertex>& vertices, const glsl::FrameConstants& constants,
                      int width, int height);
 
 }  // namespace cellproj

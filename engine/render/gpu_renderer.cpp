@@ -1,5 +1,6 @@
 #include "engine/render/gpu_renderer.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 
@@ -12,6 +13,7 @@
 #include "engine/gpu/pipeline.h"
 #include "engine/gpu/render_target.h"
 #include "engine/gpu/timestamps.h"
+#include "cell_overlay.h"
 #include "spirv/blend.frag.h"
 #include "spirv/blend.vert.h"
 #include "spirv/floor.frag.h"
@@ -57,14 +59,19 @@ struct GpuRenderer::Impl {
   int width, height;
   gpu::ComputePipeline project, projectTetra, scan;
   gpu::GraphicsPipeline blend, floor;
-  gpu::Buffer points, cells, counts, offsets, vertices, transfer, status, indirect, image;
+  gpu::Buffer points, cells, counts, offsets, vertices, indices, transfer, status, indirect, image;
   gpu::RenderTarget target;
   gpu::DescriptorSet projectSet, projectTetraSet, scanSet, blendSet, floorSet;
   gpu::CommandBuffer commands;
   gpu::TimestampPool timestamps;
   uint32_t capacityTriangles;
   bool hasTetra = false, hasOther = false;  // which projection shaders the mesh needs
-  uint32_t lastVertexCount = 0;
+  // Per sorted cell: the tetrahedra's triangle counts (known from their
+  // arrows), and for a mesh of tetrahedra only, the offsets too: such a
+  // frame needs neither the count pass nor the scan.
+  std::vector<uint32_t> cpuCounts, cpuOffsets;
+  uint32_t cpuTotal = 0;
+  uint32_t lastIndexCount = 0;
   g::FrameConstants lastConstants{};
 
   Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h)
@@ -72,8 +79,8 @@ struct GpuRenderer::Impl {
         builder(mesh, std::move(scalar)),
         width(w),
         height(h),
-        project(ctx, {spirv_project_cells_comp, 7, sizeof(g::FrameConstants), "project_cells"}),
-        projectTetra(ctx, {spirv_project_tetra_comp, 7, sizeof(g::FrameConstants), "project_tetra"}),
+        project(ctx, {spirv_project_cells_comp, 8, sizeof(g::FrameConstants), "project_cells"}),
+        projectTetra(ctx, {spirv_project_tetra_comp, 8, sizeof(g::FrameConstants), "project_tetra"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
         blend(ctx, {spirv_blend_vert, spirv_blend_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "blend"}),
@@ -81,15 +88,17 @@ struct GpuRenderer::Impl {
                     "floor"}),
         points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)), "points"),
         cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)), "cells"),
-        counts(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(4, mesh.cellCount() * 4), "counts"),
-        offsets(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(4, mesh.cellCount() * 4), "offsets"),
+        counts(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), "counts"),
+        offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), "offsets"),
         // A first guess of 4 triangles per cell (a tetrahedron's most); it
         // grows to what a frame needs (render()).
         vertices(ctx, gpu::BufferIntent::DeviceLocal,
-                 std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::ProjectedVertex), "vertices"),
+                 std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::RasterVertex), "vertices"),
+        indices(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(uint32_t),
+                "indices"),
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
         status(ctx, gpu::BufferIntent::Upload, sizeof(Status), "status"),
-        indirect(ctx, gpu::BufferIntent::DeviceLocal, 16, "indirect"),
+        indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
         target(ctx, uint32_t(w), uint32_t(h), "target"),
         projectSet(ctx, project.descriptorSetLayout()),
@@ -99,18 +108,51 @@ struct GpuRenderer::Impl {
         floorSet(ctx, floor.descriptorSetLayout()),
         commands(ctx, "frame"),
         timestamps(ctx, 4) {
-    capacityTriangles = uint32_t(vertices.size() / (3 * sizeof(g::ProjectedVertex)));
+    capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
     for (CellType type : mesh.cellTypes) (type == CellType::Tetra ? hasTetra : hasOther) = true;
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
     bindSets();
   }
 
   void bindSets() {
-    projectSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status});
-    projectTetraSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status});
+    projectSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices});
+    projectTetraSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices});
     scanSet.bindStorageBuffers({&counts, &offsets, &indirect, &status});
     blendSet.bindStorageBuffers({&vertices});
     floorSet.bindStorageBuffers({&vertices});
+  }
+
+  bool tetraOnly() const { return !hasOther; }
+
+  // The CPU's share of the layout: the tetrahedra's counts (a class-2
+  // tetrahedron has 4 triangles, the others 3), and without other cells
+  // the offsets and the total as well.
+  void layoutTetra() {
+    const uint32_t cellCount = frame.constants.cellCount;
+    cpuCounts.resize(cellCount);
+    cpuOffsets.resize(tetraOnly() ? cellCount : 0);
+    uint32_t running = 0;
+    for (uint32_t k = 0; k < cellCount; ++k) {
+      const g::uvec4& info = frame.cells[k].info;
+      const uint32_t count = info.x == 4u ? uint32_t(g::tetraTriangleCount(info.w)) : 0u;
+      cpuCounts[k] = count;
+      if (tetraOnly()) {
+        cpuOffsets[k] = running;
+        running += count;
+      }
+    }
+    cpuTotal = running;
+  }
+
+  void growTo(uint32_t triangles) {
+    if (triangles <= capacityTriangles) return;
+    // What this frame needs, and half as much again.
+    const VkDeviceSize slots = VkDeviceSize(triangles) * 3 * 3 / 2;
+    vertices.ensureSize(slots * sizeof(g::RasterVertex));
+    indices.ensureSize(slots * sizeof(uint32_t));
+    capacityTriangles = uint32_t(std::min(indices.size() / (3 * sizeof(uint32_t)),
+                                          vertices.size() / (3 * sizeof(g::RasterVertex))));
+    bindSets();
   }
 
   void recordFrame(bool readback) {
@@ -118,11 +160,14 @@ struct GpuRenderer::Impl {
     const uint32_t groups = (cellCount + kProjectGroup - 1) / kProjectGroup;
     commands.begin();
     timestamps.reset(commands);
-    if (cellCount > 0) {
-      g::FrameConstants constants = frame.constants;
+    g::FrameConstants constants = frame.constants;
+    if (cellCount > 0 && !tetraOnly()) {
       timestamps.begin(commands, "count");
       constants.pass = 0;
-      dispatchProjection(constants, groups);
+      commands.bindPipeline(project);
+      commands.bindDescriptorSet(project, projectSet);
+      commands.pushConstants(project, constants);
+      commands.dispatch(groups);
       timestamps.end(commands, "count");
       commands.barrier(gpu::kComputeWriteToComputeReadWrite);
       timestamps.begin(commands, "scan");
@@ -132,11 +177,27 @@ struct GpuRenderer::Impl {
       commands.dispatch(1);
       timestamps.end(commands, "scan");
       commands.barrier({gpu::kComputeWriteToComputeReadWrite, gpu::kComputeWriteToIndirectRead});
+    }
+    if (cellCount > 0) {
       timestamps.begin(commands, "write");
       constants.pass = 1;
-      dispatchProjection(constants, groups);
+      // Each shader projects the cells of its kind and skips the others;
+      // both write at the same offsets (no barrier between them: they
+      // touch disjoint cells).
+      if (hasTetra) {
+        commands.bindPipeline(projectTetra);
+        commands.bindDescriptorSet(projectTetra, projectTetraSet);
+        commands.pushConstants(projectTetra, constants);
+        commands.dispatch(groups);
+      }
+      if (hasOther) {
+        commands.bindPipeline(project);
+        commands.bindDescriptorSet(project, projectSet);
+        commands.pushConstants(project, constants);
+        commands.dispatch(groups);
+      }
       timestamps.end(commands, "write");
-      commands.barrier(gpu::kComputeWriteToShaderRead);
+      commands.barrier({gpu::kComputeWriteToShaderRead, gpu::kComputeWriteToIndexRead});
     }
     commands.targetBarrier(target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
     timestamps.begin(commands, "raster");
@@ -146,31 +207,17 @@ struct GpuRenderer::Impl {
       commands.bindPipeline(blend);
       commands.bindDescriptorSet(blend, blendSet);
       commands.pushConstants(blend, frame.constants);
-      commands.drawIndirect(indirect);
+      commands.bindIndexBuffer(indices);
+      if (tetraOnly())
+        commands.drawIndexed(3 * std::min(cpuTotal, capacityTriangles));
+      else
+        commands.drawIndexedIndirect(indirect);
     }
     commands.endRendering();
     timestamps.end(commands, "raster");
     if (readback) recordReadback();
     commands.barrier(gpu::kComputeWriteToHostRead);
     commands.end();
-  }
-
-  // Each shader projects the cells of its kind and skips the others; both
-  // count into, and write at, one scan's offsets (no barrier between them:
-  // they touch disjoint cells).
-  void dispatchProjection(const g::FrameConstants& constants, uint32_t groups) {
-    if (hasTetra) {
-      commands.bindPipeline(projectTetra);
-      commands.bindDescriptorSet(projectTetra, projectTetraSet);
-      commands.pushConstants(projectTetra, constants);
-      commands.dispatch(groups);
-    }
-    if (hasOther) {
-      commands.bindPipeline(project);
-      commands.bindDescriptorSet(project, projectSet);
-      commands.pushConstants(project, constants);
-      commands.dispatch(groups);
-    }
   }
 
   void recordReadback() {
@@ -199,8 +246,14 @@ Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, 
   m.builder.build(camera, colorMethod, &m.frame);
   Timer upload;
   const uint32_t cellCount = m.frame.constants.cellCount;
+  m.layoutTetra();
+  if (m.tetraOnly()) m.growTo(m.cpuTotal);
   m.points.writeValues(std::span<const g::vec4>(m.frame.points));
-  if (cellCount > 0) m.cells.writeValues(std::span<const g::CellRecord>(m.frame.cells));
+  if (cellCount > 0) {
+    m.cells.writeValues(std::span<const g::CellRecord>(m.frame.cells));
+    m.counts.writeValues(std::span<const uint32_t>(m.cpuCounts));
+    if (m.tetraOnly()) m.offsets.writeValues(std::span<const uint32_t>(m.cpuOffsets));
+  }
   const double uploadMs = upload.elapsedMs();
   double gpuMs = 0;
   Status result{};
@@ -213,15 +266,14 @@ Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, 
     gpu::submitAndWait(m.context, m.commands);
     gpuMs = gpuTimer.elapsedMs();
     result = m.status.readValues<Status>(1)[0];
+    if (m.tetraOnly()) result.totalTriangles = m.cpuTotal;
     if (result.droppedTriangles == 0) break;
-    // The frame needed more triangles than the buffer holds: grow it to
-    // what this frame needs (and half as much again) and draw it again.
-    m.vertices.ensureSize(VkDeviceSize(result.totalTriangles) * 3 * sizeof(g::ProjectedVertex) * 3 / 2);
-    m.capacityTriangles = uint32_t(m.vertices.size() / (3 * sizeof(g::ProjectedVertex)));
-    m.bindSets();
+    // The frame needed more triangles than the buffers hold: grow them and
+    // draw it again.
+    m.growTo(result.totalTriangles);
     ++regrown;
   }
-  m.lastVertexCount = 3 * std::min(result.totalTriangles, m.capacityTriangles);
+  m.lastIndexCount = 3 * std::min(result.totalTriangles, m.capacityTriangles);
   m.lastConstants = m.frame.constants;
   if (stats) {
     stats->cells = m.builder.cellCount();
@@ -251,12 +303,13 @@ Image GpuRenderer::renderFloor(bool readback, GpuFrameTimings* timings) {
   m.commands.begin();
   m.commands.targetBarrier(m.target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
   m.commands.beginRendering(m.target, gpu::Rgba{0.0f, 0.0f, 0.0f, 0.0f});
-  if (m.lastVertexCount > 0) {
+  if (m.lastIndexCount > 0) {
     m.commands.setViewportAndScissor(m.target);
     m.commands.bindPipeline(m.floor);
     m.commands.bindDescriptorSet(m.floor, m.floorSet);
     m.commands.pushConstants(m.floor, m.lastConstants);
-    m.commands.draw(m.lastVertexCount);
+    m.commands.bindIndexBuffer(m.indices);
+    m.commands.drawIndexed(m.lastIndexCount);
   }
   m.commands.endRendering();
   if (readback) m.recordReadback();

@@ -1,16 +1,20 @@
 // The overlay of a cell's projected front and back faces (cell_projection.h
 // explains the construction). Each non-empty piece is fanned from its first
-// vertex into triangles, handed to emitTriangle(a, b, c) one by one, so no
-// stage keeps a cell's triangles in a local array (lavapipe spills such
-// arrays to memory and indexes them with long select chains).
-//
-// GLSL: the shader defines
-//   void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c)
-//   ProjectedVertex preparePieceVertex(ProjectedVertex v)  (called once per
-//     distinct piece vertex before it is emitted; the shaders colour it)
-// after including cell_projection.h and before including this file.
-// C++: triangles go to the thread-local vector triangleSink (if set); the
-// twin helper projectCellOnCpu below sets it.
+// vertex into triangles. Vertices and triangles leave through two hooks, so
+// no stage keeps a cell's output in a local array (lavapipe spills such
+// arrays to memory and indexes them with long select chains), and a vertex
+// shared by several triangles (the thick vertex of a fan) is made, coloured
+// and stored once:
+//   uint emitVertex(ProjectedVertex v): stores the cell's next vertex (the
+//     shaders colour it first) and returns its index within the cell
+//     (0, 1, ...);
+//   void emitTriangle(uint a, uint b, uint c): the cell's next triangle, by
+//     those indices.
+// A cell emits at most 3 vertices per triangle (a piece of k vertices has
+// k - 2 triangles), so a cell's vertex slots are 3 times its triangle slots.
+// GLSL: the shader defines both after including cell_projection.h and
+// before including this file. C++: they append to the thread-local
+// overlaySink (if set); the twin helpers at the end set it.
 #ifndef CELLPROJ_CELL_OVERLAY_H
 #define CELLPROJ_CELL_OVERLAY_H
 
@@ -20,13 +24,21 @@
 #ifdef __cplusplus
 #include <vector>
 namespace cellproj::glsl {
-inline thread_local std::vector<ProjectedVertex>* triangleSink = nullptr;
-inline ProjectedVertex preparePieceVertex(ProjectedVertex v) { return v; }
-inline void emitTriangle(ProjectedVertex a, ProjectedVertex b, ProjectedVertex c) {
-  if (!triangleSink) return;
-  triangleSink->push_back(a);
-  triangleSink->push_back(b);
-  triangleSink->push_back(c);
+struct OverlaySink {
+  std::vector<ProjectedVertex> vertices;
+  std::vector<uint> indices;  // 3 per triangle, into vertices
+};
+inline thread_local OverlaySink* overlaySink = nullptr;
+inline uint emitVertex(ProjectedVertex v) {
+  if (!overlaySink) return 0u;
+  overlaySink->vertices.push_back(v);
+  return uint(overlaySink->vertices.size() - 1);
+}
+inline void emitTriangle(uint a, uint b, uint c) {
+  if (!overlaySink) return;
+  overlaySink->indices.push_back(a);
+  overlaySink->indices.push_back(b);
+  overlaySink->indices.push_back(c);
 }
 }  // namespace cellproj::glsl
 #endif
@@ -38,8 +50,10 @@ const int kMaxCellTriangles = 48;
 
 // x: triangles, y: pieces (the paper's Figure 1 has 7 for a hexahedron).
 // With emit false nothing is computed beyond the clipped outlines (the
-// count pass); the counts are the same either way. At most maxTriangles
-// triangles are emitted; the count says how many the pieces needed.
+// count pass); the counts are the same either way. The first maxTriangles
+// triangles are emitted (a piece is started only while one more fits, so
+// the vertices stay within 3 per emitted triangle); the count says how many
+// the pieces needed.
 CELLPROJ_FN ivec2 overlayCell(ProjectionParams params, CellGeometry cell, CellFaces faces, bool emit, int maxTriangles) {
   int triangles = 0;
   int pieces = 0;
@@ -53,118 +67,123 @@ CELLPROJ_FN ivec2 overlayCell(ProjectionParams params, CellGeometry cell, CellFa
       Polygon2 piece = clipConvex(front, facePolygon(cell, params, faces.corners[b]));
       if (piece.count < 3 || abs(signedArea2(piece)) <= 1e-12f) continue;
       pieces += 1;
-      if (!emit) {
+      if (!emit || triangles >= maxTriangles) {
         triangles += piece.count - 2;
         continue;
       }
-      ProjectedVertex first =
-          preparePieceVertex(genericPieceVertex(cell, params, piece.points[0], faces.corners[f], faces.corners[b]));
-      ProjectedVertex previous =
-          preparePieceVertex(genericPieceVertex(cell, params, piece.points[1], faces.corners[f], faces.corners[b]));
+      uint first = emitVertex(genericPieceVertex(cell, params, piece.points[0], faces.corners[f], faces.corners[b]));
+      uint previous = emitVertex(genericPieceVertex(cell, params, piece.points[1], faces.corners[f], faces.corners[b]));
       for (int k = 2; k < kMaxPolygon; ++k) {
         if (k >= piece.count) break;
-        ProjectedVertex current =
-            preparePieceVertex(genericPieceVertex(cell, params, piece.points[k], faces.corners[f], faces.corners[b]));
-        if (triangles < maxTriangles) emitTriangle(first, previous, current);
+        if (triangles < maxTriangles) {
+          uint current =
+              emitVertex(genericPieceVertex(cell, params, piece.points[k], faces.corners[f], faces.corners[b]));
+          emitTriangle(first, previous, current);
+          previous = current;
+        }
         triangles += 1;
-        previous = current;
       }
     }
   }
   return ivec2(triangles, pieces);
 }
 
-// Tetrahedra without clipping: Shirley–Tuchman's classes. Class 1 (one or
-// three front faces): the vertex opposite the lone face projects inside it,
-// three triangles share that thick vertex. Class 2 (two front faces): the
-// projections of the front faces' common edge and the back faces' common
-// edge cross at the thick vertex I, four triangles share it. The pieces
-// are those of overlayCell, found directly; every triangle is emitted, even
-// a degenerate one, so the count is tetraTriangleCount(frontMask).
+// Tetrahedra without clipping: Shirley–Tuchman's classes, in screen space.
+// Class 1 (one or three front faces): the vertex opposite the lone face
+// projects inside it, three triangles share that thick vertex. Class 2 (two
+// front faces): the projections of the front faces' common edge and the
+// back faces' common edge cross at the thick vertex I, four triangles share
+// it. The pieces are those of overlayCell, found directly, and the surface
+// attributes at the thick vertex are the affine combination (in ndc) of the
+// corners' (surfaceAttributes, exact for the planar faces). The four cell
+// vertices are profile vertices (zero thickness). Every triangle is
+// emitted, even a degenerate one: 3 triangles on 4 vertices in class 1, 4
+// on 5 in class 2 (tetraTriangleCount), which the CPU knows from the
+// arrows.
 CELLPROJ_FN int tetraTriangleCount(uint frontMask) { return bitCount(frontMask & 15u) == 2 ? 4 : 3; }
 
-// The face opposite local vertex v (faces as zooFace(4u, f)).
-CELLPROJ_FN int tetraFaceOpposite(int v) {
-  if (v == 0) return 1;
-  if (v == 1) return 2;
-  if (v == 2) return 0;
+// The local vertex that face f (as zooFace(4u, f)) lacks: its apex.
+CELLPROJ_FN int tetraFaceLacks(int f) {
+  if (f == 0) return 2;
+  if (f == 1) return 0;
+  if (f == 2) return 1;
   return 3;
 }
 
-// A tetrahedron has at most 5 distinct piece vertices: its 4 vertices and
-// the thick vertex. Each is made once and handed to preparePieceVertex()
-// once (the shader colours it there), then the triangles are emitted from
-// them. A cell vertex on the outline is a profile vertex (zero thickness):
-// any front and back face through it give it the same surfaces; the class-1
-// apex lies on all three side faces likewise.
+CELLPROJ_FN float cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
+
+CELLPROJ_FN uint emitProfileVertex(ProjectionParams params, vec2 ndc, vec2 attributes) {
+  return emitVertex(screenPieceVertex(params, ndc, attributes, attributes));
+}
+
 CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint frontMask) {
+  vec2 ndc0 = projectToNdc(params, cell.points[0]);
+  vec2 ndc1 = projectToNdc(params, cell.points[1]);
+  vec2 ndc2 = projectToNdc(params, cell.points[2]);
+  vec2 ndc3 = projectToNdc(params, cell.points[3]);
+  vec2 at0 = surfaceAttributes(params, cell.points[0], cell.scalars[0]);
+  vec2 at1 = surfaceAttributes(params, cell.points[1], cell.scalars[1]);
+  vec2 at2 = surfaceAttributes(params, cell.points[2], cell.scalars[2]);
+  vec2 at3 = surfaceAttributes(params, cell.points[3], cell.scalars[3]);
   int fronts = bitCount(frontMask & 15u);
   if (fronts != 2) {
-    // The lone face: the one front face, or the one back face.
+    // The lone face (the one front face, or the one back face) is opposite
+    // the apex (tetraFaceLacks).
     int lone = 0;
     for (int f = 0; f < 4; ++f) {
       bool isFront = ((frontMask >> uint(f)) & 1u) != 0u;
       if (isFront == (fronts == 1)) lone = f;
     }
-    ivec4 face = zooFace(4u, lone);
-    int apex = 6 - face.x - face.y - face.z;  // vertices are 0..3
-    ivec4 side = zooFace(4u, tetraFaceOpposite(face.z));  // through face.x, face.y and the apex
-    ivec4 front = fronts == 1 ? face : side;
-    ivec4 back = fronts == 1 ? side : face;
-    ProjectedVertex thick = preparePieceVertex(
-        genericPieceVertex(cell, params, projectToNdc(params, cell.points[apex]), front, back));
-    ProjectedVertex corner0 = preparePieceVertex(
-        genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.x]), front, back));
-    ProjectedVertex corner1 = preparePieceVertex(
-        genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.y]), front, back));
-    ProjectedVertex corner2 = preparePieceVertex(
-        genericPieceVertex(cell, params, projectToNdc(params, cell.points[face.z]), face, face));
-    emitTriangle(thick, corner0, corner1);
-    emitTriangle(thick, corner1, corner2);
-    emitTriangle(thick, corner2, corner0);
+    // Apex A and the lone face's corners X, Y, Z in its outward order.
+    vec2 A = ndc3, X = ndc0, Y = ndc2, Z = ndc1;
+    vec2 aA = at3, aX = at0, aY = at2, aZ = at1;
+    if (lone == 0) { A = ndc2; X = ndc0; Y = ndc1; Z = ndc3; aA = at2; aX = at0; aY = at1; aZ = at3; }
+    if (lone == 1) { A = ndc0; X = ndc1; Y = ndc2; Z = ndc3; aA = at0; aX = at1; aY = at2; aZ = at3; }
+    if (lone == 2) { A = ndc1; X = ndc2; Y = ndc0; Z = ndc3; aA = at1; aX = at2; aY = at0; aZ = at3; }
+    float area = cross2(Y - X, Z - X);
+    float wy = area != 0.0f ? cross2(A - X, Z - X) / area : 1.0f / 3.0f;
+    float wz = area != 0.0f ? cross2(Y - X, A - X) / area : 1.0f / 3.0f;
+    vec2 onFace = aX + wy * (aY - aX) + wz * (aZ - aX);
+    uint thick = emitVertex(screenPieceVertex(params, A, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
+    uint x = emitProfileVertex(params, X, aX);
+    uint y = emitProfileVertex(params, Y, aY);
+    uint z = emitProfileVertex(params, Z, aZ);
+    emitTriangle(thick, x, y);
+    emitTriangle(thick, y, z);
+    emitTriangle(thick, z, x);
     return;
   }
-  // Class 2: front faces share the edge (p, q); back faces share (r, s).
-  int f0 = -1;
-  int f1 = -1;
-  int b0 = -1;
-  int b1 = -1;
+  // Class 2: the front faces share the edge (p, q), the back faces (r, s):
+  // r is the vertex only the first front face has (the second lacks it), s
+  // the one only the second has.
+  int r = -1;
+  int s = -1;
   for (int f = 0; f < 4; ++f) {
-    bool isFront = ((frontMask >> uint(f)) & 1u) != 0u;
-    if (isFront) {
-      if (f0 < 0) f0 = f; else f1 = f;
-    } else {
-      if (b0 < 0) b0 = f; else b1 = f;
-    }
+    if (((frontMask >> uint(f)) & 1u) == 0u) continue;
+    if (s < 0) s = tetraFaceLacks(f); else r = tetraFaceLacks(f);
   }
-  ivec4 front0 = zooFace(4u, f0);
-  ivec4 front1 = zooFace(4u, f1);
-  ivec4 back0 = zooFace(4u, b0);
-  // Each front face lacks one vertex, which only the other front face has;
-  // the two vertices they share are the common edge (p, q).
-  int r = 6 - front1.x - front1.y - front1.z;  // in front0 only
-  int s = 6 - front0.x - front0.y - front0.z;  // in front1 only
-  int p = -1;
-  int q = -1;
+  vec2 P = ndc0, Q = ndc0, R = ndc0, S = ndc0;
+  vec2 aP = at0, aQ = at0, aR = at0, aS = at0;
+  bool haveP = false;
   for (int v = 0; v < 4; ++v) {
-    if (v == r || v == s) continue;
-    if (p < 0) p = v; else q = v;
+    vec2 n = v == 0 ? ndc0 : (v == 1 ? ndc1 : (v == 2 ? ndc2 : ndc3));
+    vec2 at = v == 0 ? at0 : (v == 1 ? at1 : (v == 2 ? at2 : at3));
+    if (v == r) { R = n; aR = at; }
+    else if (v == s) { S = n; aS = at; }
+    else if (!haveP) { P = n; aP = at; haveP = true; }
+    else { Q = n; aQ = at; }
   }
-  vec2 P = projectToNdc(params, cell.points[p]);
-  vec2 Q = projectToNdc(params, cell.points[q]);
-  vec2 R = projectToNdc(params, cell.points[r]);
-  vec2 S = projectToNdc(params, cell.points[s]);
-  // I = P + t (Q - P) on the line R + u (S - R).
+  // I = P + t (Q - P) = R + u (S - R).
   vec2 pq = Q - P;
   vec2 rs = S - R;
-  float denominator = pq.x * rs.y - pq.y * rs.x;
-  float t = denominator != 0.0f ? ((R.x - P.x) * rs.y - (R.y - P.y) * rs.x) / denominator : 0.5f;
-  // The thick vertex lies in both front faces and both back faces.
-  ProjectedVertex thick = preparePieceVertex(genericPieceVertex(cell, params, P + clamp(t, 0.0f, 1.0f) * pq, front0, back0));
-  ProjectedVertex vp = preparePieceVertex(genericPieceVertex(cell, params, P, front0, front0));
-  ProjectedVertex vq = preparePieceVertex(genericPieceVertex(cell, params, Q, front0, front0));
-  ProjectedVertex vr = preparePieceVertex(genericPieceVertex(cell, params, R, front0, front0));
-  ProjectedVertex vs = preparePieceVertex(genericPieceVertex(cell, params, S, front1, front1));
+  float denominator = cross2(pq, rs);
+  float t = denominator != 0.0f ? clamp(cross2(R - P, rs) / denominator, 0.0f, 1.0f) : 0.5f;
+  float u = denominator != 0.0f ? clamp(cross2(R - P, pq) / denominator, 0.0f, 1.0f) : 0.5f;
+  uint thick = emitVertex(screenPieceVertex(params, P + t * pq, aP + t * (aQ - aP), aR + u * (aS - aR)));
+  uint vp = emitProfileVertex(params, P, aP);
+  uint vq = emitProfileVertex(params, Q, aQ);
+  uint vr = emitProfileVertex(params, R, aR);
+  uint vs = emitProfileVertex(params, S, aS);
   // Outline (p, r, q, s): each edge lies in one front and one back face.
   emitTriangle(thick, vp, vr);
   emitTriangle(thick, vr, vq);
@@ -182,20 +201,31 @@ struct CellProjection {
   int triangleCount = 0;
   int pieceCount = 0;
 };
+// The sink's triangles as a soup (3 vertices each), as the tests read them.
+inline std::vector<ProjectedVertex> triangleSoup(const OverlaySink& sink) {
+  std::vector<ProjectedVertex> soup;
+  soup.reserve(sink.indices.size());
+  for (uint index : sink.indices) soup.push_back(sink.vertices[index]);
+  return soup;
+}
 inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces) {
-  CellProjection result;
-  triangleSink = &result.vertices;
+  OverlaySink sink;
+  overlaySink = &sink;
   const ivec2 counts = overlayCell(params, cell, faces, true, 1 << 30);
-  triangleSink = nullptr;
+  overlaySink = nullptr;
+  CellProjection result;
+  result.vertices = triangleSoup(sink);
   result.triangleCount = counts.x;
   result.pieceCount = counts.y;
   return result;
 }
 inline CellProjection projectTetraOnCpu(ProjectionParams params, CellGeometry cell, uint frontMask) {
-  CellProjection result;
-  triangleSink = &result.vertices;
+  OverlaySink sink;
+  overlaySink = &sink;
   overlayTetra(params, cell, frontMask);
-  triangleSink = nullptr;
+  overlaySink = nullptr;
+  CellProjection result;
+  result.vertices = triangleSoup(sink);
   result.triangleCount = int(result.vertices.size() / 3);
   result.pieceCount = result.triangleCount;
   return result;

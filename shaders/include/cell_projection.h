@@ -37,6 +37,24 @@ struct ProjectedVertex {
   vec4 color;     // rgb: colour (not premultiplied); a: opacity (average) or mean tau (pixel-exp, thick-exact)
 };
 
+// What the raster pass reads per vertex (std430, 32 bytes): the ndc
+// position, the two depths the fragment stage needs for the thickness
+// (perspective (1/zf, 1/zb), orthographic (zf, zb): screen-linear, so
+// noperspective interpolation is exact on planar surfaces) and the colour.
+// The scalars of `surfaces` stay in the compute stage: the colour methods
+// of this version need them only at vertices.
+struct RasterVertex {
+  vec4 geometry;  // xy: ndc; zw: depths as above
+  vec4 color;     // as ProjectedVertex.color
+};
+
+CELLPROJ_FN RasterVertex rasterVertex(ProjectedVertex v) {
+  RasterVertex r;
+  r.geometry = vec4(v.position.x, v.position.y, v.surfaces.x, v.surfaces.z);
+  r.color = v.color;
+  return r;
+}
+
 struct ProjectionParams {
   float tanHalfX;  // perspective: tan of half the horizontal and vertical field of view
   float tanHalfY;
@@ -197,22 +215,47 @@ struct PixelSegment {
   float thickness;  // world units
 };
 
+// The thickness (world units) from the depth pair of RasterVertex.
+CELLPROJ_FN float pixelThickness(ProjectionParams params, vec2 depths, vec2 ndc) {
+  if (params.ortho != 0) return max(depths.y - depths.x, 0.0f);
+  float rayLength = sqrt(1.0f + ndc.x * ndc.x * params.tanHalfX * params.tanHalfX +
+                         ndc.y * ndc.y * params.tanHalfY * params.tanHalfY);
+  return max(1.0f / depths.y - 1.0f / depths.x, 0.0f) * rayLength;
+}
+
 CELLPROJ_FN PixelSegment pixelSegment(ProjectionParams params, vec4 surfaces, vec2 ndc) {
   PixelSegment segment;
+  segment.thickness = pixelThickness(params, vec2(surfaces.x, surfaces.z), ndc);
   if (params.ortho != 0) {
     segment.sFront = surfaces.y;
     segment.sBack = surfaces.w;
-    segment.thickness = max(surfaces.z - surfaces.x, 0.0f);
-    return segment;
+  } else {
+    segment.sFront = surfaces.y / surfaces.x;
+    segment.sBack = surfaces.w / surfaces.z;
   }
-  float zf = 1.0f / surfaces.x;
-  float zb = 1.0f / surfaces.z;
-  segment.sFront = surfaces.y * zf;
-  segment.sBack = surfaces.w * zb;
-  float rayLength = sqrt(1.0f + ndc.x * ndc.x * params.tanHalfX * params.tanHalfX +
-                         ndc.y * ndc.y * params.tanHalfY * params.tanHalfY);
-  segment.thickness = max(zb - zf, 0.0f) * rayLength;
   return segment;
+}
+
+// The screen-linear surface attributes of a camera-space point with scalar
+// s: perspective (1/z, s/z), orthographic (z, s). Across a planar face, and
+// along a segment, both are affine in ndc, so a point of a projected face
+// or edge takes the same affine combination of its corners' attributes as
+// of their ndc positions.
+CELLPROJ_FN vec2 surfaceAttributes(ProjectionParams params, vec3 p, float s) {
+  if (params.ortho != 0) return vec2(p.z, s);
+  return vec2(1.0f / p.z, s / p.z);
+}
+
+// A piece vertex from its ndc and the front and back surface attributes
+// there; the back surface is kept no nearer than the front (float rounding
+// at profile vertices).
+CELLPROJ_FN ProjectedVertex screenPieceVertex(ProjectionParams params, vec2 ndc, vec2 front, vec2 back) {
+  ProjectedVertex v;
+  v.position = vec4(ndc.x, ndc.y, 0.0f, 1.0f);
+  float backDepth = params.ortho != 0 ? max(back.x, front.x) : min(back.x, front.x);
+  v.surfaces = vec4(front.x, front.y, backDepth, back.y);
+  v.color = vec4(0.0f);
+  return v;
 }
 
 // Any convex zoo cell (DESIGN.md §2 step 4): up to 8 camera-space vertices

@@ -7,7 +7,8 @@
 
 CELLPROJ_SHARED_BEGIN
 
-// 32 bytes: projection (see cell_projection.h), colour method, cell count.
+// 40 bytes: projection (see cell_projection.h), colour method, cell count,
+// and the ndc step of one pixel (2 / width, 2 / height).
 struct FrameConstants {
   float tanHalfX;
   float tanHalfY;
@@ -17,6 +18,8 @@ struct FrameConstants {
   int colorMethod;  // kColorAverage, kColorPixelExp, kColorThickExact (transfer_table.h)
   uint cellCount;
   uint pass;  // project_cells.comp: 0 counts triangles per cell, 1 writes them
+  float ndcPerPixelX;
+  float ndcPerPixelY;
 };
 
 CELLPROJ_SHARED_END

@@ -84,7 +84,7 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
         CellFrameBuilder builder(*mesh, scalar);
         CellFrame frame;
         builder.build(camera, method, &frame);
-        const std::vector<g::ProjectedVertex> vertices = projectFrameOnCpu(frame, table);
+        const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table);
         EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
         const Image twin = rasterizeOnCpu(vertices, frame.constants, camera.width, camera.height);
         const ImageErrors e = compareImages(gpuImage, twin);

@@ -1,0 +1,70 @@
+// GLSL only: what both projection shaders (project_tetra.comp,
+// project_cells.comp) declare, and the output hooks of cell_overlay.h.
+//
+// A cell owns the triangle slots [offsets[cell], offsets[cell] + count) of
+// the index buffer and the vertex slots [3 offsets[cell], ...) of the
+// vertex buffer (cell_overlay.h: at most 3 vertices per triangle), so the
+// cells write in sorted order without any atomics. Slots past the buffers'
+// capacity are counted in droppedTriangles and not written; the renderer
+// then grows the buffers and draws the frame again.
+#ifndef CELLPROJ_PROJECT_OUTPUT_H
+#define CELLPROJ_PROJECT_OUTPUT_H
+
+layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };  // camera space xyz, w = scalar
+layout(std430, binding = 1) readonly buffer Cells { CellRecord cells[]; };
+layout(std430, binding = 2) buffer Counts { uint counts_[]; };         // triangles per cell; scan.comp reads
+layout(std430, binding = 3) readonly buffer Offsets { uint offsets[]; };  // exclusive, from scan.comp or the CPU
+layout(std430, binding = 4) writeonly buffer Vertices { RasterVertex vertices[]; };
+layout(std430, binding = 5) readonly buffer Transfer { TransferTable table; };
+layout(std430, binding = 6) buffer Status { uint overflowCells; uint capacityTriangles; uint droppedTriangles; uint unused; };
+layout(std430, binding = 7) writeonly buffer Indices { uint indices[]; };
+
+layout(push_constant) uniform Push { FrameConstants frame; };
+
+int transferCount() { return table.count.x; }
+vec4 transferNode(int node) { return table.nodes[node]; }
+float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
+#include "transfer_eval.h"
+
+// The current cell's first triangle slot, and what it has emitted so far.
+uint outputBase;
+uint outputVertices;
+uint outputTriangles;
+ProjectionParams projection;
+
+void beginCellOutput(uint firstTriangle) {
+  outputBase = firstTriangle;
+  outputVertices = 0u;
+  outputTriangles = 0u;
+  projection.tanHalfX = frame.tanHalfX;
+  projection.tanHalfY = frame.tanHalfY;
+  projection.halfX = frame.halfX;
+  projection.halfY = frame.halfY;
+  projection.ortho = frame.ortho;
+}
+
+// Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it.
+uint emitVertex(ProjectedVertex v) {
+  PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
+  v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+  uint local = outputVertices;
+  outputVertices += 1u;
+  uint slot = 3u * outputBase + local;
+  if (slot < 3u * capacityTriangles) vertices[slot] = rasterVertex(v);
+  return local;
+}
+
+void emitTriangle(uint a, uint b, uint c) {
+  uint slot = outputBase + outputTriangles;
+  outputTriangles += 1u;
+  if (slot >= capacityTriangles) {
+    atomicAdd(droppedTriangles, 1u);
+    return;
+  }
+  uint base = 3u * outputBase;
+  indices[3u * slot] = base + a;
+  indices[3u * slot + 1u] = base + b;
+  indices[3u * slot + 2u] = base + c;
+}
+
+#endif  // CELLPROJ_PROJECT_OUTPUT_H
