@@ -33,12 +33,12 @@ void main() {
     geometry.scalars[k] = p.w;
   }
   if (frame.pass == 0u) {
-    beginCellOutput(0u);
+    beginCellOutput(0u, record.pointsLow, record.pointsHigh);
     ivec2 counts = overlayCell(projection, geometry, decodeCellFaces(record.info), false, kMaxCellTriangles);
     if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
     counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
     return;
   }
-  beginCellOutput(offsets[cell]);
+  beginCellOutput(offsets[cell], record.pointsLow, record.pointsHigh);
   overlayCell(projection, geometry, decodeCellFaces(record.info), true, kMaxCellTriangles);
 }

@@ -35,6 +35,6 @@ void main() {
   geometry.scalars[1] = p1.w;
   geometry.scalars[2] = p2.w;
   geometry.scalars[3] = p3.w;
-  beginCellOutput(offsets[cell]);
+  beginCellOutput(offsets[cell], ids, uvec4(0u));
   overlayTetra(projection, geometry, info.w);
 }

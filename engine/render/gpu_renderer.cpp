@@ -14,6 +14,7 @@
 #include "engine/gpu/render_target.h"
 #include "engine/gpu/timestamps.h"
 #include "cell_overlay.h"
+#include "transfer_eval.h"
 #include "spirv/blend.frag.h"
 #include "spirv/blend.vert.h"
 #include "spirv/floor.frag.h"
@@ -59,7 +60,7 @@ struct GpuRenderer::Impl {
   int width, height;
   gpu::ComputePipeline project, projectTetra, scan;
   gpu::GraphicsPipeline blend, floor;
-  gpu::Buffer points, cells, counts, offsets, vertices, indices, transfer, status, indirect, image;
+  gpu::Buffer points, pointTransfer, cells, counts, offsets, vertices, indices, transfer, status, indirect, image;
   gpu::RenderTarget target;
   gpu::DescriptorSet projectSet, projectTetraSet, scanSet, blendSet, floorSet;
   gpu::CommandBuffer commands;
@@ -76,17 +77,19 @@ struct GpuRenderer::Impl {
 
   Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h)
       : context(ctx),
-        builder(mesh, std::move(scalar)),
+        builder(mesh, scalar),
         width(w),
         height(h),
-        project(ctx, {spirv_project_cells_comp, 8, sizeof(g::FrameConstants), "project_cells"}),
-        projectTetra(ctx, {spirv_project_tetra_comp, 8, sizeof(g::FrameConstants), "project_tetra"}),
+        project(ctx, {spirv_project_cells_comp, 9, sizeof(g::FrameConstants), "project_cells"}),
+        projectTetra(ctx, {spirv_project_tetra_comp, 9, sizeof(g::FrameConstants), "project_tetra"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
         blend(ctx, {spirv_blend_vert, spirv_blend_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "blend"}),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "floor"}),
         points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)), "points"),
+        pointTransfer(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
+                      "pointTransfer"),
         cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)), "cells"),
         counts(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), "counts"),
         offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), "offsets"),
@@ -111,12 +114,17 @@ struct GpuRenderer::Impl {
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
     for (CellType type : mesh.cellTypes) (type == CellType::Tetra ? hasTetra : hasOther) = true;
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
+    std::vector<g::vec4> transferAtPoints(scalar.size());
+    for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
+    pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
     bindSets();
   }
 
   void bindSets() {
-    projectSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices});
-    projectTetraSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices});
+    projectSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices,
+                                    &pointTransfer});
+    projectTetraSet.bindStorageBuffers(
+        {&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices, &pointTransfer});
     scanSet.bindStorageBuffers({&counts, &offsets, &indirect, &status});
     blendSet.bindStorageBuffers({&vertices});
     floorSet.bindStorageBuffers({&vertices});

@@ -8,6 +8,11 @@
 //   uint emitVertex(ProjectedVertex v): stores the cell's next vertex (the
 //     shaders colour it first) and returns its index within the cell
 //     (0, 1, ...);
+//   uint emitCornerVertex(ProjectedVertex v, int corner): the same for a
+//     vertex that is the cell's local vertex `corner` seen edge-on (a
+//     profile vertex: zero thickness), whose colour is the transfer
+//     function at that mesh point (the shaders read it per point instead of
+//     evaluating it);
 //   void emitTriangle(uint a, uint b, uint c): the cell's next triangle, by
 //     those indices.
 // A cell emits at most 3 vertices per triangle (a piece of k vertices has
@@ -34,6 +39,7 @@ inline uint emitVertex(ProjectedVertex v) {
   overlaySink->vertices.push_back(v);
   return uint(overlaySink->vertices.size() - 1);
 }
+inline uint emitCornerVertex(ProjectedVertex v, int) { return emitVertex(v); }
 inline void emitTriangle(uint a, uint b, uint c) {
   if (!overlaySink) return;
   overlaySink->indices.push_back(a);
@@ -112,8 +118,8 @@ CELLPROJ_FN int tetraFaceLacks(int f) {
 
 CELLPROJ_FN float cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
 
-CELLPROJ_FN uint emitProfileVertex(ProjectionParams params, vec2 ndc, vec2 attributes) {
-  return emitVertex(screenPieceVertex(params, ndc, attributes, attributes));
+CELLPROJ_FN uint emitProfileVertex(ProjectionParams params, vec2 ndc, vec2 attributes, int corner) {
+  return emitCornerVertex(screenPieceVertex(params, ndc, attributes, attributes), corner);
 }
 
 CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint frontMask) {
@@ -137,17 +143,18 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
     // Apex A and the lone face's corners X, Y, Z in its outward order.
     vec2 A = ndc3, X = ndc0, Y = ndc2, Z = ndc1;
     vec2 aA = at3, aX = at0, aY = at2, aZ = at1;
-    if (lone == 0) { A = ndc2; X = ndc0; Y = ndc1; Z = ndc3; aA = at2; aX = at0; aY = at1; aZ = at3; }
-    if (lone == 1) { A = ndc0; X = ndc1; Y = ndc2; Z = ndc3; aA = at0; aX = at1; aY = at2; aZ = at3; }
-    if (lone == 2) { A = ndc1; X = ndc2; Y = ndc0; Z = ndc3; aA = at1; aX = at2; aY = at0; aZ = at3; }
+    int cX = 0, cY = 2, cZ = 1;
+    if (lone == 0) { A = ndc2; X = ndc0; Y = ndc1; Z = ndc3; aA = at2; aX = at0; aY = at1; aZ = at3; cX = 0; cY = 1; cZ = 3; }
+    if (lone == 1) { A = ndc0; X = ndc1; Y = ndc2; Z = ndc3; aA = at0; aX = at1; aY = at2; aZ = at3; cX = 1; cY = 2; cZ = 3; }
+    if (lone == 2) { A = ndc1; X = ndc2; Y = ndc0; Z = ndc3; aA = at1; aX = at2; aY = at0; aZ = at3; cX = 2; cY = 0; cZ = 3; }
     float area = cross2(Y - X, Z - X);
     float wy = area != 0.0f ? cross2(A - X, Z - X) / area : 1.0f / 3.0f;
     float wz = area != 0.0f ? cross2(Y - X, A - X) / area : 1.0f / 3.0f;
     vec2 onFace = aX + wy * (aY - aX) + wz * (aZ - aX);
     uint thick = emitVertex(screenPieceVertex(params, A, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
-    uint x = emitProfileVertex(params, X, aX);
-    uint y = emitProfileVertex(params, Y, aY);
-    uint z = emitProfileVertex(params, Z, aZ);
+    uint x = emitProfileVertex(params, X, aX, cX);
+    uint y = emitProfileVertex(params, Y, aY, cY);
+    uint z = emitProfileVertex(params, Z, aZ, cZ);
     emitTriangle(thick, x, y);
     emitTriangle(thick, y, z);
     emitTriangle(thick, z, x);
@@ -164,14 +171,15 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   }
   vec2 P = ndc0, Q = ndc0, R = ndc0, S = ndc0;
   vec2 aP = at0, aQ = at0, aR = at0, aS = at0;
-  bool haveP = false;
+  int p = -1;
+  int q = -1;
   for (int v = 0; v < 4; ++v) {
     vec2 n = v == 0 ? ndc0 : (v == 1 ? ndc1 : (v == 2 ? ndc2 : ndc3));
     vec2 at = v == 0 ? at0 : (v == 1 ? at1 : (v == 2 ? at2 : at3));
     if (v == r) { R = n; aR = at; }
     else if (v == s) { S = n; aS = at; }
-    else if (!haveP) { P = n; aP = at; haveP = true; }
-    else { Q = n; aQ = at; }
+    else if (p < 0) { P = n; aP = at; p = v; }
+    else { Q = n; aQ = at; q = v; }
   }
   // I = P + t (Q - P) = R + u (S - R).
   vec2 pq = Q - P;
@@ -180,10 +188,10 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   float t = denominator != 0.0f ? clamp(cross2(R - P, rs) / denominator, 0.0f, 1.0f) : 0.5f;
   float u = denominator != 0.0f ? clamp(cross2(R - P, pq) / denominator, 0.0f, 1.0f) : 0.5f;
   uint thick = emitVertex(screenPieceVertex(params, P + t * pq, aP + t * (aQ - aP), aR + u * (aS - aR)));
-  uint vp = emitProfileVertex(params, P, aP);
-  uint vq = emitProfileVertex(params, Q, aQ);
-  uint vr = emitProfileVertex(params, R, aR);
-  uint vs = emitProfileVertex(params, S, aS);
+  uint vp = emitProfileVertex(params, P, aP, p);
+  uint vq = emitProfileVertex(params, Q, aQ, q);
+  uint vr = emitProfileVertex(params, R, aR, r);
+  uint vs = emitProfileVertex(params, S, aS, s);
   // Outline (p, r, q, s): each edge lies in one front and one back face.
   emitTriangle(thick, vp, vr);
   emitTriangle(thick, vr, vq);

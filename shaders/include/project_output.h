@@ -18,6 +18,9 @@ layout(std430, binding = 4) writeonly buffer Vertices { RasterVertex vertices[];
 layout(std430, binding = 5) readonly buffer Transfer { TransferTable table; };
 layout(std430, binding = 6) buffer Status { uint overflowCells; uint capacityTriangles; uint droppedTriangles; uint unused; };
 layout(std430, binding = 7) writeonly buffer Indices { uint indices[]; };
+// Per mesh point: the transfer function at its scalar (r, g, b, tau), made
+// once per mesh on the CPU (glsl::evaluateTransfer, the same float code).
+layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 
@@ -26,13 +29,18 @@ vec4 transferNode(int node) { return table.nodes[node]; }
 float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
 #include "transfer_eval.h"
 
-// The current cell's first triangle slot, and what it has emitted so far.
+// The current cell's first triangle slot, and what it has emitted so far;
+// its point indices (for emitCornerVertex).
+uvec4 cellPointsLow;
+uvec4 cellPointsHigh;
 uint outputBase;
 uint outputVertices;
 uint outputTriangles;
 ProjectionParams projection;
 
-void beginCellOutput(uint firstTriangle) {
+void beginCellOutput(uint firstTriangle, uvec4 pointsLow, uvec4 pointsHigh) {
+  cellPointsLow = pointsLow;
+  cellPointsHigh = pointsHigh;
   outputBase = firstTriangle;
   outputVertices = 0u;
   outputTriangles = 0u;
@@ -43,15 +51,28 @@ void beginCellOutput(uint firstTriangle) {
   projection.ortho = frame.ortho;
 }
 
-// Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it.
-uint emitVertex(ProjectedVertex v) {
-  PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
-  v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+uint storeVertex(ProjectedVertex v) {
   uint local = outputVertices;
   outputVertices += 1u;
   uint slot = 3u * outputBase + local;
   if (slot < 3u * capacityTriangles) vertices[slot] = rasterVertex(v);
   return local;
+}
+
+// Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it.
+uint emitVertex(ProjectedVertex v) {
+  PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
+  v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+  return storeVertex(v);
+}
+
+// vertexColor at zero thickness: the transfer function's colour, opacity 0
+// (average) or its tau.
+uint emitCornerVertex(ProjectedVertex v, int corner) {
+  uint point = corner < 4 ? cellPointsLow[corner] : cellPointsHigh[corner - 4];
+  vec4 transfer = pointTransfer[point];
+  v.color = frame.colorMethod == kColorAverage ? vec4(transfer.rgb, 0.0) : transfer;
+  return storeVertex(v);
 }
 
 void emitTriangle(uint a, uint b, uint c) {
