@@ -63,27 +63,41 @@ const int kMaxCellTriangles = 48;
 CELLPROJ_FN ivec2 overlayCell(ProjectionParams params, CellGeometry cell, CellFaces faces, bool emit, int maxTriangles) {
   int triangles = 0;
   int pieces = 0;
-  for (int f = 0; f < kMaxCellFaces; ++f) {
-    if (f >= faces.count) break;
-    if (((faces.frontMask >> uint(f)) & 1u) == 0u) continue;
-    Polygon2 front = facePolygon(cell, params, faces.corners[f]);
-    for (int b = 0; b < kMaxCellFaces; ++b) {
-      if (b >= faces.count) break;
-      if (((faces.frontMask >> uint(b)) & 1u) != 0u) continue;
-      Polygon2 piece = clipConvex(front, facePolygon(cell, params, faces.corners[b]));
+  ScreenCell screen = screenCell(params, cell);
+  // The loops visit the front faces and, per front face, the back faces
+  // directly (lowest set bit first), and skip pairs whose projected
+  // bounding boxes are apart: on a SIMD device each loop runs as often as
+  // its busiest invocation needs, not once per face.
+  uint allFaces = (1u << uint(faces.count)) - 1u;
+  uint frontBits = faces.frontMask & allFaces;
+  for (int i = 0; i < kMaxCellFaces; ++i) {
+    if (frontBits == 0u) break;
+    int f = findLSB(frontBits);
+    frontBits &= frontBits - 1u;
+    Polygon2 front = facePolygon(screen, faces.corners[f]);
+    vec4 frontBox = polygonBox(front);
+    uint backBits = ~faces.frontMask & allFaces;
+    for (int j = 0; j < kMaxCellFaces; ++j) {
+      if (backBits == 0u) break;
+      int b = findLSB(backBits);
+      backBits &= backBits - 1u;
+      Polygon2 back = facePolygon(screen, faces.corners[b]);
+      vec4 backBox = polygonBox(back);
+      if (backBox.x > frontBox.z || frontBox.x > backBox.z || backBox.y > frontBox.w || frontBox.y > backBox.w) continue;
+      Polygon2 piece = clipConvex(front, back);
       if (piece.count < 3 || abs(signedArea2(piece)) <= 1e-12f) continue;
       pieces += 1;
       if (!emit || triangles >= maxTriangles) {
         triangles += piece.count - 2;
         continue;
       }
-      uint first = emitVertex(genericPieceVertex(cell, params, piece.points[0], faces.corners[f], faces.corners[b]));
-      uint previous = emitVertex(genericPieceVertex(cell, params, piece.points[1], faces.corners[f], faces.corners[b]));
+      uint first = emitVertex(genericPieceVertex(screen, params, piece.points[0], faces.corners[f], faces.corners[b]));
+      uint previous = emitVertex(genericPieceVertex(screen, params, piece.points[1], faces.corners[f], faces.corners[b]));
       for (int k = 2; k < kMaxPolygon; ++k) {
         if (k >= piece.count) break;
         if (triangles < maxTriangles) {
           uint current =
-              emitVertex(genericPieceVertex(cell, params, piece.points[k], faces.corners[f], faces.corners[b]));
+              emitVertex(genericPieceVertex(screen, params, piece.points[k], faces.corners[f], faces.corners[b]));
           emitTriangle(first, previous, current);
           previous = current;
         }

@@ -7,8 +7,12 @@
 // against the projection of every back face (convex polygons, 2-D
 // Sutherland–Hodgman); each non-empty piece is a polygon on which the ray
 // enters through one plane and leaves through one plane, so depth, scalar
-// and thickness are exact at its vertices. For a tetrahedron the pieces are
-// exactly the Shirley–Tuchman triangles (class 1: three, class 2: four).
+// and thickness are exact at its vertices. They are found in screen space:
+// across a planar face 1/z and s/z (perspective; z and s orthographic) are
+// affine in ndc, so a piece vertex takes the affine combination of the face
+// corners' values that gives its ndc (surfaceAttributes, faceAttributes).
+// For a tetrahedron the pieces are exactly the Shirley–Tuchman triangles
+// (class 1: three, class 2: four).
 //
 // Spaces: camera space has the eye at the origin, x right, y up, z along
 // the view direction (depth, world units; camera-relative coordinates are
@@ -17,12 +21,13 @@
 // Perspective: ndc = (x / (z tanX), y / (z tanY)); orthographic:
 // ndc = (x / halfX, y / halfY).
 //
-// Per output vertex: ndc position, and the two surfaces the piece lies
+// Per piece vertex: ndc position, and the two surfaces the piece lies
 // between, stored so that screen-linear (noperspective) interpolation is
 // exact on planar surfaces: perspective (1/zf, sf/zf, 1/zb, sb/zb),
-// orthographic (zf, sf, zb, sb). The fragment stage recovers zf, zb, sf, sb
-// per pixel and the thickness l = (zb - zf) * |ray| with |ray| = the length of
-// the camera-space ray per unit depth (1 in orthographic).
+// orthographic (zf, sf, zb, sb). The compute stage colours the vertex from
+// them; the raster pass keeps the depths (RasterVertex) and recovers the
+// thickness l = (zb - zf) * |ray| per pixel, with |ray| = the length of the
+// camera-space ray per unit depth (1 in orthographic).
 #ifndef CELLPROJ_CELL_PROJECTION_H
 #define CELLPROJ_CELL_PROJECTION_H
 
@@ -30,7 +35,7 @@
 
 CELLPROJ_SHARED_BEGIN
 
-// std430 layout (a buffer of them is the raster pass's input): 48 bytes.
+// A piece vertex as the compute stage makes it (and the twin tests read).
 struct ProjectedVertex {
   vec4 position;  // xy: ndc; z: 0; w: 1
   vec4 surfaces;  // see above
@@ -77,7 +82,8 @@ CELLPROJ_FN vec2 projectToNdc(ProjectionParams params, vec3 camera) {
   return vec2(camera.x / (camera.z * params.tanHalfX), camera.y / (camera.z * params.tanHalfY));
 }
 
-// The camera-space ray of an ndc point: origin + z * direction reaches depth z.
+// The camera-space ray of an ndc point: origin + z * direction reaches depth
+// z (the tests' reference intersections).
 CELLPROJ_FN vec3 rayOrigin(ProjectionParams params, vec2 ndc) {
   if (params.ortho != 0) return vec3(ndc.x * params.halfX, ndc.y * params.halfY, 0.0f);
   return vec3(0.0f);
@@ -87,24 +93,14 @@ CELLPROJ_FN vec3 rayDirection(ProjectionParams params, vec2 ndc) {
   return vec3(ndc.x * params.tanHalfX, ndc.y * params.tanHalfY, 1.0f);
 }
 
-// Depth at which the ray of `ndc` meets the plane through a with normal n.
-CELLPROJ_FN float planeDepth(ProjectionParams params, vec3 a, vec3 n, vec2 ndc) {
-  vec3 origin = rayOrigin(params, ndc);
-  vec3 dir = rayDirection(params, ndc);
-  float denominator = dot(n, dir);
-  if (abs(denominator) < 1e-30f) return 0.0f;
-  return dot(n, a - origin) / denominator;
-}
-
-// The scalar at point p of the plane of triangle (a, b, c), linear in the
-// plane (barycentric by areas against the normal n = (b - a) x (c - a)).
-CELLPROJ_FN float triangleScalar(vec3 a, vec3 b, vec3 c, float sa, float sb, float sc, vec3 p) {
-  vec3 n = cross(b - a, c - a);
-  float area = dot(n, n);
-  if (area <= 0.0f) return (sa + sb + sc) / 3.0f;
-  float wb = dot(cross(p - a, c - a), n) / area;
-  float wc = dot(cross(b - a, p - a), n) / area;
-  return sa + wb * (sb - sa) + wc * (sc - sa);
+// (min x, min y, max x, max y) of the polygon's points.
+CELLPROJ_FN vec4 polygonBox(Polygon2 polygon) {
+  vec4 box = vec4(polygon.points[0], polygon.points[0]);
+  for (int k = 1; k < kMaxPolygon; ++k) {
+    if (k >= polygon.count) break;
+    box = vec4(min(vec2(box.x, box.y), polygon.points[k]), max(vec2(box.z, box.w), polygon.points[k]));
+  }
+  return box;
 }
 
 CELLPROJ_FN float signedArea2(Polygon2 polygon) {
@@ -183,30 +179,6 @@ CELLPROJ_FN Polygon2 clipConvex(Polygon2 subject, Polygon2 clip) {
   return mergeClosePoints(result);
 }
 
-// One vertex of a piece between a front triangle (fa, fb, fc; scalars fs)
-// and a back triangle (ba, bb, bc; scalars bs), camera space.
-CELLPROJ_FN ProjectedVertex pieceVertex(ProjectionParams params, vec2 ndc, vec3 fa, vec3 fb, vec3 fc, vec3 fs,
-                                        vec3 ba, vec3 bb, vec3 bc, vec3 bs) {
-  vec3 frontNormal = cross(fb - fa, fc - fa);
-  vec3 backNormal = cross(bb - ba, bc - ba);
-  float zf = planeDepth(params, fa, frontNormal, ndc);
-  float zb = planeDepth(params, ba, backNormal, ndc);
-  zb = max(zb, zf);  // float rounding at profile vertices
-  vec3 origin = rayOrigin(params, ndc);
-  vec3 dir = rayDirection(params, ndc);
-  float sf = triangleScalar(fa, fb, fc, fs.x, fs.y, fs.z, origin + zf * dir);
-  float sb = triangleScalar(ba, bb, bc, bs.x, bs.y, bs.z, origin + zb * dir);
-  ProjectedVertex v;
-  v.position = vec4(ndc.x, ndc.y, 0.0f, 1.0f);
-  if (params.ortho != 0) {
-    v.surfaces = vec4(zf, sf, zb, sb);
-  } else {
-    v.surfaces = vec4(1.0f / zf, sf / zf, 1.0f / zb, sb / zb);
-  }
-  v.color = vec4(0.0f);
-  return v;
-}
-
 // Per-pixel recovery of (zf, sf, zb, sb) and the thickness from the
 // interpolated surfaces at `ndc`.
 struct PixelSegment {
@@ -278,43 +250,74 @@ struct CellGeometry {
   float scalars[8];
 };
 
-CELLPROJ_FN Polygon2 facePolygon(CellGeometry cell, ProjectionParams params, ivec4 corners) {
+// A cell's corners on the screen: ndc and surfaceAttributes, made once per
+// cell (the overlay's every face polygon and piece vertex read them).
+struct ScreenCell {
+  vec2 ndc[8];
+  vec2 attributes[8];
+};
+
+CELLPROJ_FN ScreenCell screenCell(ProjectionParams params, CellGeometry cell) {
+  ScreenCell screen;
+  for (int k = 0; k < 8; ++k) {
+    // Unused corners are at the origin (CellGeometry); they stay at 0.
+    bool used = params.ortho != 0 || cell.points[k].z != 0.0f;
+    screen.ndc[k] = used ? projectToNdc(params, cell.points[k]) : vec2(0.0f);
+    screen.attributes[k] = used ? surfaceAttributes(params, cell.points[k], cell.scalars[k]) : vec2(0.0f);
+  }
+  return screen;
+}
+
+CELLPROJ_FN Polygon2 facePolygon(ScreenCell screen, ivec4 corners) {
   Polygon2 polygon;
   for (int k = 0; k < kMaxPolygon; ++k) polygon.points[k] = vec2(0.0f);
   polygon.count = corners.w < 0 ? 3 : 4;
-  polygon.points[0] = projectToNdc(params, cell.points[corners.x]);
-  polygon.points[1] = projectToNdc(params, cell.points[corners.y]);
-  polygon.points[2] = projectToNdc(params, cell.points[corners.z]);
-  if (corners.w >= 0) polygon.points[3] = projectToNdc(params, cell.points[corners.w]);
+  polygon.points[0] = screen.ndc[corners.x];
+  polygon.points[1] = screen.ndc[corners.y];
+  polygon.points[2] = screen.ndc[corners.z];
+  if (corners.w >= 0) polygon.points[3] = screen.ndc[corners.w];
   return polygon;
 }
 
-// The triangle of a face that carries depth and scalar at `ndc`: the face
-// itself for a triangle; for a quadrilateral taken whole (corners with its
-// diagonal from x to z, decodeCellFaces), the half (x, y, z) or (x, z, w) on
-// whose side of the projected diagonal the point lies. This is the paper's
-// §4 approximation of a non-planar face (exact for a planar one), the same
-// for both cells of the face.
-CELLPROJ_FN ivec3 carrierTriangle(CellGeometry cell, ProjectionParams params, ivec4 face, vec2 ndc) {
-  if (face.w < 0) return ivec3(face.x, face.y, face.z);
-  vec2 a = projectToNdc(params, cell.points[face.x]);
-  vec2 c = projectToNdc(params, cell.points[face.z]);
-  vec2 b = projectToNdc(params, cell.points[face.y]);
+// The surface attributes of a face at `ndc`, from the triangle of the face
+// that carries them there: the face itself for a triangle; for a
+// quadrilateral taken whole (corners with its diagonal from x to z,
+// decodeCellFaces), the half (x, y, z) or (x, z, w) on whose side of the
+// projected diagonal the point lies. This is the paper's §4 approximation
+// of a non-planar face (exact for a planar one), the same for both cells of
+// the face. Within the carrier the attributes are affine in ndc.
+CELLPROJ_FN vec2 faceAttributes(ScreenCell screen, ivec4 face, vec2 ndc) {
+  vec2 a = screen.ndc[face.x];
+  vec2 b = screen.ndc[face.y];
+  vec2 c = screen.ndc[face.z];
+  vec2 attributesB = screen.attributes[face.y];
+  vec2 attributesC = screen.attributes[face.z];
+  if (face.w >= 0) {
+    vec2 ac = c - a;
+    float sideOfB = ac.x * (b.y - a.y) - ac.y * (b.x - a.x);
+    float sideOfPoint = ac.x * (ndc.y - a.y) - ac.y * (ndc.x - a.x);
+    if (sideOfB * sideOfPoint < 0.0f) {
+      // The half (x, z, w).
+      b = c;
+      attributesB = attributesC;
+      c = screen.ndc[face.w];
+      attributesC = screen.attributes[face.w];
+    }
+  }
+  vec2 attributesA = screen.attributes[face.x];
+  vec2 ab = b - a;
   vec2 ac = c - a;
-  float sideOfB = ac.x * (b.y - a.y) - ac.y * (b.x - a.x);
-  float sideOfPoint = ac.x * (ndc.y - a.y) - ac.y * (ndc.x - a.x);
-  if (sideOfB * sideOfPoint >= 0.0f) return ivec3(face.x, face.y, face.z);
-  return ivec3(face.x, face.z, face.w);
+  vec2 ap = ndc - a;
+  float area = ab.x * ac.y - ab.y * ac.x;
+  if (area == 0.0f) return (attributesA + attributesB + attributesC) / 3.0f;
+  float wb = (ap.x * ac.y - ap.y * ac.x) / area;
+  float wc = (ab.x * ap.y - ab.y * ap.x) / area;
+  return attributesA + wb * (attributesB - attributesA) + wc * (attributesC - attributesA);
 }
 
-CELLPROJ_FN ProjectedVertex genericPieceVertex(CellGeometry cell, ProjectionParams params, vec2 ndc, ivec4 frontFace,
+CELLPROJ_FN ProjectedVertex genericPieceVertex(ScreenCell screen, ProjectionParams params, vec2 ndc, ivec4 frontFace,
                                                ivec4 backFace) {
-  ivec3 front = carrierTriangle(cell, params, frontFace, ndc);
-  ivec3 back = carrierTriangle(cell, params, backFace, ndc);
-  return pieceVertex(params, ndc, cell.points[front.x], cell.points[front.y], cell.points[front.z],
-                     vec3(cell.scalars[front.x], cell.scalars[front.y], cell.scalars[front.z]), cell.points[back.x],
-                     cell.points[back.y], cell.points[back.z],
-                     vec3(cell.scalars[back.x], cell.scalars[back.y], cell.scalars[back.z]));
+  return screenPieceVertex(params, ndc, faceAttributes(screen, frontFace, ndc), faceAttributes(screen, backFace, ndc));
 }
 
 CELLPROJ_SHARED_END

@@ -48,6 +48,7 @@ using glm::mix;
 using glm::normalize;
 using glm::sqrt;
 inline int bitCount(uint value) { return __builtin_popcount(value); }
+inline int findLSB(uint value) { return value == 0u ? -1 : __builtin_ctz(value); }
 
 }  // namespace cellproj::glsl
 
