@@ -72,8 +72,9 @@ cellproj_add_shaders(TARGET cellproj_render
   SOURCES shaders/project_cells.comp shaders/project_tetra.comp shaders/scan.comp shaders/blend.vert shaders/blend.frag shaders/floor.frag
   INCLUDE_DIRS shaders/include)
 
-add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp)
-target_link_libraries(cellproj PRIVATE cellproj_render cellproj_reference cellproj_io)
+find_package(glfw3 3.3 REQUIRED)
+add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp cmd/view.cpp)
+target_link_libraries(cellproj PRIVATE cellproj_render cellproj_reference cellproj_io glfw)
 
 if(CELLPROJ_TESTS)
   enable_testing()

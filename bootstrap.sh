@@ -10,7 +10,7 @@ packages=(
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libopenimageio-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
-  libglfw3-dev
+  libglfw3-dev xvfb xauth x11-apps
 )
 missing=()
 for p in "${packages[@]}"; do

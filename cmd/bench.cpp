@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "cmd/command_line.h"
 #include "engine/core/error.h"
 #include "engine/gpu/context.h"
 #include "engine/io/scene.h"
@@ -20,29 +21,6 @@
 #include "engine/render/scene_render.h"
 
 namespace cellproj {
-
-namespace {
-
-double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
-Camera orbit(const Camera& camera, double degrees) {
-  Camera moved = camera;
-  const Vec3 axis = glm::normalize(camera.up);
-  const Vec3 offset = camera.eye - camera.lookAt;
-  const double angle = degrees * 3.14159265358979323846 / 180.0;
-  // Rodrigues' rotation of the eye about the up axis through look_at.
-  const Vec3 rotated = offset * std::cos(angle) + glm::cross(axis, offset) * std::sin(angle) +
-                       axis * glm::dot(axis, offset) * (1 - std::cos(angle));
-  moved.eye = camera.lookAt + rotated;
-  return moved;
-}
-
-}  // namespace
 
 int runBench(const std::vector<std::string>& args) {
   const std::string command = "cellproj bench";
@@ -57,11 +35,7 @@ int runBench(const std::vector<std::string>& args) {
       return args[++k];
     };
     if (arg == "--frames") {
-      const std::string text = value("a frame count");
-      char* end = nullptr;
-      const long n = std::strtol(text.c_str(), &end, 10);
-      if (*end != '\0' || n < 1 || n > 100000) throw InputError(command, "command line", "--frames needs 1 to 100000");
-      frames = int(n);
+      frames = int(parseIntOption(command, "--frames", value("a frame count"), 1, 100000));
     } else if (arg == "--json") {
       json = true;
     } else if (arg == "--floor") {
@@ -111,7 +85,7 @@ int runBench(const std::vector<std::string>& args) {
   renderer.render(scene.camera, setup.colorMethod, false, &stats, nullptr);
   for (int frame = 0; frame < frames; ++frame) {
     GpuFrameTimings t, f;
-    renderer.render(orbit(scene.camera, 2.0 * frame), setup.colorMethod, false, &stats, &t);
+    renderer.render(orbitCamera(scene.camera, 2.0 * frame), setup.colorMethod, false, &stats, &t);
     renderer.renderFloor(false, &f);
     view.push_back(t.view);
     sort.push_back(t.sort);

@@ -12,6 +12,7 @@ namespace cellproj {
 int runCheck(const std::vector<std::string>& args);
 int runRender(const std::vector<std::string>& args);
 int runBench(const std::vector<std::string>& args);
+int runView(const std::vector<std::string>& args);
 }
 
 namespace {
@@ -20,7 +21,7 @@ constexpr const char* kUsage =
     "usage: cellproj check MESH|SCENE.toml [--solution Q] [--cheap]\n"
     "       cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]... [--reference [linear|trilinear]]\n"
     "       cellproj bench SCENE.toml [--frames N] [--json]\n"
-    "       cellproj view SCENE.toml\n";
+    "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n";
 
 }  // namespace
 
@@ -35,10 +36,7 @@ int main(int argc, char** argv) {
     if (command == "check") return cellproj::runCheck(args);
     if (command == "render") return cellproj::runRender(args);
     if (command == "bench") return cellproj::runBench(args);
-    if (command == "view") {
-      std::fprintf(stderr, "cellproj: '%s' is not implemented in this version\n", command.c_str());
-      return 2;
-    }
+    if (command == "view") return cellproj::runView(args);
     if (command == "-h" || command == "--help" || command == "help") {
       std::fputs(kUsage, stdout);
       return 0;

@@ -9,6 +9,7 @@
 // and run along forward.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "engine/core/math.h"
@@ -40,6 +41,31 @@ inline CameraFrame cameraFrame(const Camera& camera) {
   frame.right = glm::normalize(glm::cross(frame.forward, camera.up));
   frame.trueUp = glm::cross(frame.right, frame.forward);
   return frame;
+}
+
+// The camera moved on a sphere about look_at: azimuthDeg about the up axis
+// (positive: counter-clockwise seen from above), then elevationDeg towards
+// up about the camera's right axis, stopping 1 degree short of the up axis
+// either way so the view never turns over. Distance, up and the rest stay.
+inline Camera orbitCamera(const Camera& camera, double azimuthDeg, double elevationDeg = 0.0) {
+  constexpr double kDegree = 3.14159265358979323846 / 180.0;
+  // Rodrigues' rotation of v about the unit axis.
+  auto rotate = [](const Vec3& v, const Vec3& axis, double angle) {
+    return v * std::cos(angle) + glm::cross(axis, v) * std::sin(angle) + axis * glm::dot(axis, v) * (1 - std::cos(angle));
+  };
+  const Vec3 up = glm::normalize(camera.up);
+  Vec3 offset = rotate(camera.eye - camera.lookAt, up, azimuthDeg * kDegree);
+  if (elevationDeg != 0.0) {
+    const double distance = glm::length(offset);
+    const double polar = std::acos(std::clamp(glm::dot(offset, up) / distance, -1.0, 1.0));  // from up
+    const double target = std::clamp(polar - elevationDeg * kDegree, kDegree, 179.0 * kDegree);
+    // About up x offset a positive angle moves the eye away from up.
+    const Vec3 axis = glm::cross(up, offset);
+    if (glm::length(axis) > 0) offset = rotate(offset, glm::normalize(axis), target - polar);
+  }
+  Camera moved = camera;
+  moved.eye = camera.lookAt + offset;
+  return moved;
 }
 
 // The ray of pixel (x, y); x, y may be fractional (x + 0.5 is the centre).

@@ -84,6 +84,15 @@ bool hasInstanceExtension(const char* layer, const char* name) {
                      [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
 }
 
+bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
+  uint32_t count = 0;
+  if (vkEnumerateDeviceExtensionProperties(device, nullptr, &count, nullptr) != VK_SUCCESS) return false;
+  std::vector<VkExtensionProperties> extensions(count);
+  if (vkEnumerateDeviceExtensionProperties(device, nullptr, &count, extensions.data()) != VK_SUCCESS) return false;
+  return std::any_of(extensions.begin(), extensions.begin() + count,
+                     [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
 VKAPI_ATTR VkBool32 VKAPI_CALL onDebugMessage(VkDebugUtilsMessageSeverityFlagBitsEXT severity,
                                               VkDebugUtilsMessageTypeFlagsEXT types,
                                               const VkDebugUtilsMessengerCallbackDataEXT* data, void* user) {
@@ -206,7 +215,8 @@ Context::Context(const ContextOptions& options) {
     wantedSource = "CELLPROJ_DEVICE";
   }
   try {
-    createInstance(options.synchronizationValidation);
+    createInstance(options.synchronizationValidation, options.instanceExtensions);
+    if (options.createSurface) surface_ = options.createSurface(instance_);
     selectDevice(wanted, wantedSource);
     createDevice();
   } catch (...) {
@@ -226,6 +236,10 @@ void Context::destroy() noexcept {
     vkDeviceWaitIdle(device_);  // a failure here (device lost) changes nothing: destroy anyway
     vkDestroyDevice(device_, nullptr);
     device_ = VK_NULL_HANDLE;
+  }
+  if (surface_ != VK_NULL_HANDLE) {
+    vkDestroySurfaceKHR(instance_, surface_, nullptr);
+    surface_ = VK_NULL_HANDLE;
   }
   if (messenger_ != VK_NULL_HANDLE) {
     auto destroyMessenger = reinterpret_cast<PFN_vkDestroyDebugUtilsMessengerEXT>(
@@ -258,7 +272,7 @@ void Context::clearValidationMessages() {
   messages_.clear();
 }
 
-void Context::createInstance(bool synchronizationValidation) {
+void Context::createInstance(bool synchronizationValidation, const std::vector<std::string>& windowExtensions) {
   uint32_t loaderVersion = 0;
   CELLPROJ_VK(vkEnumerateInstanceVersion(&loaderVersion));
   if (loaderVersion < VK_API_VERSION_1_3)
@@ -267,6 +281,12 @@ void Context::createInstance(bool synchronizationValidation) {
 
   std::vector<const char*> layers;
   std::vector<const char*> extensions;
+  for (const std::string& name : windowExtensions) {
+    if (!hasInstanceExtension(nullptr, name.c_str()))
+      throw GpuError("vkCreateInstance", VK_ERROR_EXTENSION_NOT_PRESENT,
+                     concat("the window system needs ", name, ", which the Vulkan loader does not offer"));
+    extensions.push_back(name.c_str());
+  }
   bool validationFeatures = false;
   if (validation_) {
     if (!hasLayer(kValidationLayer))
@@ -328,7 +348,19 @@ void Context::selectDevice(const std::string& wanted, const char* wantedSource) 
   handles.resize(count);
 
   std::vector<Candidate> candidates;
-  for (VkPhysicalDevice handle : handles) candidates.push_back(inspect(handle));
+  for (VkPhysicalDevice handle : handles) {
+    Candidate candidate = inspect(handle);
+    if (surface_ != VK_NULL_HANDLE && candidate.info.unusableReason.empty()) {
+      VkBool32 supported = VK_FALSE;
+      const VkResult result =
+          vkGetPhysicalDeviceSurfaceSupportKHR(handle, candidate.queueFamily, surface_, &supported);
+      if (result != VK_SUCCESS || !supported)
+        candidate.info.unusableReason = "its queue cannot present to the window";
+      else if (!hasDeviceExtension(handle, VK_KHR_SWAPCHAIN_EXTENSION_NAME))
+        candidate.info.unusableReason = "no VK_KHR_swapchain";
+    }
+    candidates.push_back(candidate);
+  }
   for (const Candidate& candidate : candidates) devices_.push_back(candidate.info);
 
   const std::string needle = lowercase(wanted);
@@ -379,6 +411,11 @@ void Context::createDevice() {
   info.pNext = &features;
   info.queueCreateInfoCount = 1;
   info.pQueueCreateInfos = &queueInfo;
+  const char* swapchainExtension = VK_KHR_SWAPCHAIN_EXTENSION_NAME;
+  if (surface_ != VK_NULL_HANDLE) {
+    info.enabledExtensionCount = 1;
+    info.ppEnabledExtensionNames = &swapchainExtension;
+  }
   CELLPROJ_VK(vkCreateDevice(physicalDevice_, &info, nullptr, &device_));
   vkGetDeviceQueue(device_, queueFamily_, 0, &queue_);
 }
@@ -395,6 +432,11 @@ void Context::setDebugName(VkObjectType type, uint64_t handle, const std::string
 void Context::submit(const VkSubmitInfo2& submitInfo, VkFence fence) {
   std::lock_guard lock(queueMutex_);
   CELLPROJ_VK(vkQueueSubmit2(queue_, 1, &submitInfo, fence));
+}
+
+VkResult Context::present(const VkPresentInfoKHR& presentInfo) {
+  std::lock_guard lock(queueMutex_);
+  return vkQueuePresentKHR(queue_, &presentInfo);
 }
 
 void Context::waitIdle() {

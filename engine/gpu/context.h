@@ -22,6 +22,7 @@
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+#include <functional>
 #include <mutex>
 #include <string>
 #include <string_view>
@@ -62,6 +63,15 @@ struct ContextOptions {
   // With validation: also the layer's synchronization validation (missing
   // or wrong barriers), where the layer offers VK_EXT_validation_features.
   bool synchronizationValidation = true;
+  // Presentation (a window; engine/gpu knows no window system): the
+  // instance extensions the window system needs (GLFW's
+  // glfwGetRequiredInstanceExtensions) and a function that makes the
+  // window's surface from the instance (it throws on failure). With it, a
+  // device is usable only if its queue family can present to that surface
+  // and it has VK_KHR_swapchain, which is then enabled; the Context owns
+  // the surface and destroys it before the instance.
+  std::vector<std::string> instanceExtensions;
+  std::function<VkSurfaceKHR(VkInstance)> createSurface;
 };
 
 // Optional device features, enabled when the device has them.
@@ -107,6 +117,8 @@ class Context {
   void clearValidationMessages();
 
   VkInstance instance() const { return instance_; }
+  // VK_NULL_HANDLE without ContextOptions::createSurface.
+  VkSurfaceKHR surface() const { return surface_; }
   VkPhysicalDevice physicalDevice() const { return physicalDevice_; }
   VkDevice device() const { return device_; }
   VkQueue queue() const { return queue_; }
@@ -126,6 +138,9 @@ class Context {
 
   // vkQueueSubmit2 under the queue mutex (command.h wraps it).
   void submit(const VkSubmitInfo2& submitInfo, VkFence fence);
+  // vkQueuePresentKHR (under the queue mutex); returns its result, which
+  // the swapchain interprets (VK_ERROR_OUT_OF_DATE_KHR, VK_SUBOPTIMAL_KHR).
+  VkResult present(const VkPresentInfoKHR& presentInfo);
   // vkDeviceWaitIdle (under the queue mutex).
   void waitIdle();
 
@@ -134,13 +149,14 @@ class Context {
 
  private:
   void destroy() noexcept;
-  void createInstance(bool synchronizationValidation);
+  void createInstance(bool synchronizationValidation, const std::vector<std::string>& windowExtensions);
   void selectDevice(const std::string& wanted, const char* wantedSource);
   void createDevice();
 
   bool validation_ = false;
   VkInstance instance_ = VK_NULL_HANDLE;
   VkDebugUtilsMessengerEXT messenger_ = VK_NULL_HANDLE;
+  VkSurfaceKHR surface_ = VK_NULL_HANDLE;
   PFN_vkSetDebugUtilsObjectNameEXT setObjectName_ = nullptr;
   VkPhysicalDevice physicalDevice_ = VK_NULL_HANDLE;
   VkDevice device_ = VK_NULL_HANDLE;

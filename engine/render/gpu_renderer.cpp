@@ -73,6 +73,7 @@ struct GpuRenderer::Impl {
   std::vector<uint32_t> cpuCounts, cpuOffsets;
   uint32_t cpuTotal = 0;
   uint32_t lastIndexCount = 0;
+  gpu::Rgba clearColor{0.0f, 0.0f, 0.0f, 0.0f};
   g::FrameConstants lastConstants{};
 
   Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h)
@@ -209,7 +210,7 @@ struct GpuRenderer::Impl {
     }
     commands.targetBarrier(target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
     timestamps.begin(commands, "raster");
-    commands.beginRendering(target, gpu::Rgba{0.0f, 0.0f, 0.0f, 0.0f});
+    commands.beginRendering(target, clearColor);
     if (cellCount > 0) {
       commands.setViewportAndScissor(target);
       commands.bindPipeline(blend);
@@ -305,12 +306,16 @@ Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, 
   return readback ? m.readImage() : Image();
 }
 
+void GpuRenderer::setClearColor(const std::array<float, 4>& rgba) { impl_->clearColor = rgba; }
+
+const gpu::RenderTarget& GpuRenderer::target() const { return impl_->target; }
+
 Image GpuRenderer::renderFloor(bool readback, GpuFrameTimings* timings) {
   Impl& m = *impl_;
   Timer total;
   m.commands.begin();
   m.commands.targetBarrier(m.target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
-  m.commands.beginRendering(m.target, gpu::Rgba{0.0f, 0.0f, 0.0f, 0.0f});
+  m.commands.beginRendering(m.target, m.clearColor);
   if (m.lastIndexCount > 0) {
     m.commands.setViewportAndScissor(m.target);
     m.commands.bindPipeline(m.floor);

@@ -5,6 +5,7 @@
 // with the premultiplied back-to-front blend (blend.vert/frag).
 #pragma once
 
+#include <array>
 #include <memory>
 #include <vector>
 
@@ -18,6 +19,7 @@ namespace cellproj {
 
 namespace gpu {
 class Context;
+class RenderTarget;
 }
 
 struct GpuFrameStats {
@@ -51,6 +53,15 @@ class GpuRenderer {
   // frame drawn again with trivial shaders and no compute.
   Image render(const Camera& camera, int colorMethod, bool readback, GpuFrameStats* stats, GpuFrameTimings* timings);
   Image renderFloor(bool readback, GpuFrameTimings* timings);
+
+  // What the target is cleared to before the cells are blended (linear,
+  // premultiplied; transparent black unless set). A window sets its
+  // background with alpha 1: blending over it composites the picture.
+  void setClearColor(const std::array<float, 4>& rgba);
+  // The frame's RGBA32F target: after render() without readback it is in
+  // gpu::TargetLayout::ColorAttachment, its work complete (a window blits
+  // it, gpu::Swapchain).
+  const gpu::RenderTarget& target() const;
 
  private:
   struct Impl;

@@ -1,0 +1,129 @@
+// `cellproj view` in a real window: under Xvfb (Debian's xvfb), the screen
+// is captured with xwd (x11-apps) once the window reports its first frame,
+// and the window's pixels are held against `cellproj render`'s PNG of the
+// same scene (both composite over the background and encode sRGB).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <sys/wait.h>
+#include <vector>
+
+#include "engine/io/image_io.h"
+#include "support/files.h"
+
+namespace {
+
+// The 8-bit RGB pixels of an XWD ZPixmap (xwd's format: a big-endian
+// header of 25 words, the colour map, then the rows).
+struct Screen {
+  int width = 0, height = 0;
+  std::vector<unsigned char> rgb;
+  const unsigned char* at(int x, int y) const { return &rgb[3 * (size_t(y) * width + x)]; }
+};
+
+Screen readXwd(const std::string& path) {
+  std::ifstream file(path, std::ios::binary);
+  const std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  Screen screen;
+  if (bytes.size() < 100) return screen;
+  auto word = [&](int k) {
+    const unsigned char* p = &bytes[4 * k];
+    return uint32_t(p[0]) << 24 | uint32_t(p[1]) << 16 | uint32_t(p[2]) << 8 | uint32_t(p[3]);
+  };
+  const uint32_t headerSize = word(0), width = word(4), height = word(5), byteOrder = word(7);
+  const uint32_t bitsPerPixel = word(11), bytesPerLine = word(12), colors = word(19);
+  const size_t start = size_t(headerSize) + size_t(colors) * 12;
+  if ((bitsPerPixel != 24 && bitsPerPixel != 32) || width > 4096 || height > 4096 ||
+      bytes.size() < start + size_t(bytesPerLine) * height)
+    return screen;
+  screen.width = int(width);
+  screen.height = int(height);
+  screen.rgb.resize(size_t(3) * width * height);
+  for (uint32_t y = 0; y < height; ++y)
+    for (uint32_t x = 0; x < width; ++x) {
+      const unsigned char* p = &bytes[start + size_t(y) * bytesPerLine + size_t(x) * (bitsPerPixel / 8)];
+      unsigned char* out = &screen.rgb[3 * (size_t(y) * width + x)];
+      // Least significant byte first: blue, green, red (masks 0xff0000 red).
+      out[0] = byteOrder == 0 ? p[2] : p[bitsPerPixel / 8 - 3];
+      out[1] = p[1];
+      out[2] = byteOrder == 0 ? p[0] : p[bitsPerPixel / 8 - 1];
+    }
+  return screen;
+}
+
+int runShell(const std::string& script) {
+  const std::string path = cellproj::testing::writeTempFile("view.sh", script);
+  const int status = std::system(("bash " + path).c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+TEST(CellprojView, WindowShowsWhatRenderWrites) {
+  if (std::system("command -v xvfb-run >/dev/null && command -v xwd >/dev/null") != 0)
+    GTEST_SKIP() << "xvfb-run or xwd missing (bootstrap.sh installs xvfb and x11-apps)";
+  const std::string scene = cellproj::testing::writeTempFile("view_box.toml", R"([mesh]
+generator = "box"
+[mesh.params]
+cells = [3, 3, 3]
+gradient = [0.3, -0.4, 0.8]
+[transfer]
+points = [[-0.4, 0.1, 0.2, 0.9, 0.5], [0.3, 0.9, 0.9, 0.9, 2.5], [1.2, 0.9, 0.1, 0.1, 6.0]]
+[camera]
+eye = [2.6, -1.9, 2.2]
+look_at = [0.5, 0.5, 0.5]
+fov_y = 40.0
+width = 64
+height = 48
+[render]
+subdivide = "tets"
+sort = "centroid"
+color = "thick-exact"
+background = [0.6, 0.1, 0.0]
+)");
+  const std::string dir = ::testing::TempDir();
+  const std::string png = dir + "cellproj_view_box.png", xwd = dir + "cellproj_view_box.xwd",
+                    fifo = dir + "cellproj_view_fifo", log = dir + "cellproj_view_log.txt";
+  const std::string binary = CELLPROJ_BINARY;
+  ASSERT_EQ(runShell(binary + " render " + scene + " -o " + png + " 2>/dev/null"), 0);
+  // The window stays up until the screen is captured: the script waits for
+  // the first-frame line, captures, then closes the window with SIGTERM
+  // (view ends its loop as if Q were pressed) and passes on view's exit
+  // status: 1 if the validation layer said anything.
+  const std::string inner = "rm -f " + fifo + "; mkfifo " + fifo + "; CELLPROJ_VALIDATION=1 " + binary + " view " +
+                            scene + " --frames 100000 >" + fifo + " 2>" + log + " & pid=$!; read line <" + fifo +
+                            "; xwd -root -silent >" + xwd + "; kill $pid; wait $pid";
+  EXPECT_EQ(runShell("xvfb-run -a -s '-screen 0 96x72x24' bash -c '" + inner + "'"), 0)
+      << std::ifstream(log).rdbuf();
+  const Screen screen = readXwd(xwd);
+  ASSERT_EQ(screen.width, 96) << "no screen capture";
+  const cellproj::Image expected = cellproj::readImage(png);
+  ASSERT_EQ(expected.width, 64);
+  // Xvfb without a window manager puts the window at (0, 0), at its size.
+  int compared = 0, off = 0;
+  for (int y = 0; y < expected.height; ++y)
+    for (int x = 0; x < expected.width; ++x) {
+      const glm::vec4 e = expected.at(x, y);
+      const unsigned char* got = screen.at(x, y);
+      for (int c = 0; c < 3; ++c) {
+        const double linear = std::clamp(double(e[c]), 0.0, 1.0);
+        const int want = int(std::lround(255.0 * cellproj::linearToSrgb(linear)));
+        // Both are 8-bit sRGB of the same linear value, rounded apart by
+        // at most a level or two (the PNG's float round trip, the blit's
+        // conversion).
+        off += std::abs(int(got[c]) - want) > 2;
+        ++compared;
+      }
+    }
+  EXPECT_EQ(off, 0) << "of " << compared << " channel values";
+  // The background corner, and something of the box in the middle.
+  EXPECT_NEAR(screen.at(0, 0)[0], 203, 2);
+  EXPECT_NEAR(screen.at(0, 0)[1], 89, 2);
+  EXPECT_NE(screen.at(32, 24)[0], screen.at(0, 0)[0]);
+}
+
+}  // namespace
