@@ -35,7 +35,9 @@ cellproj_tests(core cellproj_core)
 cellproj_tests(mesh cellproj_mesh)
 cellproj_tests(geom cellproj_geom)
 cellproj_tests(io cellproj_io)
-cellproj_tests(cmd cellproj_io)
+# The binary's GPU commands (view, render) run with validation in these
+# tests: the same suppressions as the Vulkan tests.
+cellproj_tests(cmd cellproj_io EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/gpu/lsan.supp")
 cellproj_tests(sort cellproj_sort)
 cellproj_tests(reference cellproj_reference)
 cellproj_tests(render cellproj_render cellproj_io

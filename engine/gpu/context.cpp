@@ -1,5 +1,8 @@
 #include "engine/gpu/context.h"
 
+#include <dlfcn.h>
+#include <link.h>
+
 #include <algorithm>
 #include <cctype>
 #include <cstdio>
@@ -82,6 +85,28 @@ bool hasInstanceExtension(const char* layer, const char* name) {
   CELLPROJ_VK(vkEnumerateInstanceExtensionProperties(layer, &count, extensions.data()), VK_INCOMPLETE);
   return std::any_of(extensions.begin(), extensions.begin() + count,
                      [&](const VkExtensionProperties& e) { return std::strcmp(e.extensionName, name) == 0; });
+}
+
+// Under AddressSanitizer only. The Vulkan loader unloads drivers and layers
+// in vkDestroyInstance; the leaks they made (lavapipe's, at exit) then show
+// as "<unknown module>", which no LeakSanitizer suppression can name.
+// Marking every loaded libvulkan_* driver and libVkLayer_* layer
+// RTLD_NODELETE keeps them mapped, so that the tests' suppression files
+// (tests/gpu/lsan.supp, tests/cmd/lsan.supp) can name them.
+void pinVulkanLibrariesForLeakReports() {
+#if defined(__SANITIZE_ADDRESS__)
+  std::vector<std::string> names;
+  dl_iterate_phdr(
+      [](dl_phdr_info* info, size_t, void* out) {
+        const std::string name = info->dlpi_name ? info->dlpi_name : "";
+        if (name.find("libvulkan_") != std::string::npos || name.find("libVkLayer_") != std::string::npos)
+          static_cast<std::vector<std::string>*>(out)->push_back(name);
+        return 0;
+      },
+      &names);
+  // NOLOAD: only what is loaded already; the handles are never closed.
+  for (const std::string& name : names) dlopen(name.c_str(), RTLD_NOW | RTLD_NOLOAD | RTLD_NODELETE);
+#endif
 }
 
 bool hasDeviceExtension(VkPhysicalDevice device, const char* name) {
@@ -219,6 +244,7 @@ Context::Context(const ContextOptions& options) {
     if (options.createSurface) surface_ = options.createSurface(instance_);
     selectDevice(wanted, wantedSource);
     createDevice();
+    pinVulkanLibrariesForLeakReports();
   } catch (...) {
     destroy();
     throw;
