@@ -58,6 +58,7 @@ cellproj_module(optics cellproj_core)
 # The GLSL/C++ shared math (shaders/include/optics_*.h) is included by bare name.
 target_include_directories(cellproj_optics PUBLIC ${CMAKE_SOURCE_DIR}/shaders/include)
 
+cellproj_module(view cellproj_geom cellproj_mesh cellproj_core)
 cellproj_module(sort cellproj_core)
 cellproj_module(reference cellproj_optics cellproj_io cellproj_mesh cellproj_core)
 find_package(Threads REQUIRED)
@@ -67,7 +68,7 @@ include(cmake/Shaders.cmake)
 cellproj_module(gpu cellproj_core)
 target_link_libraries(cellproj_gpu PUBLIC Vulkan::Vulkan)
 
-cellproj_module(render cellproj_gpu cellproj_reference cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
+cellproj_module(render cellproj_gpu cellproj_reference cellproj_view cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
 cellproj_add_shaders(TARGET cellproj_render
   SOURCES shaders/project_cells.comp shaders/project_tetra.comp shaders/scan.comp shaders/blend.vert shaders/blend.frag shaders/floor.frag
   INCLUDE_DIRS shaders/include)

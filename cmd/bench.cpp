@@ -61,13 +61,14 @@ int runBench(const std::vector<std::string>& args) {
   SceneMesh sceneMesh = prepareSceneMesh(scene, false);
   RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
-  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height);
+  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
+                       setup.subdivide);
 
   // Triangles per cell type, from the CPU twin of the compute stage on the
   // first frame's view (the GPU computes the same counts).
   std::map<std::string, std::pair<uint64_t, uint64_t>> perType;  // type -> (cells, triangles)
   {
-    CellFrameBuilder builder(setup.renderMesh, setup.scalar);
+    CellFrameBuilder builder(setup.renderMesh, setup.scalar, setup.subdivide);
     CellFrame frame;
     builder.build(scene.camera, setup.colorMethod, &frame);
     const std::vector<uint32_t> triangles = countTrianglesOnCpu(frame);
@@ -81,11 +82,16 @@ int runBench(const std::vector<std::string>& args) {
 
   std::vector<double> view, sort, upload, gpuMs, total, floorMs, countMs, scanMs, writeMs, rasterMs;
   GpuFrameStats stats;
-  // One frame to warm up (pipelines, buffer growth), not counted.
+  // One frame to warm up (pipelines, buffer growth), not counted; its view
+  // statistics are the scene camera's.
   renderer.render(scene.camera, setup.colorMethod, false, &stats, nullptr);
+  const FrameViewStats home = stats.view;
+  std::vector<double> subdivided, restored;
   for (int frame = 0; frame < frames; ++frame) {
     GpuFrameTimings t, f;
     renderer.render(orbitCamera(scene.camera, 2.0 * frame), setup.colorMethod, false, &stats, &t);
+    subdivided.push_back(double(stats.view.subdivided));
+    restored.push_back(double(stats.view.restored));
     renderer.renderFloor(false, &f);
     view.push_back(t.view);
     sort.push_back(t.sort);
@@ -104,15 +110,21 @@ int runBench(const std::vector<std::string>& args) {
                 "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", "
                 "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f}, "
                 "\"shader_ms\": {\"count\": %.3f, \"scan\": %.3f, \"write\": %.3f, \"raster\": %.3f}, "
-                "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_cells\": 0, "
-                "\"pool_cells\": %llu, \"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
+                "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_faces\": %llu, "
+                "\"problem_cells\": %llu, \"always_subdivided\": %llu, \"subdivided_cells\": %llu, "
+                "\"pool_cells\": %llu, \"subdivided_per_frame\": %.1f, \"restored_per_frame\": %.1f, "
+                "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, "
+                "\"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
                 scene.subdivide.c_str(), scene.sort.c_str(), scene.color.c_str(), median(view), median(sort),
                 median(upload), median(gpuMs), totalMedian, median(countMs), median(scanMs), median(writeMs),
                 median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,
-                (unsigned long long)sceneMesh.loaded.mesh.cellCount(), (unsigned long long)stats.cells,
-                (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
+                (unsigned long long)sceneMesh.loaded.mesh.cellCount(), (unsigned long long)home.problemFaces,
+                (unsigned long long)home.problemCells, (unsigned long long)home.alwaysSubdivided,
+                (unsigned long long)home.subdividedCells, (unsigned long long)home.poolCells, median(subdivided),
+                median(restored), (unsigned long long)(stats.view.poolAllocations - home.poolAllocations),
+                (unsigned long long)home.exactArrows, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.skippedNearPlane, (unsigned long long)stats.overflowCells);
     bool first = true;
     for (auto& [name, counts] : perType) {
@@ -129,6 +141,9 @@ int runBench(const std::vector<std::string>& args) {
                 floorMedian > 0 ? totalMedian / floorMedian : 0.0);
     std::printf("shaders (GPU timestamps): count %.2f, scan %.2f, write %.2f, raster %.2f\n", median(countMs),
                 median(scanMs), median(writeMs), median(rasterMs));
+    std::printf("scene camera: %llu problem faces, %llu problem cells, %llu pool cells\n",
+                (unsigned long long)home.problemFaces, (unsigned long long)home.problemCells,
+                (unsigned long long)home.poolCells);
     std::printf("cells %llu, drawn %llu, triangles %llu, behind near plane %llu\n", (unsigned long long)stats.cells,
                 (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.skippedNearPlane);

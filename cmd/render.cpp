@@ -32,7 +32,8 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
   std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
   RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
-  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height);
+  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
+                       setup.subdivide);
   GpuFrameStats stats;
   GpuFrameTimings timings;
   const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, &timings);

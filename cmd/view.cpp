@@ -4,7 +4,7 @@
 //
 // Mouse: drag with the left button to orbit about look_at, the wheel to
 // move closer or away. Keys: C cycles the colour method (average,
-// pixel-exp, thick-exact), T toggles subdivide between none and tets, R
+// pixel-exp, thick-exact), T cycles subdivide (none, problem, faces, tets), R
 // puts the camera back, Q or Esc quits. The title shows the methods and the
 // last frame's milliseconds. With --frames N the window closes after N
 // frames and the median frame time is printed (scripts, tests); stdout gets
@@ -176,7 +176,7 @@ int runView(const std::vector<std::string>& args) {
     RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
     colorMethod = setup.colorMethod;
     renderer = std::make_unique<GpuRenderer>(context, setup.renderMesh, setup.scalar, setup.transfer,
-                                             scene.camera.width, scene.camera.height);
+                                             scene.camera.width, scene.camera.height, setup.subdivide);
     renderer->setClearColor(background);
   };
   makeRenderer();
@@ -201,7 +201,8 @@ int runView(const std::vector<std::string>& args) {
     if (controls.cycleColor) colorMethod = (colorMethod + 1) % 3;  // kColorAverage, kColorPixelExp, kColorThickExact
     controls.cycleColor = false;
     if (controls.toggleTets) {
-      scene.subdivide = scene.subdivide == "tets" ? "none" : "tets";
+      // none -> problem -> faces -> tets -> none.
+      scene.subdivide = subdivideModeName(SubdivideMode((int(parseSubdivideMode(scene.subdivide)) + 1) % 4));
       const int keep = colorMethod;
       makeRenderer();
       colorMethod = keep;

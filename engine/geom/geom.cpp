@@ -9,6 +9,7 @@
 #include "engine/geom/geom.h"
 
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Exact_rational.h>
 #include <CGAL/Intersections_3/Segment_3_Triangle_3.h>
 #include <CGAL/Intersections_3/Triangle_3_Triangle_3.h>
 #include <CGAL/Polygon_mesh_processing/orient_polygon_soup.h>
@@ -185,6 +186,22 @@ const TypeTables& typeTables(CellType type) {
   CELLPROJ_CHECK(false, "unknown cell type ", int(type));
 }
 
+// Which edges of the cell's boundary (triangulated with `mask`'s diagonals)
+// are reflex: a cell edge, or a quadrilateral's diagonal (a fold).
+struct Reflex {
+  bool cellEdge = false, diagonal = false;
+};
+Reflex reflexEdges(const TypeTables& tables, const std::array<Point3, kMaxCellVertices>& cellPoints, uint32_t mask) {
+  Reflex reflex;
+  for (const BoundaryEdge& edge : tables.edgesByMask[mask]) {
+    if (CGAL::orientation(cellPoints[edge.from], cellPoints[edge.to], cellPoints[edge.left],
+                          cellPoints[edge.right]) != CGAL::POSITIVE)
+      continue;
+    (edge.cellEdge ? reflex.cellEdge : reflex.diagonal) = true;
+  }
+  return reflex;
+}
+
 // GeometryReport::cellsByType order.
 int typeSlot(CellType type) {
   switch (type) {
@@ -354,6 +371,27 @@ uint64_t countSelfIntersections(const Mesh& mesh, const std::vector<std::array<u
 
 }  // namespace
 
+Side sideOfDirection(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
+  // Exact rationals: the callers filter first, this decides the rest.
+  using Q = CGAL::Exact_rational;
+  const Q ux = Q(b.x) - Q(a.x), uy = Q(b.y) - Q(a.y), uz = Q(b.z) - Q(a.z);
+  const Q vx = Q(c.x) - Q(a.x), vy = Q(c.y) - Q(a.y), vz = Q(c.z) - Q(a.z);
+  const Q det = (uy * vz - uz * vy) * Q(d.x) + (uz * vx - ux * vz) * Q(d.y) + (ux * vy - uy * vx) * Q(d.z);
+  return det > 0 ? Side::Positive : det < 0 ? Side::Negative : Side::OnPlane;
+}
+
+std::vector<uint8_t> cellsReflexAtCellEdges(const Mesh& mesh) {
+  std::vector<uint8_t> result(mesh.cellCount(), 0);
+  std::array<Point3, kMaxCellVertices> cellPoints;
+  for (size_t cellIndex = 0; cellIndex < mesh.cellCount(); ++cellIndex) {
+    const CellType type = mesh.cellTypes[cellIndex];
+    auto vertices = mesh.cellVertices(cellIndex);
+    for (size_t local = 0; local < vertices.size(); ++local) cellPoints[local] = toPoint(mesh.points[vertices[local]]);
+    result[cellIndex] = reflexEdges(typeTables(type), cellPoints, diagonalMask(type, vertices)).cellEdge ? 1 : 0;
+  }
+  return result;
+}
+
 Side sideOfPlane(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p) {
   return toSide(CGAL::orientation(toPoint(a), toPoint(b), toPoint(c), toPoint(p)));
 }
@@ -422,19 +460,10 @@ GeometryReport checkGeometry(const Mesh& mesh, const FaceTopology& topology, con
     else if (flat)
       ++report.degenerateCells;
 
-    bool reflexCellEdge = false, reflexDiagonal = false;
-    for (const BoundaryEdge& edge : tables.edgesByMask[diagonalMask(type, vertices)]) {
-      if (CGAL::orientation(cellPoints[edge.from], cellPoints[edge.to], cellPoints[edge.left],
-                            cellPoints[edge.right]) != CGAL::POSITIVE)
-        continue;
-      if (edge.cellEdge)
-        reflexCellEdge = true;
-      else
-        reflexDiagonal = true;
-    }
-    if (reflexCellEdge)
+    const Reflex reflex = reflexEdges(tables, cellPoints, diagonalMask(type, vertices));
+    if (reflex.cellEdge)
       ++report.nonConvexCells;
-    else if (reflexDiagonal)
+    else if (reflex.diagonal)
       ++report.foldOnlyNonConvexCells;
   }
 

@@ -22,6 +22,14 @@ namespace cellproj {
 enum class Side : int8_t { Negative = -1, OnPlane = 0, Positive = 1 };
 Side sideOfPlane(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p);
 
+// The sign of ((b - a) x (c - a)) . d, exactly (rational arithmetic; slow:
+// callers filter first). Orthographic arrows: the eye at infinity along -d.
+Side sideOfDirection(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d);
+
+// Per cell: 1 when it is reflex at one of its own edges (not only at a
+// quadrilateral's fold; DESIGN.md §2: such a cell is always subdivided).
+std::vector<uint8_t> cellsReflexAtCellEdges(const Mesh& mesh);
+
 // Warp of a quadrilateral (the convention of shared/data/SOURCES.md): the
 // plane through the centroid of its 4 vertices with the normal given by the
 // cross product of the two diagonals; the largest vertex distance from that

@@ -3,59 +3,33 @@
 #include <cmath>
 
 #include "engine/core/timer.h"
+#include "engine/mesh/zoo.h"
 
 namespace cellproj {
 
 static_assert(sizeof(glsl::FrameConstants) == 40, "FrameConstants is 40 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 
-CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar)
-    : points_(mesh.points), scalar_(std::move(scalar)), cellTypes_(mesh.cellTypes) {
-  const size_t cellCount = mesh.cellCount();
-  cellPoints_.resize(cellCount);
-  staticInfo_.resize(cellCount);
-  planeOffsets_.resize(cellCount + 1);
-  planeOffsets_[0] = 0;
-  for (size_t cellIndex = 0; cellIndex < cellCount; ++cellIndex) {
-    const CellType type = mesh.cellTypes[cellIndex];
-    const ZooType& zt = zoo(type);
-    auto ids = mesh.cellVertices(cellIndex);
-    std::array<uint32_t, 8> local{};
-    for (int k = 0; k < zt.vertexCount; ++k) local[k] = ids[k];
-    cellPoints_[cellIndex] = local;
-    const uint32_t mask = diagonalMask(type, ids);
-    uint32_t quadBits = 0, diagonalBits = 0;
-    int quad = 0;
-    auto addPlane = [&](uint32_t a, uint32_t b, uint32_t c) {
-      const Vec3 pa = points_[a], pb = points_[b], pc = points_[c];
-      const Vec3 n = glm::cross(pb - pa, pc - pa);
-      planes_.push_back({n.x, n.y, n.z, glm::dot(n, pa)});
-    };
-    for (int f = 0; f < zt.faceCount; ++f) {
-      const ZooFace& face = zt.faces[f];
-      const uint32_t v0 = ids[face.vertices[0]], v1 = ids[face.vertices[1]], v2 = ids[face.vertices[2]];
-      if (face.vertexCount == 3) {
-        addPlane(v0, v1, v2);
-        continue;
-      }
-      // Both halves of every quad, in decodeCellFaces' order: the frame
-      // decides per view whether the quad takes part whole or split.
-      const uint32_t v3 = ids[face.vertices[3]];
-      quadBits |= 1u << f;
-      if ((mask >> quad) & 1u) {
-        diagonalBits |= 1u << f;
-        addPlane(v1, v2, v3);
-        addPlane(v1, v3, v0);
-      } else {
-        addPlane(v0, v1, v2);
-        addPlane(v0, v2, v3);
-      }
-      ++quad;
-    }
-    staticInfo_[cellIndex] = glsl::uvec4(zt.vertexCount, quadBits, diagonalBits, 0u);
-    planeOffsets_[cellIndex + 1] = uint32_t(planes_.size());
-  }
+namespace {
+// Near plane of perspective views: 1e-3 world units in front of the eye.
+constexpr float kNearZ = 1e-3f;
+
+size_t initialBlocks(const Mesh& mesh, SubdivideMode mode) {
+  // `tets` splits every cell; the others a few (the paper's shell: 2,589 of
+  // 19,000), and the pool grows by half when a view needs more.
+  return mode == SubdivideMode::Tets ? mesh.cellCount() : mode == SubdivideMode::None ? 0 : mesh.cellCount() / 4 + 16;
 }
+
+}  // namespace
+
+CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode)
+    : mesh_(mesh),
+      topology_(buildFaceTopology(mesh_)),
+      scalar_(std::move(scalar)),
+      mode_(mode),
+      view_(mesh_, topology_),
+      pool_(mesh_, initialBlocks(mesh_, mode)),
+      wanted_(mesh_.cellCount(), 0) {}
 
 namespace {
 
@@ -85,93 +59,157 @@ bool projectedQuadConvex(const std::vector<glsl::vec4>& camera, bool ortho, std:
 
 }  // namespace
 
+void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho) {
+  const CellType type = mesh_.cellTypes[cell];
+  const ZooType& zt = zoo(type);
+  auto ids = mesh_.cellVertices(cell);
+  bool behind = false;
+  glsl::vec3 centroid(0.0f);
+  const float nearZ = ortho ? 0.0f : kNearZ;
+  for (int k = 0; k < zt.vertexCount; ++k) {
+    const glsl::vec4& p = frame.points[ids[k]];
+    behind |= !(p.z > nearZ);
+    centroid += glsl::vec3(p);
+  }
+  centroid /= float(zt.vertexCount);
+  glsl::CellRecord record;
+  uint32_t local[8] = {0, 0, 0, 0, 0, 0, 0, 0};
+  for (int k = 0; k < zt.vertexCount; ++k) local[k] = ids[k];
+  record.pointsLow = glsl::uvec4(local[0], local[1], local[2], local[3]);
+  record.pointsHigh = glsl::uvec4(local[4], local[5], local[6], local[7]);
+  const uint32_t mask = diagonalMask(type, ids);
+  uint32_t bits = 0, bit = 0, splitBits = 0, diagonalBits = 0;
+  int quad = 0;
+  for (int f = 0; f < zt.faceCount; ++f) {
+    const ZooFace& face = zt.faces[f];
+    if (face.vertexCount == 3) {
+      bits |= uint32_t(view_.arrow(cell, f, 0) == Side::Positive) << bit++;
+      continue;
+    }
+    if ((mask >> quad++) & 1u) diagonalBits |= 1u << f;
+    const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
+    const uint32_t neighbour = topology_.neighbour(cell, f);
+    const bool whole = mode_ != SubdivideMode::Faces && first == second &&
+                       (neighbour == kNoCell || !pool_.subdivided()[neighbour]) &&
+                       projectedQuadConvex(frame.points, ortho,
+                                           {ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]],
+                                            ids[face.vertices[3]]});
+    if (whole) {
+      bits |= uint32_t(first == Side::Positive) << bit++;
+    } else {
+      splitBits |= 1u << f;
+      bits |= uint32_t(first == Side::Positive) << bit++;
+      bits |= uint32_t(second == Side::Positive) << bit++;
+    }
+  }
+  record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
+  unsorted_.push_back(record);
+  depths_.push_back(behind ? std::nanf("") : ortho ? centroid.z : glm::dot(centroid, centroid));
+}
+
+void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint64_t* exact) {
+  // Arrows from the same exact predicate as the view state's: a face shared
+  // with a whole neighbour (or another tetrahedron) gets the opposite answer
+  // there, whatever the filter does.
+  const ZooType& zt = zoo(CellType::Tetra);
+  const Vec3 direction = camera.lookAt - camera.eye;
+  uint32_t bits = 0;
+  for (int f = 0; f < 4; ++f) {
+    const auto& v = zt.faces[f].vertices;
+    const Vec3 &a = mesh_.points[ids[v[0]]], &b = mesh_.points[ids[v[1]]], &c = mesh_.points[ids[v[2]]];
+    const FilteredPlane plane(a, b, c);
+    bool fallback = false;
+    const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &fallback)
+                                   : plane.sideOfEye(camera.eye, b, c, &fallback);
+    *exact += fallback;
+    bits |= uint32_t(side == Side::Positive) << f;
+  }
+  glsl::CellRecord record;
+  record.pointsLow = glsl::uvec4(ids[0], ids[1], ids[2], ids[3]);
+  record.pointsHigh = glsl::uvec4(0u);
+  record.info = glsl::uvec4(4u, 0u, 0u, bits);
+  unsorted_.push_back(record);
+  depths_.push_back(0.0f);  // set by build(), which has the camera-space points
+}
+
 void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* frame) {
   Timer timer;
   const CameraFrame axes = cameraFrame(camera);
   const Vec3 eye = camera.eye;
-  frame->points.resize(points_.size());
-  for (size_t pointIndex = 0; pointIndex < points_.size(); ++pointIndex) {
-    const Vec3 d = points_[pointIndex] - eye;
+  frame->points.resize(mesh_.pointCount());
+  for (size_t pointIndex = 0; pointIndex < mesh_.pointCount(); ++pointIndex) {
+    const Vec3 d = mesh_.points[pointIndex] - eye;
     frame->points[pointIndex] = glsl::vec4(float(glm::dot(d, axes.right)), float(glm::dot(d, axes.trueUp)),
                                            float(glm::dot(d, axes.forward)), float(scalar_[pointIndex]));
   }
-  // Near plane: 1e-3 world units in front of the eye (perspective); the
-  // eye plane itself in orthographic, where rays start there.
-  const float nearZ = camera.ortho ? 0.0f : 1e-3f;
-  const size_t cellCount = cellTypes_.size();
-  depths_.resize(cellCount);
-  frontBits_.resize(cellCount);
-  splitBits_.resize(cellCount);
-  frame->skippedNearPlane = 0;
-  for (size_t cellIndex = 0; cellIndex < cellCount; ++cellIndex) {
-    const int n = int(staticInfo_[cellIndex].x);
-    bool behind = false;
+  // DESIGN.md §2 steps 1-2: arrows and problem cells, then the pool.
+  view_.update(camera);
+  const size_t cellCount = mesh_.cellCount();
+  const std::vector<uint8_t>& problems = view_.problemCells();
+  const std::vector<uint8_t>& always = view_.alwaysSubdivide();
+  for (size_t cell = 0; cell < cellCount; ++cell) {
+    wanted_[cell] = mode_ == SubdivideMode::Tets   ? 1
+                    : mode_ == SubdivideMode::None ? 0
+                                                   : uint8_t(problems[cell] | always[cell]);
+  }
+  const PoolUpdate update = pool_.update(wanted_);
+
+  unsorted_.clear();
+  depths_.clear();
+  const std::vector<uint8_t>& subdivided = pool_.subdivided();
+  for (uint32_t cell = 0; cell < cellCount; ++cell)
+    if (!subdivided[cell]) addWholeCell(cell, *frame, camera.ortho);
+  const size_t wholeCells = unsorted_.size();
+  uint64_t exact = 0;
+  for (const CellPool::Block& block : pool_.blocks()) {
+    if (block.cell == UINT32_MAX) continue;
+    for (int t = 0; t < block.tetCount; ++t) addTetra(block.tets[t], camera, &exact);
+  }
+  // Near plane: 1e-3 world units in front of the eye (perspective); the eye
+  // plane itself in orthographic, where rays start there.
+  const float nearZ = camera.ortho ? 0.0f : kNearZ;
+  for (size_t r = wholeCells; r < unsorted_.size(); ++r) {
+    const glsl::uvec4& ids = unsorted_[r].pointsLow;
     glsl::vec3 centroid(0.0f);
-    for (int k = 0; k < n; ++k) {
-      const glsl::vec4& p = frame->points[cellPoints_[cellIndex][k]];
+    bool behind = false;
+    for (int k = 0; k < 4; ++k) {
+      const glsl::vec4& p = frame->points[ids[k]];
       behind |= !(p.z > nearZ);
       centroid += glsl::vec3(p);
     }
-    centroid /= float(n);
-    if (behind) {
-      depths_[cellIndex] = std::nanf("");  // sorts last; not drawn
-      ++frame->skippedNearPlane;
-      continue;
-    }
-    // Perspective: distance to the eye (squared: the same order);
-    // orthographic: depth along the view axis.
-    depths_[cellIndex] = camera.ortho ? centroid.z : glm::dot(centroid, centroid);
-    // Arrows: the eye outside a (sub)face's plane makes it a front face. A
-    // quad takes part whole when its halves agree and its projection is
-    // convex, else as its two triangles (DESIGN.md §2 step 4).
-    auto front = [&](uint32_t plane) {
-      const glm::dvec4& p = planes_[plane];
-      const Vec3 normal{p.x, p.y, p.z};
-      return camera.ortho ? glm::dot(normal, axes.forward) < 0 : glm::dot(normal, eye) - p.w > 0;
-    };
-    const glsl::uvec4& info = staticInfo_[cellIndex];
-    const ZooType& zt = zoo(cellTypes_[cellIndex]);
-    uint32_t bits = 0, bit = 0, splitBits = 0;
-    uint32_t plane = planeOffsets_[cellIndex];
-    for (int f = 0; f < zt.faceCount; ++f) {
-      if (!((info.y >> f) & 1u)) {
-        bits |= uint32_t(front(plane++)) << bit++;
-        continue;
-      }
-      const bool first = front(plane), second = front(plane + 1);
-      plane += 2;
-      const ZooFace& face = zt.faces[f];
-      const auto& ids = cellPoints_[cellIndex];
-      const bool whole = first == second &&
-                         projectedQuadConvex(frame->points, camera.ortho,
-                                             {ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]],
-                                              ids[face.vertices[3]]});
-      if (whole) {
-        bits |= uint32_t(first) << bit++;
-      } else {
-        splitBits |= 1u << f;
-        bits |= uint32_t(first) << bit++;
-        bits |= uint32_t(second) << bit++;
-      }
-    }
-    splitBits_[cellIndex] = splitBits;
-    frontBits_[cellIndex] = bits;
+    centroid *= 0.25f;
+    depths_[r] = behind ? std::nanf("") : camera.ortho ? centroid.z : glm::dot(centroid, centroid);
   }
+  const ViewStats& viewStats = view_.stats();
+  FrameViewStats& stats = frame->view;
+  stats.problemFaces = viewStats.problemFaces;
+  stats.problemCells = viewStats.problemCells;
+  stats.alwaysSubdivided = viewStats.alwaysSubdivided;
+  stats.subdividedCells = pool_.subdividedCount();
+  stats.poolCells = unsorted_.size();
+  stats.subdivided = update.subdivided;
+  stats.restored = update.restored;
+  stats.exactArrows = viewStats.exactFallbacks + exact;
+  stats.onPlaneArrows = viewStats.onPlane;
+  stats.poolAllocations = pool_.allocations();
   frame->viewMs = timer.elapsedMs();
+
   timer.restart();
+  // Perspective: distance to the eye (squared: the same order);
+  // orthographic: depth along the view axis. Cells behind the near plane
+  // (NaN) sort last and are not drawn.
   sorter_.sortBackToFront(depths_, &order_);
-  const size_t drawn = cellCount - frame->skippedNearPlane;
+  uint64_t skipped = 0;
+  for (float depth : depths_) skipped += std::isnan(depth);
+  frame->skippedNearPlane = skipped;
+  const size_t drawn = unsorted_.size() - skipped;
   frame->cells.resize(drawn);
+  uint64_t other = 0;
   for (size_t k = 0; k < drawn; ++k) {
-    const uint32_t cellIndex = order_[k];
-    const auto& ids = cellPoints_[cellIndex];
-    glsl::CellRecord& record = frame->cells[k];
-    record.pointsLow = glsl::uvec4(ids[0], ids[1], ids[2], ids[3]);
-    record.pointsHigh = glsl::uvec4(ids[4], ids[5], ids[6], ids[7]);
-    record.info = staticInfo_[cellIndex];
-    record.info.y = splitBits_[cellIndex];
-    record.info.w = frontBits_[cellIndex];
+    frame->cells[k] = unsorted_[order_[k]];
+    other += frame->cells[k].info.x != 4u;
   }
+  frame->otherCells = other;
   frame->sortMs = timer.elapsedMs();
   const double aspect = double(camera.width) / double(camera.height);
   const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);

@@ -1,14 +1,18 @@
 // The CPU half of a frame (DESIGN.md §2 steps 1-3): camera-space points
-// (relative to the eye in double, then float), the arrow of every face the
-// projection uses, the back-to-front order, and the records the compute
-// stage reads. O(points + cells) per frame; no allocation once the buffers
-// have grown.
+// (relative to the eye in double, then float), the view state (arrows,
+// problem cells: engine/view), the cell pool's update for the mode, the
+// back-to-front order of the pool's cells and the records the compute stage
+// reads. O(points + cells) per frame; no allocation once the buffers have
+// grown.
 //
-// Faces: triangles as they are. A quadrilateral takes part whole when the
-// eye is on the same side of both halves of its lowest-index diagonal and
-// its projection is convex (depth and scalar then come from the half under
-// each piece vertex: the paper's §4), else as those two triangles; both of
-// its cells decide alike, per frame.
+// Faces of a whole cell: triangles as they are. A quadrilateral takes part
+// whole when its halves' arrows agree, its projection is convex, the
+// neighbour across it is not subdivided and the mode is not `faces`
+// (depth and scalar then come from the half under each piece vertex: the
+// paper's §4); otherwise as those two triangles. Both cells of a face
+// decide alike, per frame. Tetrahedra of subdivided cells take their
+// arrows from the same exact predicates, so they agree with their whole
+// neighbours.
 #pragma once
 
 #include <array>
@@ -17,39 +21,61 @@
 
 #include "engine/core/camera.h"
 #include "engine/mesh/mesh.h"
+#include "engine/mesh/topology.h"
 #include "engine/sort/centroid_sort.h"
+#include "engine/view/cell_pool.h"
+#include "engine/view/view_state.h"
 #include "frame_constants.h"
 #include "zoo_faces.h"
 
 namespace cellproj {
+
+// What the view and the pool did this frame (bench --json).
+struct FrameViewStats {
+  uint64_t problemFaces = 0, problemCells = 0, alwaysSubdivided = 0;
+  uint64_t subdividedCells = 0;  // cells in the pool as tetrahedra
+  uint64_t poolCells = 0;        // renderable cells: whole cells plus tetrahedra
+  uint64_t subdivided = 0, restored = 0;  // this frame
+  uint64_t exactArrows = 0, onPlaneArrows = 0;
+  uint64_t poolAllocations = 0;  // since the start
+};
 
 struct CellFrame {
   std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
   std::vector<glsl::CellRecord> cells;   // sorted back to front
   glsl::FrameConstants constants{};
   uint64_t skippedNearPlane = 0;         // cells reaching behind the near plane (not drawn)
+  uint64_t otherCells = 0;               // records that are not tetrahedra
+  FrameViewStats view;
   double viewMs = 0, sortMs = 0;
 };
 
 class CellFrameBuilder {
  public:
-  // scalar: per point of mesh.
-  CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar);
+  // scalar: per point of mesh (both copied).
+  CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode = SubdivideMode::None);
 
   void build(const Camera& camera, int colorMethod, CellFrame* frame);
 
-  uint64_t cellCount() const { return cellTypes_.size(); }
+  uint64_t cellCount() const { return mesh_.cellCount(); }
+  const CellPool& pool() const { return pool_; }
+  const ViewState& viewState() const { return view_; }
 
  private:
-  std::vector<Vec3> points_;
+  void addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho);
+  void addTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint64_t* exact);
+
+  Mesh mesh_;
+  FaceTopology topology_;
   std::vector<double> scalar_;
-  std::vector<CellType> cellTypes_;
-  std::vector<std::array<uint32_t, 8>> cellPoints_;
-  std::vector<glsl::uvec4> staticInfo_;   // x: vertex count, y: quad faces, z: diagonal bits
-  std::vector<uint32_t> planeOffsets_;     // per cell, into planes_; cellCount + 1 entries
-  std::vector<glm::dvec4> planes_;         // per face used: outward normal n and n . a
+  SubdivideMode mode_;
+  ViewState view_;
+  CellPool pool_;
+  std::vector<uint8_t> wanted_;
+  // Per renderable of this frame, before sorting: the record and the depth.
+  std::vector<glsl::CellRecord> unsorted_;
   std::vector<float> depths_;
-  std::vector<uint32_t> order_, frontBits_, splitBits_;
+  std::vector<uint32_t> order_;
   CentroidSorter sorter_;
 };
 

@@ -66,7 +66,8 @@ struct GpuRenderer::Impl {
   gpu::CommandBuffer commands;
   gpu::TimestampPool timestamps;
   uint32_t capacityTriangles;
-  bool hasTetra = false, hasOther = false;  // which projection shaders the mesh needs
+  // Which projection shaders this frame needs (its records' types).
+  bool hasTetra = false, hasOther = false;
   // Per sorted cell: the tetrahedra's triangle counts (known from their
   // arrows), and for a mesh of tetrahedra only, the offsets too: such a
   // frame needs neither the count pass nor the scan.
@@ -76,9 +77,10 @@ struct GpuRenderer::Impl {
   gpu::Rgba clearColor{0.0f, 0.0f, 0.0f, 0.0f};
   g::FrameConstants lastConstants{};
 
-  Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h)
+  Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h,
+       SubdivideMode mode)
       : context(ctx),
-        builder(mesh, scalar),
+        builder(mesh, scalar, mode),
         width(w),
         height(h),
         project(ctx, {spirv_project_cells_comp, 9, sizeof(g::FrameConstants), "project_cells"}),
@@ -113,7 +115,6 @@ struct GpuRenderer::Impl {
         commands(ctx, "frame"),
         timestamps(ctx, 4) {
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
-    for (CellType type : mesh.cellTypes) (type == CellType::Tetra ? hasTetra : hasOther) = true;
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
     std::vector<g::vec4> transferAtPoints(scalar.size());
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
@@ -132,6 +133,15 @@ struct GpuRenderer::Impl {
   }
 
   bool tetraOnly() const { return !hasOther; }
+
+  // The per-record buffers hold this frame's pool (whole cells plus
+  // tetrahedra), which subdivision may make larger than the mesh.
+  void fitRecords(size_t records) {
+    bool grown = cells.ensureSize(std::max<size_t>(1, records) * sizeof(g::CellRecord));
+    grown |= counts.ensureSize(std::max<size_t>(1, records) * 4);
+    grown |= offsets.ensureSize(std::max<size_t>(1, records) * 4);
+    if (grown) bindSets();
+  }
 
   // The CPU's share of the layout: the tetrahedra's counts (a class-2
   // tetrahedron has 4 triangles, the others 3), and without other cells
@@ -243,8 +253,8 @@ struct GpuRenderer::Impl {
 };
 
 GpuRenderer::GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
-                         const glsl::TransferTable& transfer, int width, int height)
-    : impl_(std::make_unique<Impl>(context, renderMesh, std::move(scalar), transfer, width, height)) {}
+                         const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode)
+    : impl_(std::make_unique<Impl>(context, renderMesh, std::move(scalar), transfer, width, height, mode)) {}
 
 GpuRenderer::~GpuRenderer() = default;
 
@@ -255,6 +265,9 @@ Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, 
   m.builder.build(camera, colorMethod, &m.frame);
   Timer upload;
   const uint32_t cellCount = m.frame.constants.cellCount;
+  m.hasOther = m.frame.otherCells > 0;
+  m.hasTetra = m.frame.otherCells < cellCount;
+  m.fitRecords(cellCount);
   m.layoutTetra();
   if (m.tetraOnly()) m.growTo(m.cpuTotal);
   m.points.writeValues(std::span<const g::vec4>(m.frame.points));
@@ -285,6 +298,7 @@ Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, 
   m.lastIndexCount = 3 * std::min(result.totalTriangles, m.capacityTriangles);
   m.lastConstants = m.frame.constants;
   if (stats) {
+    stats->view = m.frame.view;
     stats->cells = m.builder.cellCount();
     stats->drawnCells = cellCount;
     stats->skippedNearPlane = m.frame.skippedNearPlane;

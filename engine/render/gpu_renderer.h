@@ -23,6 +23,7 @@ class RenderTarget;
 }
 
 struct GpuFrameStats {
+  FrameViewStats view;            // arrows, problem cells, pool (engine/view)
   uint64_t cells = 0;             // cells of the render mesh
   uint64_t drawnCells = 0;        // cells projected this frame
   uint64_t skippedNearPlane = 0;  // cells reaching behind the near plane (not drawn yet)
@@ -41,10 +42,10 @@ struct GpuFrameTimings {
 
 class GpuRenderer {
  public:
-  // renderMesh: the cells to project (a tetrahedralized mesh for
-  // `subdivide = tets`); scalar: per point.
+  // renderMesh: the cells to project, subdivided per frame as `mode` says
+  // (engine/view); scalar: per point.
   GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
-              const glsl::TransferTable& transfer, int width, int height);
+              const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode = SubdivideMode::None);
   ~GpuRenderer();
 
   // Renders one frame. With readback, returns the image (premultiplied

@@ -16,9 +16,31 @@ namespace {
 
 }  // namespace
 
+SubdivideMode parseSubdivideMode(const std::string& value) {
+  if (value == "problem") return SubdivideMode::Problem;
+  if (value == "faces") return SubdivideMode::Faces;
+  if (value == "tets") return SubdivideMode::Tets;
+  return SubdivideMode::None;
+}
+
+const char* subdivideModeName(SubdivideMode mode) {
+  switch (mode) {
+    case SubdivideMode::Problem:
+      return "problem";
+    case SubdivideMode::Faces:
+      return "faces";
+    case SubdivideMode::Tets:
+      return "tets";
+    case SubdivideMode::None:
+      break;
+  }
+  return "none";
+}
+
 void checkRenderSettings(const Scene& scene) {
-  if (scene.subdivide != "none" && scene.subdivide != "tets")
-    notImplemented(scene, "render.subdivide", scene.subdivide, "none, tets");
+  if (scene.subdivide != "none" && scene.subdivide != "problem" && scene.subdivide != "faces" &&
+      scene.subdivide != "tets")
+    notImplemented(scene, "render.subdivide", scene.subdivide, "none, problem, faces, tets");
   if (scene.sort != "centroid") notImplemented(scene, "render.sort", scene.sort, "centroid");
   if (scene.color != "average" && scene.color != "pixel-exp" && scene.color != "thick-exact")
     notImplemented(scene, "render.color", scene.color, "average, pixel-exp, thick-exact");
@@ -50,11 +72,8 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
   setup.transfer = makeTransferTable(rows, scene.file);
   const std::vector<double> scalar = sceneScalar(scene, sceneMesh);
-  if (scene.subdivide == "none") {
-    setup.renderMesh = sceneMesh;
-  } else {
-    setup.renderMesh = tetrahedralize(sceneMesh);
-  }
+  setup.renderMesh = sceneMesh;
+  setup.subdivide = parseSubdivideMode(scene.subdivide);
   setup.scalar = scalar;
   return setup;
 }

@@ -9,12 +9,14 @@
 
 #include "engine/io/scene.h"
 #include "engine/mesh/mesh.h"
+#include "engine/view/cell_pool.h"
 #include "transfer_eval.h"
 
 namespace cellproj {
 
 struct RenderSetup {
-  Mesh renderMesh;              // the scene mesh (`none`) or its tetrahedra (`tets`)
+  Mesh renderMesh;              // the scene mesh
+  SubdivideMode subdivide = SubdivideMode::None;  // `render.subdivide`
   std::vector<double> scalar;   // per point of renderMesh
   glsl::TransferTable transfer;
   int colorMethod = 0;          // glsl::kColor*
@@ -23,6 +25,10 @@ struct RenderSetup {
 // Every cell of `mesh` as the tetrahedra of the one split table (the
 // `linear` truth's cells), sourceCells naming each tetrahedron's cell.
 Mesh tetrahedralize(const Mesh& mesh);
+
+// A checked `render.subdivide` value as the mode, and back.
+SubdivideMode parseSubdivideMode(const std::string& value);
+const char* subdivideModeName(SubdivideMode mode);
 
 // InputError for [render] settings this version does not implement
 // (cheap: call it before loading the mesh).

@@ -1,0 +1,184 @@
+#include "engine/view/view_state.h"
+
+#include <cmath>
+
+#include "engine/core/error.h"
+#include "engine/mesh/zoo.h"
+
+namespace cellproj {
+
+namespace {
+
+// Shewchuk's orient3d static bound, (7 + 56 eps) eps with eps = 2^-53: the
+// computed determinant of three difference vectors is within it times the
+// permanent of the exact one. The differences here are taken from the
+// face's first vertex (b - a, c - a made once, eye - a per frame), the same
+// arithmetic with the roles of the vertices permuted.
+constexpr double kEpsilon = 1.1102230246251565e-16;
+constexpr double kOrient3dBound = (7.0 + 56.0 * kEpsilon) * kEpsilon;
+
+Side signOf(double value) { return value > 0 ? Side::Positive : value < 0 ? Side::Negative : Side::OnPlane; }
+
+}  // namespace
+
+FilteredPlane::FilteredPlane(const Vec3& a, const Vec3& b, const Vec3& c) : a_(a) {
+  const Vec3 u = b - a, v = c - a;
+  normal_ = glm::cross(u, v);
+  permanent_ = Vec3(std::abs(u.y * v.z) + std::abs(u.z * v.y), std::abs(u.z * v.x) + std::abs(u.x * v.z),
+                    std::abs(u.x * v.y) + std::abs(u.y * v.x));
+}
+
+Side FilteredPlane::sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, bool* exact) const {
+  const Vec3 w = eye - a_;
+  const double det = glm::dot(normal_, w);
+  const double bound = kOrient3dBound * glm::dot(permanent_, glm::abs(w));
+  if (det > bound) return Side::Positive;
+  if (det < -bound) return Side::Negative;
+  *exact = true;
+  return sideOfPlane(a_, b, c, eye);
+}
+
+Side FilteredPlane::sideOfViewDirection(const Vec3& viewDirection, const Vec3& b, const Vec3& c, bool* exact) const {
+  // The eye at infinity along -viewDirection: the sign of n . (-d). The
+  // direction is exact, so the bound of the differences-free product holds.
+  const Vec3 d = -viewDirection;
+  const double det = glm::dot(normal_, d);
+  const double bound = kOrient3dBound * glm::dot(permanent_, glm::abs(d));
+  if (det > bound) return Side::Positive;
+  if (det < -bound) return Side::Negative;
+  *exact = true;
+  return sideOfDirection(a_, b, c, d);
+}
+
+std::array<uint8_t, 3> quadHalf(const std::array<uint8_t, 4>& q, bool oneThree, int half) {
+  if (!oneThree) return half == 0 ? std::array<uint8_t, 3>{q[0], q[1], q[2]} : std::array<uint8_t, 3>{q[0], q[2], q[3]};
+  return half == 0 ? std::array<uint8_t, 3>{q[1], q[2], q[3]} : std::array<uint8_t, 3>{q[1], q[3], q[0]};
+}
+
+namespace {
+
+// The face's corners (local) and, for a quadrilateral, whether its
+// lowest-index diagonal runs from corner 1 to 3.
+struct LocalFace {
+  std::array<uint8_t, 4> corners{};
+  int count = 3;
+  bool oneThree = false;
+};
+
+LocalFace localFace(const Mesh& mesh, uint32_t cell, int f) {
+  const ZooType& zt = zoo(mesh.cellTypes[cell]);
+  const ZooFace& face = zt.faces[f];
+  LocalFace result;
+  result.count = face.vertexCount;
+  for (int k = 0; k < face.vertexCount; ++k) result.corners[k] = face.vertices[k];
+  if (face.vertexCount == 4) {
+    int quad = 0;
+    while (zt.quadFaces[quad] != f) ++quad;
+    result.oneThree = (diagonalMask(mesh.cellTypes[cell], mesh.cellVertices(cell)) >> quad) & 1u;
+  }
+  return result;
+}
+
+// The global ids of plane `half` of a cell's local face.
+std::array<uint32_t, 3> planeIdsOf(const Mesh& mesh, uint32_t cell, const LocalFace& face, int half) {
+  auto ids = mesh.cellVertices(cell);
+  std::array<uint8_t, 3> local = face.count == 3 ? std::array<uint8_t, 3>{face.corners[0], face.corners[1], face.corners[2]}
+                                                 : quadHalf(face.corners, face.oneThree, half);
+  return {ids[local[0]], ids[local[1]], ids[local[2]]};
+}
+
+// 0: the same triangle, same orientation; 1: reversed; -1: another triangle.
+int compareTriangles(const std::array<uint32_t, 3>& a, const std::array<uint32_t, 3>& b) {
+  for (int r = 0; r < 3; ++r) {
+    if (a[0] == b[r] && a[1] == b[(r + 1) % 3] && a[2] == b[(r + 2) % 3]) return 0;
+    if (a[0] == b[r] && a[1] == b[(r + 2) % 3] && a[2] == b[(r + 1) % 3]) return 1;
+  }
+  return -1;
+}
+
+}  // namespace
+
+ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mesh), topology_(topology) {
+  const size_t faceCount = topology.faces.size();
+  planes_.resize(2 * faceCount);
+  planeIds_.resize(2 * faceCount);
+  arrows_.assign(2 * faceCount, 0);
+  for (size_t fi = 0; fi < faceCount; ++fi) {
+    const FaceRecord& record = topology.faces[fi];
+    const uint32_t cell = record.cells[0];
+    const LocalFace face = localFace(mesh, cell, record.localFaces[0]);
+    for (int half = 0; half < (face.count == 4 ? 2 : 1); ++half) {
+      const std::array<uint32_t, 3> ids = planeIdsOf(mesh, cell, face, half);
+      planeIds_[2 * fi + half] = ids;
+      planes_[2 * fi + half] = FilteredPlane(mesh.points[ids[0]], mesh.points[ids[1]], mesh.points[ids[2]]);
+    }
+  }
+  const size_t cellCount = mesh.cellCount();
+  cellFaceRefs_.resize(topology.cellFaces.size());
+  reflexFolds_.assign(cellCount, 0);
+  for (uint32_t cell = 0; cell < cellCount; ++cell) {
+    const ZooType& zt = zoo(mesh.cellTypes[cell]);
+    for (int f = 0; f < zt.faceCount; ++f) {
+      const uint32_t fi = topology.faceOf(cell, f);
+      const LocalFace face = localFace(mesh, cell, f);
+      const std::array<uint32_t, 3> mine = planeIdsOf(mesh, cell, face, 0);
+      int orientation = compareTriangles(mine, planeIds_[2 * fi]);
+      uint32_t swap = 0;
+      if (orientation < 0 && face.count == 4) {
+        orientation = compareTriangles(mine, planeIds_[2 * fi + 1]);
+        swap = 1;
+      }
+      CELLPROJ_CHECK(orientation >= 0, "cell ", cell, " face ", f, " does not match its distinct face ", fi);
+      cellFaceRefs_[topology.cellFaceOffsets[cell] + f] = uint32_t(fi) << 2 | swap << 1 | uint32_t(orientation);
+      if (face.count != 4) continue;
+      // The fold is reflex for this cell when half 1's off-diagonal corner
+      // lies outside (strictly on the outer side of) half 0's plane.
+      const std::array<uint8_t, 3> h0 = quadHalf(face.corners, face.oneThree, 0);
+      const uint8_t off = face.oneThree ? face.corners[0] : face.corners[3];
+      auto ids = mesh.cellVertices(cell);
+      if (sideOfPlane(mesh.points[ids[h0[0]]], mesh.points[ids[h0[1]]], mesh.points[ids[h0[2]]],
+                      mesh.points[ids[off]]) == Side::Positive)
+        reflexFolds_[cell] |= uint8_t(1u << f);
+    }
+  }
+  alwaysSubdivide_ = cellsReflexAtCellEdges(mesh);
+  problemCells_.assign(cellCount, 0);
+}
+
+void ViewState::update(const Camera& camera) {
+  ViewStats stats;
+  const size_t faceCount = topology_.faces.size();
+  const Vec3 direction = camera.lookAt - camera.eye;
+  for (size_t fi = 0; fi < faceCount; ++fi) {
+    const int planes = topology_.faces[fi].vertexCount == 4 ? 2 : 1;
+    int8_t sides[2] = {0, 0};
+    for (int half = 0; half < planes; ++half) {
+      const size_t p = 2 * fi + half;
+      const std::array<uint32_t, 3>& ids = planeIds_[p];
+      bool exact = false;
+      const Side side = camera.ortho
+                            ? planes_[p].sideOfViewDirection(direction, mesh_.points[ids[1]], mesh_.points[ids[2]], &exact)
+                            : planes_[p].sideOfEye(camera.eye, mesh_.points[ids[1]], mesh_.points[ids[2]], &exact);
+      sides[half] = int8_t(side);
+      arrows_[p] = int8_t(side);
+      stats.exactFallbacks += exact;
+      stats.onPlane += side == Side::OnPlane;
+    }
+    stats.planes += planes;
+    stats.problemFaces += planes == 2 && sides[0] != sides[1];
+  }
+  const size_t cellCount = mesh_.cellCount();
+  for (uint32_t cell = 0; cell < cellCount; ++cell) {
+    uint8_t problem = 0;
+    for (uint8_t folds = reflexFolds_[cell]; folds != 0; folds &= uint8_t(folds - 1)) {
+      const int f = __builtin_ctz(folds);
+      problem |= arrow(cell, f, 0) != arrow(cell, f, 1);
+    }
+    problemCells_[cell] = problem;
+    stats.problemCells += problem;
+    stats.alwaysSubdivided += alwaysSubdivide_[cell];
+  }
+  stats_ = stats;
+}
+
+}  // namespace cellproj

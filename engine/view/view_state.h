@@ -1,0 +1,105 @@
+// The view state of DESIGN.md §2 step 1, per frame: the arrow of every
+// planar (sub)face (which side of its plane the eye is on), the problem
+// faces and the problem cells.
+//
+// Faces are the mesh's distinct faces (engine/mesh/topology.h). A
+// triangle is one plane; a quadrilateral is two, the halves of its
+// lowest-index diagonal (zoo.h diagonalMask, the split table's choice), so
+// the arrows of a whole cell and of its tetrahedra agree where they share a
+// triangle. Arrows are exact for the double coordinates: a static filter
+// (Shewchuk's orient3d error bound, with the face's edge vectors and cross
+// product made once) decides almost all of them, engine/geom's exact
+// predicates the rest. "On the plane" is an answer of its own.
+//
+// A quadrilateral whose halves' arrows differ is a problem face; its fold
+// is reflex for exactly one of its cells (decided once, exactly), which is
+// the problem cell: a ray can cross it in two pieces. Cells reflex at one
+// of their own edges (engine/geom) are marked always-subdivide.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "engine/core/camera.h"
+#include "engine/geom/geom.h"
+#include "engine/mesh/mesh.h"
+#include "engine/mesh/topology.h"
+
+namespace cellproj {
+
+// The arrow of one oriented plane, exact (filtered). The plane is the one
+// through a, b, c with right-hand normal (b - a) x (c - a), made once.
+class FilteredPlane {
+ public:
+  FilteredPlane() = default;
+  FilteredPlane(const Vec3& a, const Vec3& b, const Vec3& c);
+  // Positive: the eye is on the side the normal points to.
+  Side sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, bool* exact) const;
+  // Orthographic: the eye at infinity along -viewDirection.
+  Side sideOfViewDirection(const Vec3& viewDirection, const Vec3& b, const Vec3& c, bool* exact) const;
+  const Vec3& anchor() const { return a_; }
+
+ private:
+  Vec3 a_{0.0}, normal_{0.0}, permanent_{0.0};
+};
+
+struct ViewStats {
+  uint64_t planes = 0;          // arrows decided this frame
+  uint64_t exactFallbacks = 0;  // of them, by exact arithmetic (the filter could not)
+  uint64_t onPlane = 0;         // the eye on the plane
+  uint64_t problemFaces = 0;    // quadrilaterals whose halves' arrows differ
+  uint64_t problemCells = 0;    // cells reflex at a problem face's fold
+  uint64_t alwaysSubdivided = 0;  // cells reflex at one of their own edges
+};
+
+class ViewState {
+ public:
+  // The mesh and topology must outlive the state (it keeps references).
+  ViewState(const Mesh& mesh, const FaceTopology& topology);
+
+  void update(const Camera& camera);
+
+  // The arrow of local face `localFace` of `cell` (for a quadrilateral, its
+  // half `half` in decodeCellFaces' order: diagonal 0-2: (0,1,2), (0,2,3);
+  // 1-3: (1,2,3), (1,3,0); 0 for a triangle), oriented outward of `cell`:
+  // Positive means the eye is outside the cell across that plane.
+  Side arrow(uint32_t cell, int localFace, int half) const {
+    const uint32_t ref = cellFaceRefs_[topology_.cellFaceOffsets[cell] + localFace];
+    const int8_t side = arrows_[2 * (ref >> 2) + (uint32_t(half) ^ ((ref >> 1) & 1u))];
+    return Side((ref & 1u) ? -side : side);
+  }
+  // Per cell: 1 if it is a problem cell this frame.
+  const std::vector<uint8_t>& problemCells() const { return problemCells_; }
+  // Per cell: 1 if it is reflex at one of its own edges (every frame).
+  const std::vector<uint8_t>& alwaysSubdivide() const { return alwaysSubdivide_; }
+  // Bit f: the lowest-index diagonal of local quadrilateral face f is a
+  // reflex fold of this cell.
+  uint8_t reflexFolds(uint32_t cell) const { return reflexFolds_[cell]; }
+  const FaceTopology& topology() const { return topology_; }
+  const ViewStats& stats() const { return stats_; }
+
+ private:
+  const Mesh& mesh_;
+  const FaceTopology& topology_;
+  // Per distinct face: its planes (2 per face: the halves, or the triangle
+  // and an unused slot) and their global vertex ids, oriented as the face's
+  // first cell sees it; the arrows of the last update.
+  std::vector<FilteredPlane> planes_;
+  std::vector<std::array<uint32_t, 3>> planeIds_;
+  std::vector<int8_t> arrows_;
+  // Per (cell, local face), at topology.cellFaceOffsets: face index << 2,
+  // bit 1: the cell's half order is the other of the face's, bit 0: the
+  // cell sees the face reversed (its arrow is the negation).
+  std::vector<uint32_t> cellFaceRefs_;
+  std::vector<uint8_t> reflexFolds_, alwaysSubdivide_, problemCells_;
+  ViewStats stats_;
+};
+
+// The local vertices of half `half` of a quadrilateral face given as its
+// four local face corners, for the diagonal choice `oneThree`
+// (decodeCellFaces' order).
+std::array<uint8_t, 3> quadHalf(const std::array<uint8_t, 4>& corners, bool oneThree, int half);
+
+}  // namespace cellproj
