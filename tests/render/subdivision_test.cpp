@@ -133,5 +133,36 @@ TEST_F(Subdivision, EyeOnAndAcrossFacePlanesIsStable) {
   }
 }
 
+TEST_F(Subdivision, ExtremeTwistStaysWatertightInFacesAndTets) {
+  // 270 degrees over three cells: cells become reflex at their own edges
+  // (always subdivided) and folds are reflex everywhere; the split modes
+  // still tile exactly.
+  BoxParams params;
+  params.cells = {3, 3, 3};
+  params.twistDeg = 270;
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar(box.mesh.pointCount(), 0.5);
+  Camera camera;
+  camera.eye = {2.4, -1.7, 2.0};
+  camera.lookAt = {0.5, 0.5, 0.5};
+  camera.fovYDeg = 40;
+  camera.width = 80;
+  camera.height = 60;
+  const Image truth = testing::linearReferenceImage(box.mesh, scalar, camera, constantRows());
+  for (SubdivideMode mode : {SubdivideMode::Problem, SubdivideMode::Faces, SubdivideMode::Tets}) {
+    GpuRenderer renderer(context(), box.mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width,
+                         camera.height, mode);
+    GpuFrameStats stats;
+    const AlphaErrors e = alphaErrors(renderer.render(camera, g::kColorPixelExp, true, &stats, nullptr), truth);
+    std::printf("%s: alpha mean %.2e max %.2e; problem %llu, always %llu\n", subdivideModeName(mode), e.mean, e.max,
+                (unsigned long long)stats.view.problemCells, (unsigned long long)stats.view.alwaysSubdivided);
+    EXPECT_GT(stats.view.alwaysSubdivided, 0u);
+    if (mode != SubdivideMode::Problem) {
+      EXPECT_LT(e.mean, 1e-6) << subdivideModeName(mode);
+      EXPECT_LT(e.max, 1e-4) << subdivideModeName(mode);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace cellproj

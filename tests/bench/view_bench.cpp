@@ -1,0 +1,78 @@
+// Benchmarks of the per-frame view and pool update (not tests): the view
+// state's arrows and problem cells, then the pool, while the camera orbits
+// 2 degrees a frame (issue targets: <= 2 ms at 19,000 cells, <= 100 ms at
+// about a million). Run: build/tests/bench_view
+// BM_ViewUpdate/N: the twisted shell with N times the default cells along
+// each of two axes (1: 19,000; 7: 931,000). BM_FrameBuild/N: the whole CPU
+// half of a frame (camera-space points, view, pool, records, sort).
+#include <benchmark/benchmark.h>
+
+#include "engine/io/generators.h"
+#include "engine/render/cell_frame.h"
+#include "engine/view/cell_pool.h"
+#include "engine/view/view_state.h"
+#include "transfer_table.h"
+
+namespace {
+
+using namespace cellproj;
+
+Camera shellCamera() {
+  Camera camera;
+  camera.eye = {8.5217, 3.1342, 3.9404};
+  camera.lookAt = {-0.0368, 0.0191, 1.5};
+  camera.fovYDeg = 30;
+  camera.width = 641;
+  camera.height = 465;
+  return camera;
+}
+
+LoadedMesh shell(int scale) {
+  TwistedShellParams params;
+  params.cells = {38 * scale, 25 * scale, 20};
+  return makeTwistedShell(params);
+}
+
+void BM_ViewUpdate(benchmark::State& state) {
+  const LoadedMesh mesh = shell(int(state.range(0)));
+  const FaceTopology topology = buildFaceTopology(mesh.mesh);
+  ViewState view(mesh.mesh, topology);
+  CellPool pool(mesh.mesh, mesh.mesh.cellCount() / 4 + 16);
+  const Camera camera = shellCamera();
+  // The first frame subdivides every problem cell.
+  view.update(camera);
+  pool.update(view.problemCells());
+  int frame = 1;
+  uint64_t changed = 0, problems = 0, exact = 0;
+  for (auto _ : state) {
+    view.update(orbitCamera(camera, 2.0 * frame++));
+    const PoolUpdate update = pool.update(view.problemCells());
+    changed += update.subdivided + update.restored;
+    problems += view.stats().problemCells;
+    exact += view.stats().exactFallbacks;
+  }
+  state.counters["cells"] = double(mesh.mesh.cellCount());
+  const double frames = double(frame - 1);
+  state.counters["problem_cells"] = double(problems) / frames;
+  state.counters["changed_per_frame"] = double(changed) / frames;
+  state.counters["exact_arrows_per_frame"] = double(exact) / frames;
+  state.counters["pool_allocations"] = double(pool.allocations());
+}
+BENCHMARK(BM_ViewUpdate)->Arg(1)->Arg(3)->Arg(7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+
+void BM_FrameBuild(benchmark::State& state) {
+  const LoadedMesh mesh = shell(int(state.range(0)));
+  CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), SubdivideMode::Problem);
+  CellFrame frame;
+  const Camera camera = shellCamera();
+  // The first frame subdivides every problem cell and grows the buffers.
+  builder.build(camera, glsl::kColorThickExact, &frame);
+  int n = 1;
+  for (auto _ : state) builder.build(orbitCamera(camera, 2.0 * n++), glsl::kColorThickExact, &frame);
+  state.counters["pool_cells"] = double(frame.view.poolCells);
+}
+BENCHMARK(BM_FrameBuild)->Arg(1)->Arg(7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+}  // namespace
+
+BENCHMARK_MAIN();
