@@ -13,6 +13,7 @@
 
 #include "cmd/command_line.h"
 #include "engine/core/error.h"
+#include "engine/core/timer.h"
 #include "engine/gpu/context.h"
 #include "engine/io/scene.h"
 #include "engine/render/cell_frame.h"
@@ -104,11 +105,25 @@ int runBench(const std::vector<std::string>& args) {
     writeMs.push_back(t.write);
     rasterMs.push_back(t.raster);
   }
+  // Pipelined (DESIGN.md §2): the CPU builds frame N+1 while the GPU
+  // renders frame N; the period between consecutive finishes.
+  std::vector<double> periods;
+  {
+    Timer sinceLast;
+    for (int frame = 0; frame <= frames; ++frame) {
+      if (frame < frames) renderer.submit(orbitCamera(scene.camera, 2.0 * frame), setup.colorMethod);
+      if (frame == 0) continue;
+      renderer.finish(nullptr, nullptr);
+      if (frame > 1) periods.push_back(sinceLast.elapsedMs());
+      sinceLast.restart();
+    }
+  }
   const double floorMedian = median(floorMs), totalMedian = median(total);
   if (json) {
     std::printf("{\"scene\": \"%s\", \"device\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, "
                 "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", "
-                "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f}, "
+                "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f, "
+                "\"pipelined\": %.3f}, "
                 "\"shader_ms\": {\"count\": %.3f, \"scan\": %.3f, \"write\": %.3f, \"raster\": %.3f}, "
                 "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_faces\": %llu, "
                 "\"problem_cells\": %llu, \"always_subdivided\": %llu, \"subdivided_cells\": %llu, "
@@ -118,7 +133,7 @@ int runBench(const std::vector<std::string>& args) {
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
                 scene.subdivide.c_str(), scene.sort.c_str(), scene.color.c_str(), median(view), median(sort),
-                median(upload), median(gpuMs), totalMedian, median(countMs), median(scanMs), median(writeMs),
+                median(upload), median(gpuMs), totalMedian, median(periods), median(countMs), median(scanMs), median(writeMs),
                 median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,
                 (unsigned long long)sceneMesh.loaded.mesh.cellCount(), (unsigned long long)home.problemFaces,
                 (unsigned long long)home.problemCells, (unsigned long long)home.alwaysSubdivided,
@@ -136,9 +151,10 @@ int runBench(const std::vector<std::string>& args) {
   } else {
     std::printf("%s: %d frames at %dx%d on %s\n", scenePath.c_str(), frames, scene.camera.width, scene.camera.height,
                 context.deviceName().c_str());
-    std::printf("median ms: view %.2f, sort %.2f, upload %.2f, gpu %.2f, total %.2f; floor %.2f (total/floor %.2f)\n",
+    std::printf("median ms: view %.2f, sort %.2f, upload %.2f, gpu %.2f, total %.2f; floor %.2f (total/floor %.2f); "
+                "pipelined %.2f a frame\n",
                 median(view), median(sort), median(upload), median(gpuMs), totalMedian, floorMedian,
-                floorMedian > 0 ? totalMedian / floorMedian : 0.0);
+                floorMedian > 0 ? totalMedian / floorMedian : 0.0, median(periods));
     std::printf("shaders (GPU timestamps): count %.2f, scan %.2f, write %.2f, raster %.2f\n", median(countMs),
                 median(scanMs), median(writeMs), median(rasterMs));
     std::printf("scene camera: %llu problem faces, %llu problem cells, %llu pool cells\n",

@@ -53,6 +53,43 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
   return table;
 }
 
+// What one frame in flight owns: everything the CPU writes for it (so the
+// CPU can fill one slot while the GPU reads the other), its descriptor
+// sets, commands, timestamps and fence, and what finish() reports.
+struct FrameSlot {
+  gpu::Buffer points, cells, counts, offsets, status;
+  gpu::DescriptorSet projectSet, projectTetraSet, scanSet;
+  gpu::CommandBuffer commands;
+  gpu::TimestampPool timestamps;
+  gpu::Fence fence;
+  bool pending = false;
+  bool readback = false;
+  bool tetraOnly = false, hasTetra = false, hasOther = false;
+  uint32_t cellCount = 0, cpuTotal = 0;
+  g::FrameConstants constants{};
+  FrameViewStats view;
+  uint64_t skippedNearPlane = 0;
+  double viewMs = 0, sortMs = 0, uploadMs = 0;
+  Timer started;    // build start
+  Timer submitted;  // submission
+
+  FrameSlot(gpu::Context& ctx, const Mesh& mesh, const gpu::ComputePipeline& project,
+            const gpu::ComputePipeline& projectTetra, const gpu::ComputePipeline& scan, int index)
+      : points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
+               concat("points", index)),
+        cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)),
+              concat("cells", index)),
+        counts(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("counts", index)),
+        offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("offsets", index)),
+        status(ctx, gpu::BufferIntent::Upload, sizeof(Status), concat("status", index)),
+        projectSet(ctx, project.descriptorSetLayout()),
+        projectTetraSet(ctx, projectTetra.descriptorSetLayout()),
+        scanSet(ctx, scan.descriptorSetLayout()),
+        commands(ctx, concat("frame", index)),
+        timestamps(ctx, 4),
+        fence(ctx) {}
+};
+
 struct GpuRenderer::Impl {
   gpu::Context& context;
   CellFrameBuilder builder;
@@ -60,19 +97,22 @@ struct GpuRenderer::Impl {
   int width, height;
   gpu::ComputePipeline project, projectTetra, scan;
   gpu::GraphicsPipeline blend, floor;
-  gpu::Buffer points, pointTransfer, cells, counts, offsets, vertices, indices, transfer, status, indirect, image;
+  // Shared by the slots: the GPU's own output (frames run one after the
+  // other on the queue: each begins with a barrier on everything before),
+  // and what never changes.
+  gpu::Buffer pointTransfer, vertices, indices, transfer, indirect, image;
   gpu::RenderTarget target;
-  gpu::DescriptorSet projectSet, projectTetraSet, scanSet, blendSet, floorSet;
-  gpu::CommandBuffer commands;
-  gpu::TimestampPool timestamps;
+  gpu::DescriptorSet blendSet, floorSet;
+  gpu::CommandBuffer floorCommands;
+  // Frames alternate between the slots, so with both pending the older is
+  // the one submit() fills next.
+  std::array<std::unique_ptr<FrameSlot>, 2> slots;
+  int nextSlot = 0;
   uint32_t capacityTriangles;
-  // Which projection shaders this frame needs (its records' types).
-  bool hasTetra = false, hasOther = false;
   // Per sorted cell: the tetrahedra's triangle counts (known from their
-  // arrows), and for a mesh of tetrahedra only, the offsets too: such a
+  // arrows), and for a frame of tetrahedra only, the offsets too: such a
   // frame needs neither the count pass nor the scan.
   std::vector<uint32_t> cpuCounts, cpuOffsets;
-  uint32_t cpuTotal = 0;
   uint32_t lastIndexCount = 0;
   gpu::Rgba clearColor{0.0f, 0.0f, 0.0f, 0.0f};
   g::FrameConstants lastConstants{};
@@ -90,108 +130,122 @@ struct GpuRenderer::Impl {
                     "blend"}),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "floor"}),
-        points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)), "points"),
         pointTransfer(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                       "pointTransfer"),
-        cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)), "cells"),
-        counts(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), "counts"),
-        offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), "offsets"),
         // A first guess of 4 triangles per cell (a tetrahedron's most); it
-        // grows to what a frame needs (render()).
+        // grows to what a frame needs.
         vertices(ctx, gpu::BufferIntent::DeviceLocal,
                  std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::RasterVertex), "vertices"),
         indices(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(uint32_t),
                 "indices"),
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
-        status(ctx, gpu::BufferIntent::Upload, sizeof(Status), "status"),
         indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
         target(ctx, uint32_t(w), uint32_t(h), "target"),
-        projectSet(ctx, project.descriptorSetLayout()),
-        projectTetraSet(ctx, projectTetra.descriptorSetLayout()),
-        scanSet(ctx, scan.descriptorSetLayout()),
         blendSet(ctx, blend.descriptorSetLayout()),
         floorSet(ctx, floor.descriptorSetLayout()),
-        commands(ctx, "frame"),
-        timestamps(ctx, 4) {
+        floorCommands(ctx, "floor") {
+    for (int k = 0; k < 2; ++k) slots[k] = std::make_unique<FrameSlot>(ctx, mesh, project, projectTetra, scan, k);
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
     std::vector<g::vec4> transferAtPoints(scalar.size());
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
-    bindSets();
-  }
-
-  void bindSets() {
-    projectSet.bindStorageBuffers({&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices,
-                                    &pointTransfer});
-    projectTetraSet.bindStorageBuffers(
-        {&points, &cells, &counts, &offsets, &vertices, &transfer, &status, &indices, &pointTransfer});
-    scanSet.bindStorageBuffers({&counts, &offsets, &indirect, &status});
+    for (auto& slot : slots) bindSets(*slot);
     blendSet.bindStorageBuffers({&vertices});
     floorSet.bindStorageBuffers({&vertices});
   }
 
-  bool tetraOnly() const { return !hasOther; }
+  ~Impl() {
+    // Buffers may not be destroyed under a pending frame.
+    for (auto& slot : slots)
+      if (slot->pending) slot->fence.wait(std::chrono::seconds(10));
+  }
 
-  // The per-record buffers hold this frame's pool (whole cells plus
-  // tetrahedra), which subdivision may make larger than the mesh.
-  void fitRecords(size_t records) {
-    bool grown = cells.ensureSize(std::max<size_t>(1, records) * sizeof(g::CellRecord));
-    grown |= counts.ensureSize(std::max<size_t>(1, records) * 4);
-    grown |= offsets.ensureSize(std::max<size_t>(1, records) * 4);
-    if (grown) bindSets();
+  void bindSets(FrameSlot& slot) {
+    slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
+                                        &slot.status, &indices, &pointTransfer});
+    slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
+                                             &transfer, &slot.status, &indices, &pointTransfer});
+    slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
+  }
+
+  bool anyPending() const { return slots[0]->pending || slots[1]->pending; }
+  // The oldest pending slot, or -1.
+  int oldestPending() const {
+    if (slots[0]->pending && slots[1]->pending) return nextSlot;
+    return slots[0]->pending ? 0 : slots[1]->pending ? 1 : -1;
+  }
+
+  // The slot's per-record buffers hold its frame's pool (whole cells plus
+  // tetrahedra), which subdivision may make larger than the mesh; the slot
+  // is not pending.
+  void fitRecords(FrameSlot& slot, size_t records) {
+    bool grown = slot.cells.ensureSize(std::max<size_t>(1, records) * sizeof(g::CellRecord));
+    grown |= slot.counts.ensureSize(std::max<size_t>(1, records) * 4);
+    grown |= slot.offsets.ensureSize(std::max<size_t>(1, records) * 4);
+    if (grown) bindSets(slot);
   }
 
   // The CPU's share of the layout: the tetrahedra's counts (a class-2
-  // tetrahedron has 4 triangles, the others 3), and without other cells
-  // the offsets and the total as well.
-  void layoutTetra() {
+  // tetrahedron has 4 triangles, the others 3), and for a frame of
+  // tetrahedra only the offsets and the total as well.
+  uint32_t layoutTetra(bool tetraOnly) {
     const uint32_t cellCount = frame.constants.cellCount;
     cpuCounts.resize(cellCount);
-    cpuOffsets.resize(tetraOnly() ? cellCount : 0);
+    cpuOffsets.resize(tetraOnly ? cellCount : 0);
     uint32_t running = 0;
     for (uint32_t k = 0; k < cellCount; ++k) {
       const g::uvec4& info = frame.cells[k].info;
       const uint32_t count = info.x == 4u ? uint32_t(g::tetraTriangleCount(info.w)) : 0u;
       cpuCounts[k] = count;
-      if (tetraOnly()) {
+      if (tetraOnly) {
         cpuOffsets[k] = running;
         running += count;
       }
     }
-    cpuTotal = running;
+    return running;
   }
 
+  // Grows the shared output buffers; waits for every pending frame first.
   void growTo(uint32_t triangles) {
     if (triangles <= capacityTriangles) return;
+    if (anyPending()) context.waitIdle();
     // What this frame needs, and half as much again.
-    const VkDeviceSize slots = VkDeviceSize(triangles) * 3 * 3 / 2;
-    vertices.ensureSize(slots * sizeof(g::RasterVertex));
-    indices.ensureSize(slots * sizeof(uint32_t));
+    const VkDeviceSize count = VkDeviceSize(triangles) * 3 * 3 / 2;
+    vertices.ensureSize(count * sizeof(g::RasterVertex));
+    indices.ensureSize(count * sizeof(uint32_t));
     capacityTriangles = uint32_t(std::min(indices.size() / (3 * sizeof(uint32_t)),
                                           vertices.size() / (3 * sizeof(g::RasterVertex))));
-    bindSets();
+    for (auto& slot : slots) bindSets(*slot);
+    blendSet.bindStorageBuffers({&vertices});
+    floorSet.bindStorageBuffers({&vertices});
   }
 
-  void recordFrame(bool readback) {
-    const uint32_t cellCount = frame.constants.cellCount;
+  void recordFrame(FrameSlot& slot) {
+    gpu::CommandBuffer& commands = slot.commands;
+    gpu::TimestampPool& timestamps = slot.timestamps;
+    const uint32_t cellCount = slot.cellCount;
     const uint32_t groups = (cellCount + kProjectGroup - 1) / kProjectGroup;
     commands.begin();
+    // The previous frame (the other slot) may still run: everything it
+    // does (its raster reads of the shared vertices, its writes of the
+    // target) comes before this frame's writes.
+    commands.barrier(gpu::kAllCommands);
     timestamps.reset(commands);
-    g::FrameConstants constants = frame.constants;
-    if (cellCount > 0 && !tetraOnly()) {
+    g::FrameConstants constants = slot.constants;
+    if (cellCount > 0 && !slot.tetraOnly) {
       timestamps.begin(commands, "count");
       constants.pass = 0;
       commands.bindPipeline(project);
-      commands.bindDescriptorSet(project, projectSet);
+      commands.bindDescriptorSet(project, slot.projectSet);
       commands.pushConstants(project, constants);
       commands.dispatch(groups);
       timestamps.end(commands, "count");
       commands.barrier(gpu::kComputeWriteToComputeReadWrite);
       timestamps.begin(commands, "scan");
       commands.bindPipeline(scan);
-      commands.bindDescriptorSet(scan, scanSet);
+      commands.bindDescriptorSet(scan, slot.scanSet);
       commands.pushConstants(scan, cellCount);
       commands.dispatch(1);
       timestamps.end(commands, "scan");
@@ -203,15 +257,15 @@ struct GpuRenderer::Impl {
       // Each shader projects the cells of its kind and skips the others;
       // both write at the same offsets (no barrier between them: they
       // touch disjoint cells).
-      if (hasTetra) {
+      if (slot.hasTetra) {
         commands.bindPipeline(projectTetra);
-        commands.bindDescriptorSet(projectTetra, projectTetraSet);
+        commands.bindDescriptorSet(projectTetra, slot.projectTetraSet);
         commands.pushConstants(projectTetra, constants);
         commands.dispatch(groups);
       }
-      if (hasOther) {
+      if (slot.hasOther) {
         commands.bindPipeline(project);
-        commands.bindDescriptorSet(project, projectSet);
+        commands.bindDescriptorSet(project, slot.projectSet);
         commands.pushConstants(project, constants);
         commands.dispatch(groups);
       }
@@ -225,21 +279,109 @@ struct GpuRenderer::Impl {
       commands.setViewportAndScissor(target);
       commands.bindPipeline(blend);
       commands.bindDescriptorSet(blend, blendSet);
-      commands.pushConstants(blend, frame.constants);
+      commands.pushConstants(blend, slot.constants);
       commands.bindIndexBuffer(indices);
-      if (tetraOnly())
-        commands.drawIndexed(3 * std::min(cpuTotal, capacityTriangles));
+      if (slot.tetraOnly)
+        commands.drawIndexed(3 * std::min(slot.cpuTotal, capacityTriangles));
       else
         commands.drawIndexedIndirect(indirect);
     }
     commands.endRendering();
     timestamps.end(commands, "raster");
-    if (readback) recordReadback();
+    if (slot.readback) recordReadback(commands);
     commands.barrier(gpu::kComputeWriteToHostRead);
     commands.end();
   }
 
-  void recordReadback() {
+  void submitSlot(FrameSlot& slot) {
+    const Status reset{0, capacityTriangles, 0, 0};
+    slot.status.writeValues(std::span<const Status>(&reset, 1));
+    recordFrame(slot);
+    slot.submitted.restart();
+    gpu::submit(context, slot.commands, slot.fence);
+    slot.pending = true;
+  }
+
+  // DESIGN.md §2 steps 1-3 on the CPU, then the upload into a free slot
+  // and the submission; does not wait for the GPU.
+  void submitFrame(const Camera& camera, int colorMethod, bool readback) {
+    FrameSlot& slot = *slots[nextSlot];
+    // Built before waiting: this overlaps the other slot's frame on the GPU.
+    Timer started;
+    builder.build(camera, colorMethod, &frame);
+    // At most two frames in flight: this slot's last frame must be done.
+    if (slot.pending) finishSlot(slot, nullptr, nullptr);
+    slot.started = started;
+    Timer upload;
+    slot.readback = readback;
+    slot.cellCount = frame.constants.cellCount;
+    slot.hasOther = frame.otherCells > 0;
+    slot.hasTetra = frame.otherCells < slot.cellCount;
+    slot.tetraOnly = !slot.hasOther;
+    slot.constants = frame.constants;
+    slot.view = frame.view;
+    slot.skippedNearPlane = frame.skippedNearPlane;
+    slot.viewMs = frame.viewMs;
+    slot.sortMs = frame.sortMs;
+    fitRecords(slot, slot.cellCount);
+    slot.cpuTotal = layoutTetra(slot.tetraOnly);
+    if (slot.tetraOnly) growTo(slot.cpuTotal);
+    slot.points.writeValues(std::span<const g::vec4>(frame.points));
+    if (slot.cellCount > 0) {
+      slot.cells.writeValues(std::span<const g::CellRecord>(frame.cells));
+      slot.counts.writeValues(std::span<const uint32_t>(cpuCounts));
+      if (slot.tetraOnly) slot.offsets.writeValues(std::span<const uint32_t>(cpuOffsets));
+    }
+    slot.uploadMs = upload.elapsedMs();
+    submitSlot(slot);
+    nextSlot = 1 - nextSlot;
+  }
+
+  // Waits for the slot's frame and reports it. A frame that needed more
+  // triangles than the buffers held is drawn again once they have grown
+  // (its slot still holds its input).
+  void finishSlot(FrameSlot& slot, GpuFrameStats* stats, GpuFrameTimings* timings) {
+    slot.fence.wait(std::chrono::seconds(30));
+    slot.pending = false;
+    double gpuMs = slot.submitted.elapsedMs();
+    Status result = slot.status.readValues<Status>(1)[0];
+    if (slot.tetraOnly) result.totalTriangles = slot.cpuTotal;
+    uint64_t regrown = 0;
+    if (result.droppedTriangles > 0) {
+      growTo(result.totalTriangles);
+      submitSlot(slot);
+      slot.fence.wait(std::chrono::seconds(30));
+      slot.pending = false;
+      gpuMs = slot.submitted.elapsedMs();
+      result = slot.status.readValues<Status>(1)[0];
+      if (slot.tetraOnly) result.totalTriangles = slot.cpuTotal;
+      regrown = 1;
+    }
+    lastIndexCount = 3 * std::min(result.totalTriangles, capacityTriangles);
+    lastConstants = slot.constants;
+    if (stats) {
+      stats->view = slot.view;
+      stats->cells = builder.cellCount();
+      stats->drawnCells = slot.cellCount;
+      stats->skippedNearPlane = slot.skippedNearPlane;
+      stats->triangles = result.totalTriangles;
+      stats->overflowCells = result.overflowCells;
+      stats->regrownFrames += regrown;
+    }
+    if (timings) {
+      timings->view = slot.viewMs;
+      timings->sort = slot.sortMs;
+      timings->upload = slot.uploadMs;
+      timings->gpu = gpuMs;
+      timings->total = slot.started.elapsedMs();
+      timings->count = slot.timestamps.milliseconds("count").value_or(0.0);
+      timings->scan = slot.timestamps.milliseconds("scan").value_or(0.0);
+      timings->write = slot.timestamps.milliseconds("write").value_or(0.0);
+      timings->raster = slot.timestamps.milliseconds("raster").value_or(0.0);
+    }
+  }
+
+  void recordReadback(gpu::CommandBuffer& commands) {
     commands.targetBarrier(target, gpu::TargetLayout::ColorAttachment, gpu::TargetLayout::TransferSrc);
     commands.copyTargetToBuffer(target, image);
     commands.barrier(gpu::kTransferWriteToHostRead);
@@ -258,65 +400,23 @@ GpuRenderer::GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vec
 
 GpuRenderer::~GpuRenderer() = default;
 
+void GpuRenderer::submit(const Camera& camera, int colorMethod) { impl_->submitFrame(camera, colorMethod, false); }
+
+bool GpuRenderer::finish(GpuFrameStats* stats, GpuFrameTimings* timings) {
+  Impl& m = *impl_;
+  const int oldest = m.oldestPending();
+  if (oldest < 0) return false;
+  m.finishSlot(*m.slots[oldest], stats, timings);
+  return true;
+}
+
 Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, GpuFrameStats* stats,
                           GpuFrameTimings* timings) {
   Impl& m = *impl_;
-  Timer total;
-  m.builder.build(camera, colorMethod, &m.frame);
-  Timer upload;
-  const uint32_t cellCount = m.frame.constants.cellCount;
-  m.hasOther = m.frame.otherCells > 0;
-  m.hasTetra = m.frame.otherCells < cellCount;
-  m.fitRecords(cellCount);
-  m.layoutTetra();
-  if (m.tetraOnly()) m.growTo(m.cpuTotal);
-  m.points.writeValues(std::span<const g::vec4>(m.frame.points));
-  if (cellCount > 0) {
-    m.cells.writeValues(std::span<const g::CellRecord>(m.frame.cells));
-    m.counts.writeValues(std::span<const uint32_t>(m.cpuCounts));
-    if (m.tetraOnly()) m.offsets.writeValues(std::span<const uint32_t>(m.cpuOffsets));
+  while (finish(nullptr, nullptr)) {
   }
-  const double uploadMs = upload.elapsedMs();
-  double gpuMs = 0;
-  Status result{};
-  uint64_t regrown = 0;
-  for (int attempt = 0; attempt < 2; ++attempt) {
-    const Status reset{0, m.capacityTriangles, 0, 0};
-    m.status.writeValues(std::span<const Status>(&reset, 1));
-    m.recordFrame(readback);
-    Timer gpuTimer;
-    gpu::submitAndWait(m.context, m.commands);
-    gpuMs = gpuTimer.elapsedMs();
-    result = m.status.readValues<Status>(1)[0];
-    if (m.tetraOnly()) result.totalTriangles = m.cpuTotal;
-    if (result.droppedTriangles == 0) break;
-    // The frame needed more triangles than the buffers hold: grow them and
-    // draw it again.
-    m.growTo(result.totalTriangles);
-    ++regrown;
-  }
-  m.lastIndexCount = 3 * std::min(result.totalTriangles, m.capacityTriangles);
-  m.lastConstants = m.frame.constants;
-  if (stats) {
-    stats->view = m.frame.view;
-    stats->cells = m.builder.cellCount();
-    stats->drawnCells = cellCount;
-    stats->skippedNearPlane = m.frame.skippedNearPlane;
-    stats->triangles = result.totalTriangles;
-    stats->overflowCells = result.overflowCells;
-    stats->regrownFrames += regrown;
-  }
-  if (timings) {
-    timings->view = m.frame.viewMs;
-    timings->sort = m.frame.sortMs;
-    timings->upload = uploadMs;
-    timings->gpu = gpuMs;
-    timings->total = total.elapsedMs();
-    timings->count = m.timestamps.milliseconds("count").value_or(0.0);
-    timings->scan = m.timestamps.milliseconds("scan").value_or(0.0);
-    timings->write = m.timestamps.milliseconds("write").value_or(0.0);
-    timings->raster = m.timestamps.milliseconds("raster").value_or(0.0);
-  }
+  m.submitFrame(camera, colorMethod, readback);
+  finish(stats, timings);
   return readback ? m.readImage() : Image();
 }
 
@@ -326,22 +426,25 @@ const gpu::RenderTarget& GpuRenderer::target() const { return impl_->target; }
 
 Image GpuRenderer::renderFloor(bool readback, GpuFrameTimings* timings) {
   Impl& m = *impl_;
-  Timer total;
-  m.commands.begin();
-  m.commands.targetBarrier(m.target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
-  m.commands.beginRendering(m.target, m.clearColor);
-  if (m.lastIndexCount > 0) {
-    m.commands.setViewportAndScissor(m.target);
-    m.commands.bindPipeline(m.floor);
-    m.commands.bindDescriptorSet(m.floor, m.floorSet);
-    m.commands.pushConstants(m.floor, m.lastConstants);
-    m.commands.bindIndexBuffer(m.indices);
-    m.commands.drawIndexed(m.lastIndexCount);
+  while (finish(nullptr, nullptr)) {
   }
-  m.commands.endRendering();
-  if (readback) m.recordReadback();
-  m.commands.end();
-  gpu::submitAndWait(m.context, m.commands);
+  Timer total;
+  gpu::CommandBuffer& commands = m.floorCommands;
+  commands.begin();
+  commands.targetBarrier(m.target, gpu::TargetLayout::Undefined, gpu::TargetLayout::ColorAttachment);
+  commands.beginRendering(m.target, m.clearColor);
+  if (m.lastIndexCount > 0) {
+    commands.setViewportAndScissor(m.target);
+    commands.bindPipeline(m.floor);
+    commands.bindDescriptorSet(m.floor, m.floorSet);
+    commands.pushConstants(m.floor, m.lastConstants);
+    commands.bindIndexBuffer(m.indices);
+    commands.drawIndexed(m.lastIndexCount);
+  }
+  commands.endRendering();
+  if (readback) m.recordReadback(commands);
+  commands.end();
+  gpu::submitAndWait(m.context, commands);
   if (timings) {
     *timings = {};
     timings->gpu = timings->total = total.elapsedMs();

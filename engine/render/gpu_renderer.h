@@ -53,6 +53,16 @@ class GpuRenderer {
   // floorShaders: the `bench --floor` variant: the triangles of the last
   // frame drawn again with trivial shaders and no compute.
   Image render(const Camera& camera, int colorMethod, bool readback, GpuFrameStats* stats, GpuFrameTimings* timings);
+
+  // Pipelined frames (DESIGN.md §2: the CPU builds frame N+1 while the GPU
+  // renders frame N). submit() builds a frame on the CPU (view, pool, sort)
+  // and submits it without waiting; two frames may be in flight, and a
+  // third submit() first waits for the oldest (whose report is then lost).
+  // finish() waits for the oldest pending frame and reports it; false when
+  // none is pending. render() finishes whatever is pending first. Its
+  // `total` runs from the start of the frame's CPU work to finish().
+  void submit(const Camera& camera, int colorMethod);
+  bool finish(GpuFrameStats* stats, GpuFrameTimings* timings);
   Image renderFloor(bool readback, GpuFrameTimings* timings);
 
   // What the target is cleared to before the cells are blended (linear,

@@ -96,6 +96,34 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
     }
 }
 
+TEST_F(GpuFrame, PipelinedFramesReportInOrderAndMatchSynchronousOnes) {
+  // Two frames in flight (the CPU builds the next while the GPU renders),
+  // validation on: the reports come oldest first and equal what the same
+  // views give one at a time.
+  BoxParams params;
+  params.cells = {3, 3, 3};
+  params.twistDeg = 40;
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const Camera near = obliqueCamera();
+  const Camera far = orbitCamera(near, 60.0, 10.0);
+  GpuRenderer renderer(context(), box.mesh, scalar, makeTransferTable(rampRows(), "test"), near.width, near.height,
+                       SubdivideMode::Problem);
+  GpuFrameStats nearSync, farSync, first, second, third;
+  renderer.render(near, g::kColorThickExact, false, &nearSync, nullptr);
+  renderer.render(far, g::kColorThickExact, false, &farSync, nullptr);
+  renderer.submit(near, g::kColorThickExact);
+  renderer.submit(far, g::kColorThickExact);
+  renderer.submit(near, g::kColorThickExact);  // waits for the first
+  ASSERT_TRUE(renderer.finish(&second, nullptr));
+  ASSERT_TRUE(renderer.finish(&third, nullptr));
+  EXPECT_FALSE(renderer.finish(&first, nullptr));
+  EXPECT_NE(nearSync.triangles, farSync.triangles);
+  EXPECT_EQ(second.triangles, farSync.triangles);
+  EXPECT_EQ(third.triangles, nearSync.triangles);
+  EXPECT_EQ(third.view.problemCells, nearSync.view.problemCells);
+}
+
 TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
   BoxParams params;
   params.cells = {3, 3, 3};
