@@ -223,16 +223,22 @@ void CommandBuffer::targetBarrier(const RenderTarget& target, TargetLayout from,
   if (to == TargetLayout::Undefined) throw std::invalid_argument("gpu::CommandBuffer::targetBarrier to Undefined");
   const LayoutUse before = layoutUse(from);
   const LayoutUse after = layoutUse(to);
+  imageBarrier(target.image(), before.layout, after.layout, before.stages, before.writes, after.stages, after.accesses);
+}
+
+void CommandBuffer::imageBarrier(VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStages,
+                                 VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStages, VkAccessFlags2 dstAccess) {
+  requireRecording("imageBarrier");
   auto barrier = vkStruct<VkImageMemoryBarrier2>(VK_STRUCTURE_TYPE_IMAGE_MEMORY_BARRIER_2);
-  barrier.srcStageMask = before.stages;
-  barrier.srcAccessMask = before.writes;
-  barrier.dstStageMask = after.stages;
-  barrier.dstAccessMask = after.accesses;
-  barrier.oldLayout = before.layout;
-  barrier.newLayout = after.layout;
+  barrier.srcStageMask = srcStages;
+  barrier.srcAccessMask = srcAccess;
+  barrier.dstStageMask = dstStages;
+  barrier.dstAccessMask = dstAccess;
+  barrier.oldLayout = from;
+  barrier.newLayout = to;
   barrier.srcQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
   barrier.dstQueueFamilyIndex = VK_QUEUE_FAMILY_IGNORED;
-  barrier.image = target.image();
+  barrier.image = image;
   barrier.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
   auto info = vkStruct<VkDependencyInfo>(VK_STRUCTURE_TYPE_DEPENDENCY_INFO);
   info.imageMemoryBarrierCount = 1;

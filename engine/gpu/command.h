@@ -171,6 +171,10 @@ class CommandBuffer {
   // A layout transition of the target with the stages and accesses of both
   // uses (from == to is a plain execution and memory dependency).
   void targetBarrier(const RenderTarget& target, TargetLayout from, TargetLayout to);
+  // A layout transition of a colour image that is not a RenderTarget (a
+  // swapchain image), with both scopes stated.
+  void imageBarrier(VkImage image, VkImageLayout from, VkImageLayout to, VkPipelineStageFlags2 srcStages,
+                    VkAccessFlags2 srcAccess, VkPipelineStageFlags2 dstStages, VkAccessFlags2 dstAccess);
 
  private:
   void requireRecording(const char* what) const;
