@@ -1,6 +1,8 @@
 #include "engine/view/view_state.h"
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "engine/core/error.h"
 #include "engine/mesh/zoo.h"
@@ -17,7 +19,6 @@ namespace {
 constexpr double kEpsilon = 1.1102230246251565e-16;
 constexpr double kOrient3dBound = (7.0 + 56.0 * kEpsilon) * kEpsilon;
 
-Side signOf(double value) { return value > 0 ? Side::Positive : value < 0 ? Side::Negative : Side::OnPlane; }
 
 }  // namespace
 
@@ -98,6 +99,67 @@ int compareTriangles(const std::array<uint32_t, 3>& a, const std::array<uint32_t
 
 }  // namespace
 
+// Where cameraRay's pixel rays pierce the image plane: the pixel coordinates
+// (x right, y down, pixel centres at k + 0.5) of a world point; false when
+// it is not in front of the eye (perspective).
+struct PixelProjector {
+  const Camera& camera;
+  CameraFrame frame;
+  double tanHalf, aspect;
+  explicit PixelProjector(const Camera& c)
+      : camera(c),
+        frame(cameraFrame(c)),
+        tanHalf(std::tan(c.fovYDeg * 3.14159265358979323846 / 360.0)),
+        aspect(double(c.width) / double(c.height)) {}
+  bool project(const Vec3& point, glm::dvec2* pixel) const {
+    const Vec3 d = point - camera.eye;
+    const double x = glm::dot(d, frame.right), y = glm::dot(d, frame.trueUp), z = glm::dot(d, frame.forward);
+    double u, v;
+    if (camera.ortho) {
+      const double half = camera.orthoHeight / 2.0;
+      u = x / (half * aspect);
+      v = y / half;
+    } else {
+      if (!(z > 0.0)) return false;
+      u = x / (z * tanHalf * aspect);
+      v = y / (z * tanHalf);
+    }
+    *pixel = glm::dvec2((u + 1.0) * 0.5 * camera.width, (1.0 - v) * 0.5 * camera.height);
+    return true;
+  }
+};
+
+namespace {
+
+// Rows a sliver may span before the test stops looking and says yes (a
+// cell close to the eye).
+constexpr int64_t kMaxSliverRows = 4096;
+
+// The x-interval where the row at height y crosses triangle (a, b, c),
+// edges included; false when the row misses it.
+bool rowSpan(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, double y, double* low, double* high) {
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  const glm::dvec2* corners[3] = {&a, &b, &c};
+  for (int k = 0; k < 3; ++k) {
+    const glm::dvec2& p = *corners[k];
+    const glm::dvec2& q = *corners[(k + 1) % 3];
+    if (y < std::min(p.y, q.y) || y > std::max(p.y, q.y)) continue;
+    if (p.y == q.y) {
+      lo = std::min({lo, p.x, q.x});
+      hi = std::max({hi, p.x, q.x});
+      continue;
+    }
+    const double x = p.x + (y - p.y) * (q.x - p.x) / (q.y - p.y);
+    lo = std::min(lo, x);
+    hi = std::max(hi, x);
+  }
+  *low = lo;
+  *high = hi;
+  return lo <= hi;
+}
+
+}  // namespace
+
 ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mesh), topology_(topology) {
   const size_t faceCount = topology.faces.size();
   planes_.resize(2 * faceCount);
@@ -145,6 +207,40 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
   problemCells_.assign(cellCount, 0);
 }
 
+bool ViewState::foldSliverHoldsPixel(uint32_t cell, int f, const PixelProjector& projector) const {
+  // A ray crosses the cell in two pieces only through both halves of the
+  // fold, so only where their projections overlap; pixel rays sample that
+  // sliver at the pixel centres (cameraRay's), on its edges included.
+  const LocalFace face = localFace(mesh_, cell, f);
+  const std::array<uint8_t, 3> h0 = quadHalf(face.corners, face.oneThree, 0);
+  const uint8_t off = face.oneThree ? face.corners[0] : face.corners[3];
+  auto ids = mesh_.cellVertices(cell);
+  glm::dvec2 p, q, r, s;
+  if (!projector.project(mesh_.points[ids[h0[0]]], &p) || !projector.project(mesh_.points[ids[h0[1]]], &q) ||
+      !projector.project(mesh_.points[ids[h0[2]]], &r) || !projector.project(mesh_.points[ids[off]], &s))
+    return true;  // reaching behind the eye: no claim
+  // Halves (p, q, r) and (p, r, s) share the diagonal p-r.
+  // Rows of pixel centres that both halves reach; in each, the overlap of
+  // the two halves' spans holds a pixel centre or not.
+  const Camera& camera = projector.camera;
+  const double low = std::max(std::min({p.y, q.y, r.y}), std::min({p.y, r.y, s.y}));
+  const double high = std::min(std::max({p.y, q.y, r.y}), std::max({p.y, r.y, s.y}));
+  const int64_t y0 = std::max<int64_t>(0, int64_t(std::ceil(low - 0.5)));
+  const int64_t y1 = std::min<int64_t>(camera.height - 1, int64_t(std::floor(high - 0.5)));
+  if (y1 - y0 > kMaxSliverRows) return true;
+  for (int64_t y = y0; y <= y1; ++y) {
+    const double centre = double(y) + 0.5;
+    double lo0, hi0, lo1, hi1;
+    if (!rowSpan(p, q, r, centre, &lo0, &hi0) || !rowSpan(p, r, s, centre, &lo1, &hi1)) continue;
+    const double lo = std::max(lo0, lo1), hi = std::min(hi0, hi1);
+    if (lo > hi) continue;
+    const int64_t x0 = std::max<int64_t>(0, int64_t(std::ceil(lo - 0.5)));
+    const int64_t x1 = std::min<int64_t>(camera.width - 1, int64_t(std::floor(hi - 0.5)));
+    if (x0 <= x1) return true;
+  }
+  return false;
+}
+
 void ViewState::update(const Camera& camera) {
   ViewStats stats;
   const size_t faceCount = topology_.faces.size();
@@ -168,11 +264,14 @@ void ViewState::update(const Camera& camera) {
     stats.problemFaces += planes == 2 && sides[0] != sides[1];
   }
   const size_t cellCount = mesh_.cellCount();
+  const PixelProjector projector(camera);
   for (uint32_t cell = 0; cell < cellCount; ++cell) {
     uint8_t problem = 0;
-    for (uint8_t folds = reflexFolds_[cell]; folds != 0; folds &= uint8_t(folds - 1)) {
+    for (uint8_t folds = reflexFolds_[cell]; folds != 0 && !problem; folds &= uint8_t(folds - 1)) {
       const int f = __builtin_ctz(folds);
-      problem |= arrow(cell, f, 0) != arrow(cell, f, 1);
+      if (arrow(cell, f, 0) == arrow(cell, f, 1)) continue;
+      stats.foldsSeenFromBothSides += 1;
+      problem = foldSliverHoldsPixel(cell, f, projector);
     }
     problemCells_[cell] = problem;
     stats.problemCells += problem;

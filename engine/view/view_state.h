@@ -12,9 +12,13 @@
 // predicates the rest. "On the plane" is an answer of its own.
 //
 // A quadrilateral whose halves' arrows differ is a problem face; its fold
-// is reflex for exactly one of its cells (decided once, exactly), which is
-// the problem cell: a ray can cross it in two pieces. Cells reflex at one
-// of their own edges (engine/geom) are marked always-subdivide.
+// is reflex for exactly one of its cells (decided once, exactly), for which
+// a ray can cross the cell in two pieces: through both halves, so only
+// where their projections overlap (a sliver along the fold). That cell is a
+// problem cell when the sliver holds a pixel centre of the camera's image
+// (cameraRay's samples): the picture can only show the double crossing
+// there. Cells reflex at one of their own edges (engine/geom) are marked
+// always-subdivide.
 #pragma once
 
 #include <array>
@@ -50,15 +54,20 @@ struct ViewStats {
   uint64_t exactFallbacks = 0;  // of them, by exact arithmetic (the filter could not)
   uint64_t onPlane = 0;         // the eye on the plane
   uint64_t problemFaces = 0;    // quadrilaterals whose halves' arrows differ
-  uint64_t problemCells = 0;    // cells reflex at a problem face's fold
+  uint64_t foldsSeenFromBothSides = 0;  // reflex folds whose halves' arrows differ (tested for pixels)
+  uint64_t problemCells = 0;    // cells with such a fold whose sliver holds a pixel centre
   uint64_t alwaysSubdivided = 0;  // cells reflex at one of their own edges
 };
+
+struct PixelProjector;
 
 class ViewState {
  public:
   // The mesh and topology must outlive the state (it keeps references).
   ViewState(const Mesh& mesh, const FaceTopology& topology);
 
+  // camera.width x camera.height is the image whose pixel centres the
+  // problem test samples.
   void update(const Camera& camera);
 
   // The arrow of local face `localFace` of `cell` (for a quadrilateral, its
@@ -81,6 +90,8 @@ class ViewState {
   const ViewStats& stats() const { return stats_; }
 
  private:
+  bool foldSliverHoldsPixel(uint32_t cell, int localFace, const PixelProjector& projector) const;
+
   const Mesh& mesh_;
   const FaceTopology& topology_;
   // Per distinct face: its planes (2 per face: the halves, or the triangle

@@ -137,11 +137,9 @@ TEST(ViewState, ProblemCellsCoverEveryCellARayCrossesTwice) {
       std::printf("view %d: %zu cells met twice, %zu marked, %d missed\n", views++, metTwice, marked, missed);
       EXPECT_EQ(missed, 0);
       EXPECT_GT(metTwice, 0u);
-      // The rule is exact for rays in general; pixel centres miss most of
-      // the slivers where a fold overlaps itself, so at 641x465 the marks
-      // are 2.5 to 3.2 times the cells a pixel ray meets twice (the issue
-      // asks 1.5; not met). A rule gone over-eager would show here.
-      EXPECT_LT(marked, 4 * metTwice);
+      // The issue's bound; the rule samples the fold's sliver at the same
+      // pixel centres, so it marks exactly these cells here.
+      EXPECT_LE(double(marked), 1.5 * double(metTwice));
       RecordProperty("marked_over_met_twice_" + std::to_string(views), std::to_string(double(marked) / double(metTwice)));
     }
 }
