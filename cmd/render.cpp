@@ -38,8 +38,11 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
   GpuFrameTimings timings;
   const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, &timings);
   writeImage(output, image, scene.background);
-  std::fprintf(stderr, "%s: %dx%d, %llu of %llu cells, %llu triangles, frame %.1f ms (total %.0f ms)\n", output.c_str(),
-               image.width, image.height, (unsigned long long)stats.drawnCells, (unsigned long long)stats.cells,
+  std::fprintf(stderr,
+               "%s: %dx%d, %llu mesh cells, %llu problem cells, %llu pool cells drawn, %llu triangles, frame %.1f ms "
+               "(total %.0f ms)\n",
+               output.c_str(), image.width, image.height, (unsigned long long)stats.cells,
+               (unsigned long long)stats.view.problemCells, (unsigned long long)stats.drawnCells,
                (unsigned long long)stats.triangles, timings.total, timer.elapsedMs());
   if (stats.skippedNearPlane)
     std::fprintf(stderr, "%s: %llu cells reach behind the near plane and are not drawn\n", output.c_str(),
