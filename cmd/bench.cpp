@@ -63,13 +63,13 @@ int runBench(const std::vector<std::string>& args) {
   RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
-                       setup.subdivide);
+                       setup.subdivide, setup.sort);
 
   // Triangles per cell type, from the CPU twin of the compute stage on the
   // first frame's view (the GPU computes the same counts).
   std::map<std::string, std::pair<uint64_t, uint64_t>> perType;  // type -> (cells, triangles)
   {
-    CellFrameBuilder builder(setup.renderMesh, setup.scalar, setup.subdivide);
+    CellFrameBuilder builder(setup.renderMesh, setup.scalar, setup.subdivide, setup.sort);
     CellFrame frame;
     builder.build(scene.camera, setup.colorMethod, &frame);
     const std::vector<uint32_t> triangles = countTrianglesOnCpu(frame);
@@ -128,7 +128,8 @@ int runBench(const std::vector<std::string>& args) {
                 "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_faces\": %llu, "
                 "\"problem_cells\": %llu, \"always_subdivided\": %llu, \"subdivided_cells\": %llu, "
                 "\"pool_cells\": %llu, \"subdivided_per_frame\": %.1f, \"restored_per_frame\": %.1f, "
-                "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, "
+                "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, \"sort_edges\": %llu, "
+                "\"cycles_broken\": %llu, "
                 "\"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
@@ -139,7 +140,8 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)home.problemCells, (unsigned long long)home.alwaysSubdivided,
                 (unsigned long long)home.subdividedCells, (unsigned long long)home.poolCells, median(subdivided),
                 median(restored), (unsigned long long)(stats.view.poolAllocations - home.poolAllocations),
-                (unsigned long long)home.exactArrows, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
+                (unsigned long long)home.exactArrows, (unsigned long long)stats.sortEdges,
+                (unsigned long long)stats.cycleBreaks, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.skippedNearPlane, (unsigned long long)stats.overflowCells);
     bool first = true;
     for (auto& [name, counts] : perType) {

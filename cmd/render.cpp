@@ -33,7 +33,7 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
   RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
-                       setup.subdivide);
+                       setup.subdivide, setup.sort);
   GpuFrameStats stats;
   GpuFrameTimings timings;
   const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, &timings);

@@ -176,7 +176,7 @@ int runView(const std::vector<std::string>& args) {
     RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
     colorMethod = setup.colorMethod;
     renderer = std::make_unique<GpuRenderer>(context, setup.renderMesh, setup.scalar, setup.transfer,
-                                             scene.camera.width, scene.camera.height, setup.subdivide);
+                                             scene.camera.width, scene.camera.height, setup.subdivide, setup.sort);
     renderer->setClearColor(background);
   };
   makeRenderer();

@@ -22,11 +22,12 @@ size_t initialBlocks(const Mesh& mesh, SubdivideMode mode) {
 
 }  // namespace
 
-CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode)
+CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode, SortMode sort)
     : mesh_(mesh),
       topology_(buildFaceTopology(mesh_)),
       scalar_(std::move(scalar)),
       mode_(mode),
+      sort_(sort),
       view_(mesh_, topology_),
       pool_(mesh_, initialBlocks(mesh_, mode)),
       wanted_(mesh_.cellCount(), 0) {}
@@ -132,6 +133,132 @@ void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera
   depths_.push_back(0.0f);  // set by build(), which has the camera-space points
 }
 
+namespace {
+
+std::array<uint32_t, 3> sortedTriangle(uint32_t a, uint32_t b, uint32_t c) {
+  std::array<uint32_t, 3> t{a, b, c};
+  if (t[0] > t[1]) std::swap(t[0], t[1]);
+  if (t[1] > t[2]) std::swap(t[1], t[2]);
+  if (t[0] > t[1]) std::swap(t[0], t[1]);
+  return t;
+}
+
+}  // namespace
+
+uint32_t CellFrameBuilder::tetWithTriangle(uint32_t block, std::array<uint32_t, 3> triangle) const {
+  const CellPool::Block& b = pool_.blocks()[block];
+  const ZooType& zt = zoo(CellType::Tetra);
+  for (int t = 0; t < b.tetCount; ++t)
+    for (int f = 0; f < 4; ++f) {
+      const auto& v = zt.faces[f].vertices;
+      if (sortedTriangle(b.tets[t][v[0]], b.tets[t][v[1]], b.tets[t][v[2]]) == triangle)
+        return blockFirst_[block] + uint32_t(t);
+    }
+  return UINT32_MAX;
+}
+
+void CellFrameBuilder::buildVisibilityGraph() {
+  // Edges are added from the cell behind: a face it sees as front-facing
+  // (Positive arrow; on the plane gives no edge from either side).
+  edgeOffsets_.resize(unsorted_.size() + 1);
+  edges_.clear();
+  uint32_t r = 0;
+  // The renderable on the other side of `cell`'s face that holds triangle
+  // (a, b, c): the whole neighbour, or its tetrahedron with that triangle.
+  auto across = [&](uint32_t neighbour, uint32_t a, uint32_t b, uint32_t c) -> uint32_t {
+    if (neighbour == kNoCell) return UINT32_MAX;
+    if (wholeIndex_[neighbour] != UINT32_MAX) return wholeIndex_[neighbour];
+    return tetWithTriangle(pool_.blockOf(neighbour), sortedTriangle(a, b, c));
+  };
+  const size_t cellCount = mesh_.cellCount();
+  for (uint32_t cell = 0; cell < cellCount; ++cell) {
+    if (wholeIndex_[cell] == UINT32_MAX) continue;
+    edgeOffsets_[r] = uint32_t(edges_.size());
+    const CellType type = mesh_.cellTypes[cell];
+    const ZooType& zt = zoo(type);
+    auto ids = mesh_.cellVertices(cell);
+    const uint32_t mask = diagonalMask(type, ids);
+    int quad = 0;
+    for (int f = 0; f < zt.faceCount; ++f) {
+      const ZooFace& face = zt.faces[f];
+      const uint32_t neighbour = topology_.neighbour(cell, f);
+      if (face.vertexCount == 3) {
+        if (view_.arrow(cell, f, 0) != Side::Positive) continue;
+        const uint32_t s = across(neighbour, ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]]);
+        if (s != UINT32_MAX) edges_.push_back(s);
+        continue;
+      }
+      const bool oneThree = (mask >> quad++) & 1u;
+      const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
+      if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
+        // Two whole cells: one edge, only when both halves agree (a fold
+        // seen from both sides orders nothing).
+        if (first == Side::Positive && second == Side::Positive) edges_.push_back(wholeIndex_[neighbour]);
+        continue;
+      }
+      const std::array<uint8_t, 4> corners{face.vertices[0], face.vertices[1], face.vertices[2], face.vertices[3]};
+      for (int half = 0; half < 2; ++half) {
+        if ((half == 0 ? first : second) != Side::Positive) continue;
+        const std::array<uint8_t, 3> h = quadHalf(corners, oneThree, half);
+        const uint32_t s = across(neighbour, ids[h[0]], ids[h[1]], ids[h[2]]);
+        if (s != UINT32_MAX) edges_.push_back(s);
+      }
+    }
+    ++r;
+  }
+  const ZooType& tet = zoo(CellType::Tetra);
+  for (size_t b = 0; b < pool_.blocks().size(); ++b) {
+    const CellPool::Block& block = pool_.blocks()[b];
+    if (block.cell == UINT32_MAX) continue;
+    const uint32_t cell = block.cell;
+    const ZooType& zt = zoo(mesh_.cellTypes[cell]);
+    auto ids = mesh_.cellVertices(cell);
+    for (int t = 0; t < block.tetCount; ++t) {
+      edgeOffsets_[r] = uint32_t(edges_.size());
+      const uint32_t bits = unsorted_[r].info.w;
+      for (int f = 0; f < 4; ++f) {
+        if (!((bits >> f) & 1u)) continue;
+        const auto& v = tet.faces[f].vertices;
+        const uint32_t a = block.tets[t][v[0]], bb = block.tets[t][v[1]], c = block.tets[t][v[2]];
+        const std::array<uint32_t, 3> key = sortedTriangle(a, bb, c);
+        // Inside the block, or on the parent cell's face across which the
+        // neighbour lies.
+        uint32_t s = UINT32_MAX;
+        bool inside = false;
+        for (int u = 0; u < block.tetCount && !inside; ++u) {
+          if (u == t) continue;
+          for (int g = 0; g < 4; ++g) {
+            const auto& w = tet.faces[g].vertices;
+            if (sortedTriangle(block.tets[u][w[0]], block.tets[u][w[1]], block.tets[u][w[2]]) == key) {
+              s = blockFirst_[b] + uint32_t(u);
+              inside = true;
+              break;
+            }
+          }
+        }
+        if (!inside) {
+          s = UINT32_MAX;
+          for (int g = 0; g < zt.faceCount; ++g) {
+            const ZooFace& face = zt.faces[g];
+            int found = 0;
+            for (int k = 0; k < face.vertexCount; ++k) {
+              const uint32_t id = ids[face.vertices[k]];
+              found += id == key[0] || id == key[1] || id == key[2];
+            }
+            if (found == 3) {
+              s = across(topology_.neighbour(cell, g), a, bb, c);
+              break;
+            }
+          }
+        }
+        if (s != UINT32_MAX) edges_.push_back(s);
+      }
+      ++r;
+    }
+  }
+  edgeOffsets_[r] = uint32_t(edges_.size());
+}
+
 void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* frame) {
   Timer timer;
   const CameraFrame axes = cameraFrame(camera);
@@ -157,11 +284,17 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   unsorted_.clear();
   depths_.clear();
   const std::vector<uint8_t>& subdivided = pool_.subdivided();
-  for (uint32_t cell = 0; cell < cellCount; ++cell)
+  wholeIndex_.resize(cellCount);
+  for (uint32_t cell = 0; cell < cellCount; ++cell) {
+    wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : uint32_t(unsorted_.size());
     if (!subdivided[cell]) addWholeCell(cell, *frame, camera.ortho);
+  }
   const size_t wholeCells = unsorted_.size();
   uint64_t exact = 0;
-  for (const CellPool::Block& block : pool_.blocks()) {
+  blockFirst_.resize(pool_.blocks().size());
+  for (size_t b = 0; b < pool_.blocks().size(); ++b) {
+    const CellPool::Block& block = pool_.blocks()[b];
+    blockFirst_[b] = uint32_t(unsorted_.size());
     if (block.cell == UINT32_MAX) continue;
     for (int t = 0; t < block.tetCount; ++t) addTetra(block.tets[t], camera, &exact);
   }
@@ -198,17 +331,30 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   // Perspective: distance to the eye (squared: the same order);
   // orthographic: depth along the view axis. Cells behind the near plane
   // (NaN) sort last and are not drawn.
-  sorter_.sortBackToFront(depths_, &order_);
-  uint64_t skipped = 0;
-  for (float depth : depths_) skipped += std::isnan(depth);
-  frame->skippedNearPlane = skipped;
-  const size_t drawn = unsorted_.size() - skipped;
-  frame->cells.resize(drawn);
-  uint64_t other = 0;
-  for (size_t k = 0; k < drawn; ++k) {
-    frame->cells[k] = unsorted_[order_[k]];
-    other += frame->cells[k].info.x != 4u;
+  frame->sortEdges = frame->cycleBreaks = 0;
+  if (sort_ == SortMode::Mpvo) {
+    buildVisibilityGraph();
+    // The centroid order is the fallback that breaks cycles.
+    sorter_.sortBackToFront(depths_, &fallback_);
+    const MpvoStats stats = mpvo_.sortBackToFront(uint32_t(unsorted_.size()), edgeOffsets_, edges_, fallback_, &order_);
+    frame->sortEdges = stats.edges;
+    frame->cycleBreaks = stats.cycleBreaks;
+  } else {
+    sorter_.sortBackToFront(depths_, &order_);
   }
+  uint64_t skipped = 0;
+  frame->cells.clear();
+  uint64_t other = 0;
+  for (uint32_t r : order_) {
+    if (std::isnan(depths_[r])) {
+      ++skipped;
+      continue;
+    }
+    frame->cells.push_back(unsorted_[r]);
+    other += unsorted_[r].info.x != 4u;
+  }
+  frame->skippedNearPlane = skipped;
+  const size_t drawn = frame->cells.size();
   frame->otherCells = other;
   frame->sortMs = timer.elapsedMs();
   const double aspect = double(camera.width) / double(camera.height);

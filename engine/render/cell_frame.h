@@ -23,6 +23,7 @@
 #include "engine/mesh/mesh.h"
 #include "engine/mesh/topology.h"
 #include "engine/sort/centroid_sort.h"
+#include "engine/sort/mpvo.h"
 #include "engine/view/cell_pool.h"
 #include "engine/view/view_state.h"
 #include "frame_constants.h"
@@ -40,12 +41,16 @@ struct FrameViewStats {
   uint64_t poolAllocations = 0;  // since the start
 };
 
+// `sort` (DESIGN.md §3) as far as this version goes.
+enum class SortMode : uint8_t { Centroid, Mpvo };
+
 struct CellFrame {
   std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
   std::vector<glsl::CellRecord> cells;   // sorted back to front
   glsl::FrameConstants constants{};
   uint64_t skippedNearPlane = 0;         // cells reaching behind the near plane (not drawn)
   uint64_t otherCells = 0;               // records that are not tetrahedra
+  uint64_t sortEdges = 0, cycleBreaks = 0;  // mpvo: the visibility graph's edges, cycles broken
   FrameViewStats view;
   double viewMs = 0, sortMs = 0;
 };
@@ -53,7 +58,8 @@ struct CellFrame {
 class CellFrameBuilder {
  public:
   // scalar: per point of mesh (both copied).
-  CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode = SubdivideMode::None);
+  CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode = SubdivideMode::None,
+                   SortMode sort = SortMode::Centroid);
 
   void build(const Camera& camera, int colorMethod, CellFrame* frame);
 
@@ -64,11 +70,17 @@ class CellFrameBuilder {
  private:
   void addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho);
   void addTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint64_t* exact);
+  // The visibility graph over this frame's renderables (edgeOffsets_,
+  // edges_): from each renderable to the neighbours in front of it across
+  // its front faces.
+  void buildVisibilityGraph();
+  uint32_t tetWithTriangle(uint32_t block, std::array<uint32_t, 3> triangle) const;
 
   Mesh mesh_;
   FaceTopology topology_;
   std::vector<double> scalar_;
   SubdivideMode mode_;
+  SortMode sort_;
   ViewState view_;
   CellPool pool_;
   std::vector<uint8_t> wanted_;
@@ -77,6 +89,11 @@ class CellFrameBuilder {
   std::vector<float> depths_;
   std::vector<uint32_t> order_;
   CentroidSorter sorter_;
+  // mpvo: renderable of each whole cell (UINT32_MAX when subdivided), of
+  // each block's first tetrahedron; the graph.
+  std::vector<uint32_t> wholeIndex_, blockFirst_;
+  std::vector<uint32_t> edgeOffsets_, edges_, fallback_;
+  MpvoSorter mpvo_;
 };
 
 }  // namespace cellproj

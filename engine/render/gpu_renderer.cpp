@@ -68,7 +68,7 @@ struct FrameSlot {
   uint32_t cellCount = 0, cpuTotal = 0;
   g::FrameConstants constants{};
   FrameViewStats view;
-  uint64_t skippedNearPlane = 0;
+  uint64_t skippedNearPlane = 0, sortEdges = 0, cycleBreaks = 0;
   double viewMs = 0, sortMs = 0, uploadMs = 0;
   Timer started;    // build start
   Timer submitted;  // submission
@@ -118,9 +118,9 @@ struct GpuRenderer::Impl {
   g::FrameConstants lastConstants{};
 
   Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h,
-       SubdivideMode mode)
+       SubdivideMode mode, SortMode sort)
       : context(ctx),
-        builder(mesh, scalar, mode),
+        builder(mesh, scalar, mode, sort),
         width(w),
         height(h),
         project(ctx, {spirv_project_cells_comp, 9, sizeof(g::FrameConstants), "project_cells"}),
@@ -321,6 +321,8 @@ struct GpuRenderer::Impl {
     slot.constants = frame.constants;
     slot.view = frame.view;
     slot.skippedNearPlane = frame.skippedNearPlane;
+    slot.sortEdges = frame.sortEdges;
+    slot.cycleBreaks = frame.cycleBreaks;
     slot.viewMs = frame.viewMs;
     slot.sortMs = frame.sortMs;
     fitRecords(slot, slot.cellCount);
@@ -364,6 +366,8 @@ struct GpuRenderer::Impl {
       stats->cells = builder.cellCount();
       stats->drawnCells = slot.cellCount;
       stats->skippedNearPlane = slot.skippedNearPlane;
+      stats->sortEdges = slot.sortEdges;
+      stats->cycleBreaks = slot.cycleBreaks;
       stats->triangles = result.totalTriangles;
       stats->overflowCells = result.overflowCells;
       stats->regrownFrames += regrown;
@@ -395,8 +399,9 @@ struct GpuRenderer::Impl {
 };
 
 GpuRenderer::GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
-                         const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode)
-    : impl_(std::make_unique<Impl>(context, renderMesh, std::move(scalar), transfer, width, height, mode)) {}
+                         const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode,
+                         SortMode sort)
+    : impl_(std::make_unique<Impl>(context, renderMesh, std::move(scalar), transfer, width, height, mode, sort)) {}
 
 GpuRenderer::~GpuRenderer() = default;
 

@@ -30,6 +30,7 @@ struct GpuFrameStats {
   uint64_t triangles = 0;         // triangles drawn
   uint64_t overflowCells = 0;     // cells whose pieces needed more than kMaxCellTriangles
   uint64_t regrownFrames = 0;     // frames drawn twice because the vertex buffer grew
+  uint64_t sortEdges = 0, cycleBreaks = 0;  // mpvo
 };
 
 // Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`);
@@ -45,7 +46,8 @@ class GpuRenderer {
   // renderMesh: the cells to project, subdivided per frame as `mode` says
   // (engine/view); scalar: per point.
   GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
-              const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode = SubdivideMode::None);
+              const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode = SubdivideMode::None,
+              SortMode sort = SortMode::Centroid);
   ~GpuRenderer();
 
   // Renders one frame. With readback, returns the image (premultiplied

@@ -41,7 +41,7 @@ void checkRenderSettings(const Scene& scene) {
   if (scene.subdivide != "none" && scene.subdivide != "problem" && scene.subdivide != "faces" &&
       scene.subdivide != "tets")
     notImplemented(scene, "render.subdivide", scene.subdivide, "none, problem, faces, tets");
-  if (scene.sort != "centroid") notImplemented(scene, "render.sort", scene.sort, "centroid");
+  if (scene.sort != "centroid" && scene.sort != "mpvo") notImplemented(scene, "render.sort", scene.sort, "centroid, mpvo");
   if (scene.color != "average" && scene.color != "pixel-exp" && scene.color != "thick-exact")
     notImplemented(scene, "render.color", scene.color, "average, pixel-exp, thick-exact");
 }
@@ -74,6 +74,7 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   const std::vector<double> scalar = sceneScalar(scene, sceneMesh);
   setup.renderMesh = sceneMesh;
   setup.subdivide = parseSubdivideMode(scene.subdivide);
+  setup.sort = scene.sort == "mpvo" ? SortMode::Mpvo : SortMode::Centroid;
   setup.scalar = scalar;
   return setup;
 }

@@ -9,6 +9,7 @@
 
 #include "engine/io/scene.h"
 #include "engine/mesh/mesh.h"
+#include "engine/render/cell_frame.h"
 #include "engine/view/cell_pool.h"
 #include "transfer_eval.h"
 
@@ -17,6 +18,7 @@ namespace cellproj {
 struct RenderSetup {
   Mesh renderMesh;              // the scene mesh
   SubdivideMode subdivide = SubdivideMode::None;  // `render.subdivide`
+  SortMode sort = SortMode::Centroid;              // `render.sort`
   std::vector<double> scalar;   // per point of renderMesh
   glsl::TransferTable transfer;
   int colorMethod = 0;          // glsl::kColor*

@@ -54,6 +54,8 @@ class CellPool {
   // Every block, free ones included (cell == UINT32_MAX); the frame walks
   // them in order.
   const std::vector<Block>& blocks() const { return blocks_; }
+  // The block of a subdivided cell (UINT32_MAX when whole).
+  uint32_t blockOf(uint32_t cell) const { return blockOf_[cell]; }
 
  private:
   void subdivide(uint32_t cell);

@@ -1,0 +1,45 @@
+#include "engine/sort/mpvo.h"
+
+
+namespace cellproj {
+
+MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets,
+                                      std::span<const uint32_t> edges, std::span<const uint32_t> fallback,
+                                      std::vector<uint32_t>* order) {
+  MpvoStats stats;
+  stats.edges = edges.size();
+  indegree_.assign(nodes, 0);
+  emitted_.assign(nodes, 0);
+  for (uint32_t target : edges) ++indegree_[target];
+  ready_.clear();
+  ready_.reserve(nodes);
+  for (uint32_t k = 0; k < nodes; ++k)
+    if (indegree_[k] == 0) ready_.push_back(k);
+  order->clear();
+  order->reserve(nodes);
+  size_t head = 0, cursor = 0;
+  while (order->size() < nodes) {
+    if (head == ready_.size()) {
+      // The first waiting cell of the fallback order; cells before the
+      // cursor are emitted or queued, so it only moves forward.
+      while (cursor < fallback.size() && (emitted_[fallback[cursor]] || indegree_[fallback[cursor]] == 0)) ++cursor;
+      if (cursor == fallback.size()) break;  // cannot happen: some cell waits
+      const uint32_t best = fallback[cursor];
+      indegree_[best] = 0;
+      ready_.push_back(best);
+      ++stats.cycleBreaks;
+    }
+    const uint32_t node = ready_[head++];
+    if (emitted_[node]) continue;
+    emitted_[node] = 1;
+    order->push_back(node);
+    for (uint32_t e = offsets[node]; e < offsets[node + 1]; ++e) {
+      const uint32_t next = edges[e];
+      if (emitted_[next] || indegree_[next] == 0) continue;
+      if (--indegree_[next] == 0) ready_.push_back(next);
+    }
+  }
+  return stats;
+}
+
+}  // namespace cellproj

@@ -1,0 +1,44 @@
+// `sort = mpvo` (DESIGN.md §2 step 3; Williams 1992): the cells' visibility
+// graph over shared faces, edges set by the arrows, in back-to-front
+// topological order. For a cell A and its neighbour B across a face that A
+// sees as a front face (the eye is outside A across it), B lies between
+// the eye and A along every ray through the face, so A is drawn first: the
+// edge A -> B. Cells with no cell behind them go first; each emitted cell
+// releases those in front of it. Exact for a convex mesh whose cells are
+// convex; a non-convex exterior can need edges across gaps that no face
+// carries (SXMPVO, a later issue).
+//
+// Cycles (three cells each partly behind the next) stop the emission: the
+// waiting cell that comes first in a given fallback order (the centroid
+// order, farthest first) is emitted anyway, and the cycle is counted. Never
+// an endless loop: every break emits a cell, and a cursor walks the
+// fallback order once in all.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+namespace cellproj {
+
+struct MpvoStats {
+  uint64_t edges = 0;
+  uint64_t cycleBreaks = 0;  // cells emitted while others still waited on them
+};
+
+// Reusable buffers: allocates nothing once they have grown.
+class MpvoSorter {
+ public:
+  // nodes cells; out-edges of node k at edges[offsets[k] .. offsets[k+1])
+  // (node indices in front of k); fallback: every node once, the order
+  // cycle breaks follow (farthest first). order receives every node once,
+  // back to front.
+  MpvoStats sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
+                            std::span<const uint32_t> fallback, std::vector<uint32_t>* order);
+
+ private:
+  std::vector<uint32_t> indegree_, ready_;
+  std::vector<uint8_t> emitted_;
+};
+
+}  // namespace cellproj

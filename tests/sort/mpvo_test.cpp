@@ -1,0 +1,55 @@
+// The MPVO sorter on graphs: a chain, a diamond, and a cycle it must break.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "engine/sort/mpvo.h"
+
+namespace cellproj {
+namespace {
+
+std::vector<uint32_t> sortGraph(uint32_t nodes, const std::vector<std::vector<uint32_t>>& out,
+                                const std::vector<uint32_t>& fallback, MpvoStats* stats) {
+  std::vector<uint32_t> offsets{0}, edges;
+  for (const auto& list : out) {
+    edges.insert(edges.end(), list.begin(), list.end());
+    offsets.push_back(uint32_t(edges.size()));
+  }
+  MpvoSorter sorter;
+  std::vector<uint32_t> order;
+  *stats = sorter.sortBackToFront(nodes, offsets, edges, fallback, &order);
+  return order;
+}
+
+size_t position(const std::vector<uint32_t>& order, uint32_t node) {
+  return size_t(std::find(order.begin(), order.end(), node) - order.begin());
+}
+
+TEST(Mpvo, EveryEdgeGoesBackToFront) {
+  // 0 -> 1 -> 3, 0 -> 2 -> 3: 0 is behind everything, 3 in front.
+  MpvoStats stats;
+  const std::vector<uint32_t> order = sortGraph(4, {{1, 2}, {3}, {3}, {}}, {0, 1, 2, 3}, &stats);
+  ASSERT_EQ(order.size(), 4u);
+  EXPECT_EQ(order.front(), 0u);
+  EXPECT_EQ(order.back(), 3u);
+  EXPECT_EQ(stats.cycleBreaks, 0u);
+  EXPECT_EQ(stats.edges, 4u);
+}
+
+TEST(Mpvo, ACycleIsBrokenAtTheFallbackOrdersFirstWaitingCellAndCounted) {
+  // 0 -> 1 -> 2 -> 0, and 3 in front of 2: nothing is free until the
+  // first waiting cell of the fallback order (1, the farthest) goes first.
+  MpvoStats stats;
+  const std::vector<uint32_t> order = sortGraph(4, {{1}, {2}, {0, 3}, {}}, {1, 0, 2, 3}, &stats);
+  ASSERT_EQ(order.size(), 4u);
+  EXPECT_EQ(stats.cycleBreaks, 1u);
+  EXPECT_EQ(order[0], 1u);
+  EXPECT_LT(position(order, 1), position(order, 2));
+  EXPECT_LT(position(order, 2), position(order, 3));
+  std::vector<uint32_t> sorted = order;
+  std::sort(sorted.begin(), sorted.end());
+  EXPECT_EQ(sorted, (std::vector<uint32_t>{0, 1, 2, 3}));
+}
+
+}  // namespace
+}  // namespace cellproj
