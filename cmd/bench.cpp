@@ -64,6 +64,7 @@ int runBench(const std::vector<std::string>& args) {
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
                        setup.subdivide, setup.sort);
+  if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
 
   // Triangles per cell type, from the CPU twin of the compute stage on the
   // first frame's view (the GPU computes the same counts).

@@ -180,6 +180,7 @@ int runView(const std::vector<std::string>& args) {
     renderer->setClearColor(background);
   };
   makeRenderer();
+  if (const std::string warning = sortWarning(scene, *renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   int framebufferWidth = 0, framebufferHeight = 0;
   glfwGetFramebufferSize(window.handle, &framebufferWidth, &framebufferHeight);
   gpu::Swapchain swapchain(context, uint32_t(framebufferWidth), uint32_t(framebufferHeight));

@@ -429,6 +429,8 @@ void GpuRenderer::setClearColor(const std::array<float, 4>& rgba) { impl_->clear
 
 const gpu::RenderTarget& GpuRenderer::target() const { return impl_->target; }
 
+bool GpuRenderer::exteriorConvex() const { return impl_->builder.viewState().exteriorConvex(); }
+
 Image GpuRenderer::renderFloor(bool readback, GpuFrameTimings* timings) {
   Impl& m = *impl_;
   while (finish(nullptr, nullptr)) {

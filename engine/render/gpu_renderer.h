@@ -75,6 +75,9 @@ class GpuRenderer {
   // gpu::TargetLayout::ColorAttachment, its work complete (a window blits
   // it, gpu::Swapchain).
   const gpu::RenderTarget& target() const;
+  // Whether the mesh's exterior is convex (engine/view): `sort = mpvo` is
+  // exact only then; callers warn once otherwise.
+  bool exteriorConvex() const;
 
  private:
   struct Impl;

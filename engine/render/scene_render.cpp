@@ -62,6 +62,11 @@ Mesh tetrahedralize(const Mesh& mesh) {
   return out;
 }
 
+std::string sortWarning(const Scene& scene, const GpuRenderer& renderer) {
+  if (scene.sort != "mpvo" || renderer.exteriorConvex()) return "";
+  return concat(scene.file, ": warning: the mesh's exterior is not convex; sort = mpvo may order some cells wrongly");
+}
+
 RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   checkRenderSettings(scene);
   RenderSetup setup;

@@ -36,6 +36,11 @@ const char* subdivideModeName(SubdivideMode mode);
 // (cheap: call it before loading the mesh).
 void checkRenderSettings(const Scene& scene);
 
+class GpuRenderer;
+// The one line `sort = mpvo` deserves on a mesh whose exterior is not
+// convex ("" otherwise): the order may be wrong there (DESIGN.md §2 step 3).
+std::string sortWarning(const Scene& scene, const GpuRenderer& renderer);
+
 // checkRenderSettings, then the render mesh, scalar and transfer table.
 RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <unordered_map>
 
 #include "engine/core/error.h"
 #include "engine/mesh/zoo.h"
@@ -205,6 +206,52 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
   }
   alwaysSubdivide_ = cellsReflexAtCellEdges(mesh);
   problemCells_.assign(cellCount, 0);
+  exteriorConvex_ = checkExteriorConvex();
+}
+
+bool ViewState::checkExteriorConvex() const {
+  // The exterior triangles (outward: a face's planes are oriented as its
+  // first, here only, cell sees it), each undirected edge with the
+  // triangles on it.
+  std::vector<std::array<uint32_t, 3>> triangles;
+  for (uint32_t fi : topology_.exteriorFaces) {
+    triangles.push_back(planeIds_[2 * fi]);
+    if (topology_.faces[fi].vertexCount == 4) triangles.push_back(planeIds_[2 * fi + 1]);
+  }
+  if (triangles.empty()) return false;
+  std::unordered_map<uint64_t, std::array<uint32_t, 3>> edges;  // edge -> (count, triangle, triangle)
+  edges.reserve(triangles.size() * 3);
+  for (uint32_t t = 0; t < triangles.size(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const uint32_t a = triangles[t][k], b = triangles[t][(k + 1) % 3];
+      const uint64_t key = uint64_t(std::min(a, b)) << 32 | std::max(a, b);
+      auto& entry = edges.try_emplace(key, std::array<uint32_t, 3>{0, 0, 0}).first->second;
+      if (entry[0] < 2) entry[1 + entry[0]] = t;
+      ++entry[0];
+    }
+  // Closed (two triangles per edge), no reflex edge, one piece.
+  std::vector<uint32_t> parent(triangles.size());
+  for (uint32_t t = 0; t < parent.size(); ++t) parent[t] = t;
+  auto root = [&](uint32_t t) {
+    while (parent[t] != t) t = parent[t] = parent[parent[t]];
+    return t;
+  };
+  for (const auto& [key, entry] : edges) {
+    if (entry[0] != 2) return false;
+    const std::array<uint32_t, 3>& first = triangles[entry[1]];
+    const std::array<uint32_t, 3>& second = triangles[entry[2]];
+    uint32_t opposite = second[0];
+    for (uint32_t v : second)
+      if (v != uint32_t(key >> 32) && v != uint32_t(key & 0xffffffffu)) opposite = v;
+    if (sideOfPlane(mesh_.points[first[0]], mesh_.points[first[1]], mesh_.points[first[2]], mesh_.points[opposite]) ==
+        Side::Positive)
+      return false;
+    parent[root(entry[1])] = root(entry[2]);
+  }
+  const uint32_t one = root(0);
+  for (uint32_t t = 1; t < parent.size(); ++t)
+    if (root(t) != one) return false;
+  return true;
 }
 
 bool ViewState::foldSliverHoldsPixel(uint32_t cell, int f, const PixelProjector& projector) const {

@@ -87,10 +87,16 @@ class ViewState {
   // reflex fold of this cell.
   uint8_t reflexFolds(uint32_t cell) const { return reflexFolds_[cell]; }
   const FaceTopology& topology() const { return topology_; }
+  // Whether the mesh's exterior surface (its exterior faces, quadrilaterals
+  // as the halves of their lowest-index diagonal) is convex: closed, one
+  // piece, and no exterior edge reflex (exact). A closed connected surface
+  // convex at every edge bounds a convex body; MPVO is exact only then.
+  bool exteriorConvex() const { return exteriorConvex_; }
   const ViewStats& stats() const { return stats_; }
 
  private:
   bool foldSliverHoldsPixel(uint32_t cell, int localFace, const PixelProjector& projector) const;
+  bool checkExteriorConvex() const;
 
   const Mesh& mesh_;
   const FaceTopology& topology_;
@@ -105,6 +111,7 @@ class ViewState {
   // cell sees the face reversed (its arrow is the negation).
   std::vector<uint32_t> cellFaceRefs_;
   std::vector<uint8_t> reflexFolds_, alwaysSubdivide_, problemCells_;
+  bool exteriorConvex_ = false;
   ViewStats stats_;
 };
 

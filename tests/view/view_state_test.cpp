@@ -81,6 +81,33 @@ TEST(ViewState, EyeOnInteriorFacePlanesOfABox) {
     }
 }
 
+TEST(ViewState, ExteriorConvexity) {
+  // MPVO is exact only on a convex exterior: a box is, two disjoint boxes
+  // and the paper's shell are not.
+  BoxParams params;
+  params.cells = {2, 2, 2};
+  const LoadedMesh box = makeBox(params);
+  {
+    const FaceTopology topology = buildFaceTopology(box.mesh);
+    EXPECT_TRUE(ViewState(box.mesh, topology).exteriorConvex());
+  }
+  Mesh two = box.mesh;
+  const uint32_t shift = uint32_t(two.points.size());
+  for (const Vec3& p : box.mesh.points) two.points.push_back(p + Vec3(3.0, 0.0, 0.0));
+  for (size_t cell = 0; cell < box.mesh.cellCount(); ++cell) {
+    two.cellTypes.push_back(box.mesh.cellTypes[cell]);
+    for (uint32_t id : box.mesh.cellVertices(cell)) two.connectivity.push_back(id + shift);
+    two.cellOffsets.push_back(uint32_t(two.connectivity.size()));
+  }
+  {
+    const FaceTopology topology = buildFaceTopology(two);
+    EXPECT_FALSE(ViewState(two, topology).exteriorConvex());
+  }
+  const LoadedMesh shell = makeTwistedShell(TwistedShellParams{});
+  const FaceTopology topology = buildFaceTopology(shell.mesh);
+  EXPECT_FALSE(ViewState(shell.mesh, topology).exteriorConvex());
+}
+
 // The rule against the truth: cells whose tetrahedra a reference ray meets
 // in two separate runs are cells a ray crosses in two pieces; all of them
 // must be marked, and the marks must not be many more.
