@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "engine/core/error.h"
 #include "engine/core/timer.h"
 #include "engine/mesh/zoo.h"
 
@@ -145,6 +146,88 @@ std::array<uint32_t, 3> sortedTriangle(uint32_t a, uint32_t b, uint32_t c) {
 
 }  // namespace
 
+namespace {
+
+// For one split of the split table: each tetrahedron face's neighbour
+// inside the split (its tetrahedron), or the parent face and half it lies
+// on (-1 - (2 face + half)); and per parent face half, the tetrahedron on
+// it. Derived from the table once per (type, mask).
+struct SplitLinks {
+  std::array<std::array<int8_t, 4>, kMaxSplitTets> tetFace{};
+  std::array<std::array<int8_t, 2>, 6> faceHalfTet{};
+};
+
+SplitLinks makeSplitLinks(CellType type, uint32_t mask) {
+  SplitLinks links;
+  for (auto& row : links.faceHalfTet) row = {-1, -1};
+  if (type == CellType::Tetra) {
+    // The pool's block of a tetrahedron is the cell itself (CellPool).
+    for (int f = 0; f < 4; ++f) {
+      links.tetFace[0][f] = int8_t(-1 - 2 * f);
+      links.faceHalfTet[f][0] = 0;
+    }
+    return links;
+  }
+  const TetSplit& split = splitTable(type, mask);
+  const ZooType& zt = zoo(type);
+  const ZooType& tet = zoo(CellType::Tetra);
+  auto tetTriangle = [&](int t, int f) {
+    const auto& v = tet.faces[f].vertices;
+    return sortedTriangle(split.tets[t][v[0]], split.tets[t][v[1]], split.tets[t][v[2]]);
+  };
+  for (int t = 0; t < split.tetCount; ++t)
+    for (int f = 0; f < 4; ++f) {
+      const std::array<uint32_t, 3> key = tetTriangle(t, f);
+      int8_t link = INT8_MIN;
+      for (int u = 0; u < split.tetCount && link == INT8_MIN; ++u)
+        for (int g = 0; g < 4 && u != t; ++g)
+          if (tetTriangle(u, g) == key) {
+            link = int8_t(u);
+            break;
+          }
+      if (link == INT8_MIN) {
+        int quad = 0;
+        for (int g = 0; g < zt.faceCount; ++g) {
+          const ZooFace& face = zt.faces[g];
+          if (face.vertexCount == 3) {
+            if (sortedTriangle(face.vertices[0], face.vertices[1], face.vertices[2]) == key) link = int8_t(-1 - 2 * g);
+            continue;
+          }
+          const bool oneThree = (mask >> quad++) & 1u;
+          const std::array<uint8_t, 4> corners{face.vertices[0], face.vertices[1], face.vertices[2], face.vertices[3]};
+          for (int h = 0; h < 2; ++h) {
+            const std::array<uint8_t, 3> half = quadHalf(corners, oneThree, h);
+            if (sortedTriangle(half[0], half[1], half[2]) == key) link = int8_t(-1 - (2 * g + h));
+          }
+        }
+        CELLPROJ_CHECK(link != INT8_MIN, "split face of ", cellTypeName(type), " mask ", mask, " not found");
+        const int code = -1 - link;
+        links.faceHalfTet[code >> 1][code & 1] = int8_t(t);
+      }
+      links.tetFace[t][f] = link;
+    }
+  return links;
+}
+
+const SplitLinks& splitLinks(CellType type, uint32_t mask) {
+  // Built for every type and mask on first use (at most 64 masks per type).
+  static const std::array<std::vector<SplitLinks>, 4> table = [] {
+    std::array<std::vector<SplitLinks>, 4> t;
+    const CellType types[4] = {CellType::Tetra, CellType::Pyramid, CellType::Wedge, CellType::Hexahedron};
+    for (int k = 0; k < 4; ++k) {
+      const uint32_t masks = 1u << zoo(types[k]).quadCount;
+      for (uint32_t m = 0; m < masks; ++m)
+        t[k].push_back(types[k] == CellType::Tetra || splitTable(types[k], m).tetCount > 0 ? makeSplitLinks(types[k], m)
+                                                                                         : SplitLinks{});
+    }
+    return t;
+  }();
+  const int slot = type == CellType::Tetra ? 0 : type == CellType::Pyramid ? 1 : type == CellType::Wedge ? 2 : 3;
+  return table[slot][mask];
+}
+
+}  // namespace
+
 uint32_t CellFrameBuilder::tetWithTriangle(uint32_t block, std::array<uint32_t, 3> triangle) const {
   const CellPool::Block& b = pool_.blocks()[block];
   const ZooType& zt = zoo(CellType::Tetra);
@@ -206,52 +289,39 @@ void CellFrameBuilder::buildVisibilityGraph() {
     }
     ++r;
   }
-  const ZooType& tet = zoo(CellType::Tetra);
   for (size_t b = 0; b < pool_.blocks().size(); ++b) {
     const CellPool::Block& block = pool_.blocks()[b];
     if (block.cell == UINT32_MAX) continue;
     const uint32_t cell = block.cell;
-    const ZooType& zt = zoo(mesh_.cellTypes[cell]);
-    auto ids = mesh_.cellVertices(cell);
+    const CellType type = mesh_.cellTypes[cell];
+    const SplitLinks& links = splitLinks(type, diagonalMask(type, mesh_.cellVertices(cell)));
     for (int t = 0; t < block.tetCount; ++t) {
       edgeOffsets_[r] = uint32_t(edges_.size());
       const uint32_t bits = unsorted_[r].info.w;
       for (int f = 0; f < 4; ++f) {
         if (!((bits >> f) & 1u)) continue;
-        const auto& v = tet.faces[f].vertices;
-        const uint32_t a = block.tets[t][v[0]], bb = block.tets[t][v[1]], c = block.tets[t][v[2]];
-        const std::array<uint32_t, 3> key = sortedTriangle(a, bb, c);
-        // Inside the block, or on the parent cell's face across which the
-        // neighbour lies.
-        uint32_t s = UINT32_MAX;
-        bool inside = false;
-        for (int u = 0; u < block.tetCount && !inside; ++u) {
-          if (u == t) continue;
-          for (int g = 0; g < 4; ++g) {
-            const auto& w = tet.faces[g].vertices;
-            if (sortedTriangle(block.tets[u][w[0]], block.tets[u][w[1]], block.tets[u][w[2]]) == key) {
-              s = blockFirst_[b] + uint32_t(u);
-              inside = true;
-              break;
-            }
-          }
+        const int8_t link = links.tetFace[t][f];
+        if (link >= 0) {
+          edges_.push_back(blockFirst_[b] + uint32_t(link));
+          continue;
         }
-        if (!inside) {
-          s = UINT32_MAX;
-          for (int g = 0; g < zt.faceCount; ++g) {
-            const ZooFace& face = zt.faces[g];
-            int found = 0;
-            for (int k = 0; k < face.vertexCount; ++k) {
-              const uint32_t id = ids[face.vertices[k]];
-              found += id == key[0] || id == key[1] || id == key[2];
-            }
-            if (found == 3) {
-              s = across(topology_.neighbour(cell, g), a, bb, c);
-              break;
-            }
-          }
+        // On the parent's local face g, half h: across it the neighbour
+        // whole, or its tetrahedron on the same half of the same face.
+        const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
+        const uint32_t neighbour = topology_.neighbour(cell, g);
+        if (neighbour == kNoCell) continue;
+        if (wholeIndex_[neighbour] != UINT32_MAX) {
+          edges_.push_back(wholeIndex_[neighbour]);
+          continue;
         }
-        if (s != UINT32_MAX) edges_.push_back(s);
+        const FaceRecord& face = topology_.faces[topology_.faceOf(cell, g)];
+        const int side = face.cells[0] == neighbour ? 0 : 1;
+        const int otherFace = face.localFaces[side];
+        const int otherHalf = view_.faceHalf(neighbour, otherFace, view_.faceHalf(cell, g, h));
+        const CellType otherType = mesh_.cellTypes[neighbour];
+        const SplitLinks& other = splitLinks(otherType, diagonalMask(otherType, mesh_.cellVertices(neighbour)));
+        const int8_t u = other.faceHalfTet[otherFace][otherHalf];
+        if (u >= 0) edges_.push_back(blockFirst_[pool_.blockOf(neighbour)] + uint32_t(u));
       }
       ++r;
     }

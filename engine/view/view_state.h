@@ -79,6 +79,13 @@ class ViewState {
     const int8_t side = arrows_[2 * (ref >> 2) + (uint32_t(half) ^ ((ref >> 1) & 1u))];
     return Side((ref & 1u) ? -side : side);
   }
+  // Which half of the distinct face the half `half` of `cell`'s local face
+  // is (the two cells of a quadrilateral may number its halves the other
+  // way round).
+  int faceHalf(uint32_t cell, int localFace, int half) const {
+    const uint32_t ref = cellFaceRefs_[topology_.cellFaceOffsets[cell] + localFace];
+    return half ^ int((ref >> 1) & 1u);
+  }
   // Per cell: 1 if it is a problem cell this frame.
   const std::vector<uint8_t>& problemCells() const { return problemCells_; }
   // Per cell: 1 if it is reflex at one of its own edges (every frame).

@@ -5,6 +5,8 @@
 // BM_ViewUpdate/N: the twisted shell with N times the default cells along
 // each of two axes (1: 19,000; 7: 931,000). BM_FrameBuild/N: the whole CPU
 // half of a frame (camera-space points, view, pool, records, sort).
+// BM_Sort/N/S/M: the sort stage (counter sort_ms) of centroid (S 0) and
+// mpvo (S 1) over the pool of `problem` (M 0) or `tets` (M 1).
 #include <benchmark/benchmark.h>
 
 #include "engine/io/generators.h"
@@ -72,6 +74,39 @@ void BM_FrameBuild(benchmark::State& state) {
   state.counters["pool_cells"] = double(frame.view.poolCells);
 }
 BENCHMARK(BM_FrameBuild)->Arg(1)->Arg(7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+
+// The sort stage alone (frame.sortMs) for each sort, the pool as `problem`
+// or `tets` makes it: state.range(0) scales the shell as above,
+// state.range(1): 0 centroid, 1 mpvo; state.range(2): 0 problem, 1 tets.
+void BM_Sort(benchmark::State& state) {
+  const LoadedMesh mesh = shell(int(state.range(0)));
+  const SortMode sort = state.range(1) ? SortMode::Mpvo : SortMode::Centroid;
+  const SubdivideMode mode = state.range(2) ? SubdivideMode::Tets : SubdivideMode::Problem;
+  CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), mode, sort);
+  CellFrame frame;
+  const Camera camera = shellCamera();
+  builder.build(camera, glsl::kColorThickExact, &frame);
+  int n = 1;
+  double sortMs = 0;
+  uint64_t cycles = 0;
+  for (auto _ : state) {
+    builder.build(orbitCamera(camera, 2.0 * n++), glsl::kColorThickExact, &frame);
+    sortMs += frame.sortMs;
+    cycles += frame.cycleBreaks;
+  }
+  state.counters["sort_ms"] = sortMs / double(n - 1);
+  state.counters["pool_cells"] = double(frame.view.poolCells);
+  state.counters["cycle_breaks"] = double(cycles) / double(n - 1);
+}
+BENCHMARK(BM_Sort)
+    ->ArgsProduct({{1, 3, 7}, {0, 1}, {0}})
+    ->Args({1, 0, 1})
+    ->Args({1, 1, 1})
+    ->Args({3, 0, 1})
+    ->Args({3, 1, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(5);
 
 }  // namespace
 
