@@ -245,6 +245,7 @@ void CellFrameBuilder::buildVisibilityGraph() {
   // (Positive arrow; on the plane gives no edge from either side).
   edgeOffsets_.resize(unsorted_.size() + 1);
   edges_.clear();
+  exterior_.assign(unsorted_.size(), 0);
   uint32_t r = 0;
   // The renderable on the other side of `cell`'s face that holds triangle
   // (a, b, c): the whole neighbour, or its tetrahedron with that triangle.
@@ -265,6 +266,7 @@ void CellFrameBuilder::buildVisibilityGraph() {
     for (int f = 0; f < zt.faceCount; ++f) {
       const ZooFace& face = zt.faces[f];
       const uint32_t neighbour = topology_.neighbour(cell, f);
+      exterior_[r] |= neighbour == kNoCell;
       if (face.vertexCount == 3) {
         if (view_.arrow(cell, f, 0) != Side::Positive) continue;
         const uint32_t s = across(neighbour, ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]]);
@@ -299,8 +301,9 @@ void CellFrameBuilder::buildVisibilityGraph() {
       edgeOffsets_[r] = uint32_t(edges_.size());
       const uint32_t bits = unsorted_[r].info.w;
       for (int f = 0; f < 4; ++f) {
-        if (!((bits >> f) & 1u)) continue;
         const int8_t link = links.tetFace[t][f];
+        if (link < 0 && topology_.neighbour(cell, (-1 - link) >> 1) == kNoCell) exterior_[r] = 1;
+        if (!((bits >> f) & 1u)) continue;
         if (link >= 0) {
           edges_.push_back(blockFirst_[b] + uint32_t(link));
           continue;
@@ -402,11 +405,15 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   // orthographic: depth along the view axis. Cells behind the near plane
   // (NaN) sort last and are not drawn.
   frame->sortEdges = frame->cycleBreaks = 0;
-  if (sort_ == SortMode::Mpvo) {
+  if (sort_ == SortMode::Mpvo || sort_ == SortMode::Mpvonc) {
     buildVisibilityGraph();
-    // The centroid order is the fallback that breaks cycles.
+    // The centroid order: MPVO's fallback that breaks cycles, MPVONC's
+    // order of visits.
     sorter_.sortBackToFront(depths_, &fallback_);
-    const MpvoStats stats = mpvo_.sortBackToFront(uint32_t(unsorted_.size()), edgeOffsets_, edges_, fallback_, &order_);
+    const uint32_t nodes = uint32_t(unsorted_.size());
+    const MpvoStats stats =
+        sort_ == SortMode::Mpvo ? mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, fallback_, &order_)
+                                : mpvo_.sortNonConvex(nodes, edgeOffsets_, edges_, fallback_, exterior_, &order_);
     frame->sortEdges = stats.edges;
     frame->cycleBreaks = stats.cycleBreaks;
   } else {

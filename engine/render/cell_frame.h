@@ -42,7 +42,7 @@ struct FrameViewStats {
 };
 
 // `sort` (DESIGN.md §3) as far as this version goes.
-enum class SortMode : uint8_t { Centroid, Mpvo };
+enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc };
 
 struct CellFrame {
   std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
@@ -93,6 +93,7 @@ class CellFrameBuilder {
   // each block's first tetrahedron; the graph.
   std::vector<uint32_t> wholeIndex_, blockFirst_;
   std::vector<uint32_t> edgeOffsets_, edges_, fallback_;
+  std::vector<uint8_t> exterior_;  // per renderable: it has an exterior face
   MpvoSorter mpvo_;
 };
 

@@ -41,7 +41,8 @@ void checkRenderSettings(const Scene& scene) {
   if (scene.subdivide != "none" && scene.subdivide != "problem" && scene.subdivide != "faces" &&
       scene.subdivide != "tets")
     notImplemented(scene, "render.subdivide", scene.subdivide, "none, problem, faces, tets");
-  if (scene.sort != "centroid" && scene.sort != "mpvo") notImplemented(scene, "render.sort", scene.sort, "centroid, mpvo");
+  if (scene.sort != "centroid" && scene.sort != "mpvo" && scene.sort != "mpvonc")
+    notImplemented(scene, "render.sort", scene.sort, "centroid, mpvo, mpvonc");
   if (scene.color != "average" && scene.color != "pixel-exp" && scene.color != "thick-exact")
     notImplemented(scene, "render.color", scene.color, "average, pixel-exp, thick-exact");
 }
@@ -79,7 +80,7 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   const std::vector<double> scalar = sceneScalar(scene, sceneMesh);
   setup.renderMesh = sceneMesh;
   setup.subdivide = parseSubdivideMode(scene.subdivide);
-  setup.sort = scene.sort == "mpvo" ? SortMode::Mpvo : SortMode::Centroid;
+  setup.sort = scene.sort == "mpvo" ? SortMode::Mpvo : scene.sort == "mpvonc" ? SortMode::Mpvonc : SortMode::Centroid;
   setup.scalar = scalar;
   return setup;
 }

@@ -42,4 +42,51 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
   return stats;
 }
 
+MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
+                                    std::span<const uint32_t> fallback, std::span<const uint8_t> exterior,
+                                    std::vector<uint32_t>* order) {
+  MpvoStats stats;
+  stats.edges = edges.size();
+  // Reverse the edges: behind_[behindOffsets_[k] ..] are the cells behind k.
+  behindOffsets_.assign(nodes + 1, 0);
+  for (uint32_t target : edges) ++behindOffsets_[target + 1];
+  for (uint32_t k = 0; k < nodes; ++k) behindOffsets_[k + 1] += behindOffsets_[k];
+  behind_.resize(edges.size());
+  cursor_.assign(behindOffsets_.begin(), behindOffsets_.end() - 1);
+  for (uint32_t k = 0; k < nodes; ++k)
+    for (uint32_t e = offsets[k]; e < offsets[k + 1]; ++e) behind_[cursor_[edges[e]]++] = k;
+  // 0 unvisited, 1 open (on the stack), 2 emitted.
+  emitted_.assign(nodes, 0);
+  order->clear();
+  order->reserve(nodes);
+  stack_.clear();
+  auto visit = [&](uint32_t root) {
+    if (emitted_[root]) return;
+    emitted_[root] = 1;
+    stack_.push_back(root);
+    cursor_[root] = behindOffsets_[root];
+    while (!stack_.empty()) {
+      const uint32_t node = stack_.back();
+      if (cursor_[node] < behindOffsets_[node + 1]) {
+        const uint32_t next = behind_[cursor_[node]++];
+        if (emitted_[next] == 1) {
+          ++stats.cycleBreaks;
+        } else if (emitted_[next] == 0) {
+          emitted_[next] = 1;
+          cursor_[next] = behindOffsets_[next];
+          stack_.push_back(next);
+        }
+        continue;
+      }
+      stack_.pop_back();
+      emitted_[node] = 2;
+      order->push_back(node);
+    }
+  };
+  for (uint32_t node : fallback)
+    if (exterior[node]) visit(node);
+  for (uint32_t node : fallback) visit(node);
+  return stats;
+}
+
 }  // namespace cellproj

@@ -36,9 +36,23 @@ class MpvoSorter {
   MpvoStats sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
                             std::span<const uint32_t> fallback, std::vector<uint32_t>* order);
 
+  // `sort = mpvonc` (Williams 1992, the non-convex variant): depth-first
+  // over the "behind" relation, so a cell is emitted after every cell
+  // behind it; the visits start at the exterior cells (exterior[k] != 0),
+  // farthest first in the fallback (centroid) order, then at whatever is
+  // left in that order. Where no face connects two parts of a non-convex
+  // mesh the centroid order of the visits decides between them
+  // (approximate). A cell met again while its own visit is open closes a
+  // cycle: counted, and not followed.
+  MpvoStats sortNonConvex(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
+                          std::span<const uint32_t> fallback, std::span<const uint8_t> exterior,
+                          std::vector<uint32_t>* order);
+
  private:
   std::vector<uint32_t> indegree_, ready_;
   std::vector<uint8_t> emitted_;
+  // mpvonc: the reversed graph (who is behind whom) and the DFS stack.
+  std::vector<uint32_t> behindOffsets_, behind_, stack_, cursor_;
 };
 
 }  // namespace cellproj

@@ -5,8 +5,8 @@
 // BM_ViewUpdate/N: the twisted shell with N times the default cells along
 // each of two axes (1: 19,000; 7: 931,000). BM_FrameBuild/N: the whole CPU
 // half of a frame (camera-space points, view, pool, records, sort).
-// BM_Sort/N/S/M: the sort stage (counter sort_ms) of centroid (S 0) and
-// mpvo (S 1) over the pool of `problem` (M 0) or `tets` (M 1).
+// BM_Sort/N/S/M: the sort stage (counter sort_ms) of centroid (S 0), mpvo
+// (S 1) and mpvonc (S 2) over the pool of `problem` (M 0) or `tets` (M 1).
 #include <benchmark/benchmark.h>
 
 #include "engine/io/generators.h"
@@ -77,10 +77,11 @@ BENCHMARK(BM_FrameBuild)->Arg(1)->Arg(7)->Unit(benchmark::kMillisecond)->UseReal
 
 // The sort stage alone (frame.sortMs) for each sort, the pool as `problem`
 // or `tets` makes it: state.range(0) scales the shell as above,
-// state.range(1): 0 centroid, 1 mpvo; state.range(2): 0 problem, 1 tets.
+// state.range(1): 0 centroid, 1 mpvo, 2 mpvonc; state.range(2): 0 problem,
+// 1 tets.
 void BM_Sort(benchmark::State& state) {
   const LoadedMesh mesh = shell(int(state.range(0)));
-  const SortMode sort = state.range(1) ? SortMode::Mpvo : SortMode::Centroid;
+  const SortMode sort = state.range(1) == 2 ? SortMode::Mpvonc : state.range(1) ? SortMode::Mpvo : SortMode::Centroid;
   const SubdivideMode mode = state.range(2) ? SubdivideMode::Tets : SubdivideMode::Problem;
   CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), mode, sort);
   CellFrame frame;
@@ -99,11 +100,8 @@ void BM_Sort(benchmark::State& state) {
   state.counters["cycle_breaks"] = double(cycles) / double(n - 1);
 }
 BENCHMARK(BM_Sort)
-    ->ArgsProduct({{1, 3, 7}, {0, 1}, {0}})
-    ->Args({1, 0, 1})
-    ->Args({1, 1, 1})
-    ->Args({3, 0, 1})
-    ->Args({3, 1, 1})
+    ->ArgsProduct({{1, 3, 7}, {0, 1, 2}, {0}})
+    ->ArgsProduct({{1, 3}, {0, 1, 2}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(5);

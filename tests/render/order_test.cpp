@@ -62,15 +62,19 @@ Camera view(bool ortho) {
   return camera;
 }
 
-TEST(OrderChecker, MpvoIsExactOnAConvexMesh) {
+TEST(OrderChecker, MpvoAndMpvoncAreExactOnAConvexMesh) {
   BoxParams params;
   params.cells = {3, 3, 3};
   const LoadedMesh box = makeBox(params);
   for (bool ortho : {false, true}) {
     uint64_t cycles = 0;
     const size_t mpvo = orderViolations(box.mesh, view(ortho), SortMode::Mpvo, &cycles);
+    EXPECT_EQ(cycles, 0u);
+    const size_t mpvonc = orderViolations(box.mesh, view(ortho), SortMode::Mpvonc, &cycles);
+    EXPECT_EQ(mpvonc, 0u) << "ortho " << ortho;
     const size_t centroid = orderViolations(box.mesh, view(ortho), SortMode::Centroid, &cycles);
-    std::printf("%s: mpvo %zu violations, centroid %zu\n", ortho ? "ortho" : "persp", mpvo, centroid);
+    std::printf("%s: mpvo %zu violations, mpvonc %zu, centroid %zu\n", ortho ? "ortho" : "persp", mpvo, mpvonc,
+                centroid);
     EXPECT_EQ(mpvo, 0u) << "ortho " << ortho;
     // The checker sees what the centroid order gets wrong among split
     // cells (measured: 2 pairs in perspective, none orthographic).
