@@ -12,6 +12,7 @@
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
 #include "engine/render/cell_frame.h"
+#include "support/meshes.h"
 
 namespace cellproj {
 namespace {
@@ -81,6 +82,32 @@ TEST(OrderChecker, MpvoAndMpvoncAreExactOnAConvexMesh) {
     if (!ortho) EXPECT_GT(centroid, 0u);
     EXPECT_EQ(cycles, 0u);
   }
+}
+
+TEST(OrderChecker, FaceGraphSortsFailAcrossAGap) {
+  // Two blocks one behind the other on the screen, no face between them:
+  // MPVO's graph has no edge across the gap, and the order between the
+  // blocks is left to chance (MPVO) or to the centroid order of the visits
+  // (MPVONC). The checker counts what each gets wrong; an exact sort for
+  // non-convex meshes (SXMPVO) is what would make it zero.
+  BoxParams params;
+  params.cells = {2, 2, 2};
+  const Mesh two = testing::twoDisjointBoxes(params, Vec3(0.3, 1.6, 0.0));
+  Camera camera = view(false);
+  camera.eye = {0.9, -3.5, 1.4};
+  camera.lookAt = {0.6, 1.4, 0.5};
+  uint64_t cycles = 0;
+  const size_t mpvo = orderViolations(two, camera, SortMode::Mpvo, &cycles);
+  const size_t mpvonc = orderViolations(two, camera, SortMode::Mpvonc, &cycles);
+  const size_t centroid = orderViolations(two, camera, SortMode::Centroid, &cycles);
+  std::printf("two blocks: mpvo %zu violations, mpvonc %zu, centroid %zu\n", mpvo, mpvonc, centroid);
+  RecordProperty("mpvo", std::to_string(mpvo));
+  RecordProperty("mpvonc", std::to_string(mpvonc));
+  // MPVO orders pairs across the gap wrongly (measured 23; centroid 30),
+  // MPVONC's centroid-ordered visits do no worse here (measured 0): the
+  // case SXMPVO exists for is a gap the visits get wrong too.
+  EXPECT_GT(mpvo, 0u);
+  EXPECT_LE(mpvonc, mpvo);
 }
 
 }  // namespace

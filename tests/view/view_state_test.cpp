@@ -8,6 +8,7 @@
 #include "engine/io/generators.h"
 #include "engine/reference/reference.h"
 #include "engine/view/view_state.h"
+#include "support/meshes.h"
 
 namespace cellproj {
 namespace {
@@ -91,14 +92,7 @@ TEST(ViewState, ExteriorConvexity) {
     const FaceTopology topology = buildFaceTopology(box.mesh);
     EXPECT_TRUE(ViewState(box.mesh, topology).exteriorConvex());
   }
-  Mesh two = box.mesh;
-  const uint32_t shift = uint32_t(two.points.size());
-  for (const Vec3& p : box.mesh.points) two.points.push_back(p + Vec3(3.0, 0.0, 0.0));
-  for (size_t cell = 0; cell < box.mesh.cellCount(); ++cell) {
-    two.cellTypes.push_back(box.mesh.cellTypes[cell]);
-    for (uint32_t id : box.mesh.cellVertices(cell)) two.connectivity.push_back(id + shift);
-    two.cellOffsets.push_back(uint32_t(two.connectivity.size()));
-  }
+  const Mesh two = testing::twoDisjointBoxes(params, Vec3(3.0, 0.0, 0.0));
   {
     const FaceTopology topology = buildFaceTopology(two);
     EXPECT_FALSE(ViewState(two, topology).exteriorConvex());
