@@ -31,7 +31,11 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
       sort_(sort),
       view_(mesh_, topology_),
       pool_(mesh_, initialBlocks(mesh_, mode)),
-      wanted_(mesh_.cellCount(), 0) {}
+      wanted_(mesh_.cellCount(), 0) {
+  masks_.resize(mesh_.cellCount());
+  for (size_t cell = 0; cell < masks_.size(); ++cell)
+    masks_[cell] = uint8_t(diagonalMask(mesh_.cellTypes[cell], mesh_.cellVertices(cell)));
+}
 
 namespace {
 
@@ -79,7 +83,7 @@ void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool 
   for (int k = 0; k < zt.vertexCount; ++k) local[k] = ids[k];
   record.pointsLow = glsl::uvec4(local[0], local[1], local[2], local[3]);
   record.pointsHigh = glsl::uvec4(local[4], local[5], local[6], local[7]);
-  const uint32_t mask = diagonalMask(type, ids);
+  const uint32_t mask = masks_[cell];
   uint32_t bits = 0, bit = 0, splitBits = 0, diagonalBits = 0;
   int quad = 0;
   for (int f = 0; f < zt.faceCount; ++f) {
@@ -228,16 +232,16 @@ const SplitLinks& splitLinks(CellType type, uint32_t mask) {
 
 }  // namespace
 
-uint32_t CellFrameBuilder::tetWithTriangle(uint32_t block, std::array<uint32_t, 3> triangle) const {
-  const CellPool::Block& b = pool_.blocks()[block];
-  const ZooType& zt = zoo(CellType::Tetra);
-  for (int t = 0; t < b.tetCount; ++t)
-    for (int f = 0; f < 4; ++f) {
-      const auto& v = zt.faces[f].vertices;
-      if (sortedTriangle(b.tets[t][v[0]], b.tets[t][v[1]], b.tets[t][v[2]]) == triangle)
-        return blockFirst_[block] + uint32_t(t);
-    }
-  return UINT32_MAX;
+uint32_t CellFrameBuilder::across(uint32_t cell, int localFace, int half) const {
+  const uint32_t neighbour = topology_.neighbour(cell, localFace);
+  if (neighbour == kNoCell) return UINT32_MAX;
+  if (wholeIndex_[neighbour] != UINT32_MAX) return wholeIndex_[neighbour];
+  // The neighbour's tetrahedron on the same half of the same face.
+  const FaceRecord& face = topology_.faces[topology_.faceOf(cell, localFace)];
+  const int otherFace = face.localFaces[face.cells[0] == neighbour ? 0 : 1];
+  const int otherHalf = view_.faceHalf(neighbour, otherFace, view_.faceHalf(cell, localFace, half));
+  const int8_t u = splitLinks(mesh_.cellTypes[neighbour], masks_[neighbour]).faceHalfTet[otherFace][otherHalf];
+  return u < 0 ? UINT32_MAX : blockFirst_[pool_.blockOf(neighbour)] + uint32_t(u);
 }
 
 void CellFrameBuilder::buildVisibilityGraph() {
@@ -247,33 +251,21 @@ void CellFrameBuilder::buildVisibilityGraph() {
   edges_.clear();
   exterior_.assign(unsorted_.size(), 0);
   uint32_t r = 0;
-  // The renderable on the other side of `cell`'s face that holds triangle
-  // (a, b, c): the whole neighbour, or its tetrahedron with that triangle.
-  auto across = [&](uint32_t neighbour, uint32_t a, uint32_t b, uint32_t c) -> uint32_t {
-    if (neighbour == kNoCell) return UINT32_MAX;
-    if (wholeIndex_[neighbour] != UINT32_MAX) return wholeIndex_[neighbour];
-    return tetWithTriangle(pool_.blockOf(neighbour), sortedTriangle(a, b, c));
+  auto addEdge = [&](uint32_t target) {
+    if (target != UINT32_MAX) edges_.push_back(target);
   };
   const size_t cellCount = mesh_.cellCount();
   for (uint32_t cell = 0; cell < cellCount; ++cell) {
     if (wholeIndex_[cell] == UINT32_MAX) continue;
     edgeOffsets_[r] = uint32_t(edges_.size());
-    const CellType type = mesh_.cellTypes[cell];
-    const ZooType& zt = zoo(type);
-    auto ids = mesh_.cellVertices(cell);
-    const uint32_t mask = diagonalMask(type, ids);
-    int quad = 0;
+    const ZooType& zt = zoo(mesh_.cellTypes[cell]);
     for (int f = 0; f < zt.faceCount; ++f) {
-      const ZooFace& face = zt.faces[f];
       const uint32_t neighbour = topology_.neighbour(cell, f);
       exterior_[r] |= neighbour == kNoCell;
-      if (face.vertexCount == 3) {
-        if (view_.arrow(cell, f, 0) != Side::Positive) continue;
-        const uint32_t s = across(neighbour, ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]]);
-        if (s != UINT32_MAX) edges_.push_back(s);
+      if (zt.faces[f].vertexCount == 3) {
+        if (view_.arrow(cell, f, 0) == Side::Positive) addEdge(across(cell, f, 0));
         continue;
       }
-      const bool oneThree = (mask >> quad++) & 1u;
       const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
       if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
         // Two whole cells: one edge, only when both halves agree (a fold
@@ -281,13 +273,8 @@ void CellFrameBuilder::buildVisibilityGraph() {
         if (first == Side::Positive && second == Side::Positive) edges_.push_back(wholeIndex_[neighbour]);
         continue;
       }
-      const std::array<uint8_t, 4> corners{face.vertices[0], face.vertices[1], face.vertices[2], face.vertices[3]};
-      for (int half = 0; half < 2; ++half) {
-        if ((half == 0 ? first : second) != Side::Positive) continue;
-        const std::array<uint8_t, 3> h = quadHalf(corners, oneThree, half);
-        const uint32_t s = across(neighbour, ids[h[0]], ids[h[1]], ids[h[2]]);
-        if (s != UINT32_MAX) edges_.push_back(s);
-      }
+      if (first == Side::Positive) addEdge(across(cell, f, 0));
+      if (second == Side::Positive) addEdge(across(cell, f, 1));
     }
     ++r;
   }
@@ -295,36 +282,17 @@ void CellFrameBuilder::buildVisibilityGraph() {
     const CellPool::Block& block = pool_.blocks()[b];
     if (block.cell == UINT32_MAX) continue;
     const uint32_t cell = block.cell;
-    const CellType type = mesh_.cellTypes[cell];
-    const SplitLinks& links = splitLinks(type, diagonalMask(type, mesh_.cellVertices(cell)));
+    const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
     for (int t = 0; t < block.tetCount; ++t) {
       edgeOffsets_[r] = uint32_t(edges_.size());
       const uint32_t bits = unsorted_[r].info.w;
       for (int f = 0; f < 4; ++f) {
         const int8_t link = links.tetFace[t][f];
-        if (link < 0 && topology_.neighbour(cell, (-1 - link) >> 1) == kNoCell) exterior_[r] = 1;
-        if (!((bits >> f) & 1u)) continue;
-        if (link >= 0) {
-          edges_.push_back(blockFirst_[b] + uint32_t(link));
-          continue;
-        }
-        // On the parent's local face g, half h: across it the neighbour
-        // whole, or its tetrahedron on the same half of the same face.
+        // Inside the block, or on the parent's local face g, half h.
         const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
-        const uint32_t neighbour = topology_.neighbour(cell, g);
-        if (neighbour == kNoCell) continue;
-        if (wholeIndex_[neighbour] != UINT32_MAX) {
-          edges_.push_back(wholeIndex_[neighbour]);
-          continue;
-        }
-        const FaceRecord& face = topology_.faces[topology_.faceOf(cell, g)];
-        const int side = face.cells[0] == neighbour ? 0 : 1;
-        const int otherFace = face.localFaces[side];
-        const int otherHalf = view_.faceHalf(neighbour, otherFace, view_.faceHalf(cell, g, h));
-        const CellType otherType = mesh_.cellTypes[neighbour];
-        const SplitLinks& other = splitLinks(otherType, diagonalMask(otherType, mesh_.cellVertices(neighbour)));
-        const int8_t u = other.faceHalfTet[otherFace][otherHalf];
-        if (u >= 0) edges_.push_back(blockFirst_[pool_.blockOf(neighbour)] + uint32_t(u));
+        if (link < 0 && topology_.neighbour(cell, g) == kNoCell) exterior_[r] = 1;
+        if (!((bits >> f) & 1u)) continue;
+        addEdge(link >= 0 ? blockFirst_[b] + uint32_t(link) : across(cell, g, h));
       }
       ++r;
     }

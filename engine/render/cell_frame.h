@@ -74,7 +74,10 @@ class CellFrameBuilder {
   // edges_): from each renderable to the neighbours in front of it across
   // its front faces.
   void buildVisibilityGraph();
-  uint32_t tetWithTriangle(uint32_t block, std::array<uint32_t, 3> triangle) const;
+  // The renderable across half `half` of `cell`'s local face: the whole
+  // neighbour, or the neighbour's tetrahedron on that half; UINT32_MAX on
+  // the exterior.
+  uint32_t across(uint32_t cell, int localFace, int half) const;
 
   Mesh mesh_;
   FaceTopology topology_;
@@ -84,6 +87,7 @@ class CellFrameBuilder {
   ViewState view_;
   CellPool pool_;
   std::vector<uint8_t> wanted_;
+  std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
   // Per renderable of this frame, before sorting: the record and the depth.
   std::vector<glsl::CellRecord> unsorted_;
   std::vector<float> depths_;
