@@ -109,10 +109,11 @@ struct GpuRenderer::Impl {
   std::array<std::unique_ptr<FrameSlot>, 2> slots;
   int nextSlot = 0;
   uint32_t capacityTriangles;
-  // Per sorted cell: the tetrahedra's triangle counts (known from their
-  // arrows), and for a frame of tetrahedra only, the offsets too: such a
-  // frame needs neither the count pass nor the scan.
-  std::vector<uint32_t> cpuCounts, cpuOffsets;
+  // Per sorted cell, from the tetrahedra's triangle counts (known from
+  // their arrows): for a frame of tetrahedra only, the offsets (it needs
+  // neither the count pass nor the scan); otherwise the counts, which the
+  // count pass completes for the other cells.
+  std::vector<uint32_t> cpuLayout;
   uint32_t lastIndexCount = 0;
   gpu::Rgba clearColor{0.0f, 0.0f, 0.0f, 0.0f};
   g::FrameConstants lastConstants{};
@@ -187,22 +188,17 @@ struct GpuRenderer::Impl {
     if (grown) bindSets(slot);
   }
 
-  // The CPU's share of the layout: the tetrahedra's counts (a class-2
-  // tetrahedron has 4 triangles, the others 3), and for a frame of
-  // tetrahedra only the offsets and the total as well.
+  // The CPU's share of the layout (cpuLayout; a class-2 tetrahedron has 4
+  // triangles, the others 3); returns the total of a tetrahedra-only frame.
   uint32_t layoutTetra(bool tetraOnly) {
     const uint32_t cellCount = frame.constants.cellCount;
-    cpuCounts.resize(cellCount);
-    cpuOffsets.resize(tetraOnly ? cellCount : 0);
+    cpuLayout.resize(cellCount);
     uint32_t running = 0;
     for (uint32_t k = 0; k < cellCount; ++k) {
       const g::uvec4& info = frame.cells[k].info;
       const uint32_t count = info.x == 4u ? uint32_t(g::tetraTriangleCount(info.w)) : 0u;
-      cpuCounts[k] = count;
-      if (tetraOnly) {
-        cpuOffsets[k] = running;
-        running += count;
-      }
+      cpuLayout[k] = tetraOnly ? running : count;
+      running += count;
     }
     return running;
   }
@@ -331,8 +327,7 @@ struct GpuRenderer::Impl {
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
     if (slot.cellCount > 0) {
       slot.cells.writeValues(std::span<const g::CellRecord>(frame.cells));
-      slot.counts.writeValues(std::span<const uint32_t>(cpuCounts));
-      if (slot.tetraOnly) slot.offsets.writeValues(std::span<const uint32_t>(cpuOffsets));
+      (slot.tetraOnly ? slot.offsets : slot.counts).writeValues(std::span<const uint32_t>(cpuLayout));
     }
     slot.uploadMs = upload.elapsedMs();
     submitSlot(slot);

@@ -30,15 +30,7 @@ Image twinImage(const Mesh& mesh, const std::vector<double>& scalar, const Camer
   return rasterizeOnCpu(projectFrameOnCpu(frame, table), frame.constants, camera.width, camera.height);
 }
 
-Camera obliqueCamera() {
-  Camera camera;
-  camera.eye = {2.6, -1.9, 2.2};
-  camera.lookAt = {0.5, 0.5, 0.5};
-  camera.fovYDeg = 40;
-  camera.width = 48;
-  camera.height = 36;
-  return camera;
-}
+Camera obliqueCamera() { return testing::obliqueBoxCamera(48, 36); }
 
 TEST(FrameTwin, ConstantCellsAreExactWithPixelExpAndThickExact) {
   // Constant colour and extinction: pixel-exp and thick-exact are exact.

@@ -30,15 +30,7 @@ std::vector<std::array<double, 5>> rampRows() {
   return {{-0.4, 0.1, 0.2, 0.9, 0.5}, {0.3, 0.9, 0.9, 0.9, 2.5}, {1.2, 0.9, 0.1, 0.1, 6.0}};
 }
 
-Camera obliqueCamera() {
-  Camera camera;
-  camera.eye = {2.6, -1.9, 2.2};
-  camera.lookAt = {0.5, 0.5, 0.5};
-  camera.fovYDeg = 40;
-  camera.width = 40;
-  camera.height = 30;
-  return camera;
-}
+Camera obliqueCamera() { return testing::obliqueBoxCamera(40, 30); }
 
 
 TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {

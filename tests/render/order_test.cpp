@@ -13,6 +13,7 @@
 #include "engine/reference/tet_mesh.h"
 #include "engine/render/cell_frame.h"
 #include "support/meshes.h"
+#include "support/reference_optics.h"
 
 namespace cellproj {
 namespace {
@@ -52,14 +53,9 @@ size_t orderViolations(const Mesh& mesh, const Camera& camera, SortMode sort, ui
 }
 
 Camera view(bool ortho) {
-  Camera camera;
-  camera.eye = {2.6, -1.9, 2.2};
-  camera.lookAt = {0.5, 0.5, 0.5};
-  camera.fovYDeg = 40;
+  Camera camera = testing::obliqueBoxCamera(80, 60);
   camera.ortho = ortho;
   camera.orthoHeight = 2.2;
-  camera.width = 80;
-  camera.height = 60;
   return camera;
 }
 

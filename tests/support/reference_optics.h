@@ -36,6 +36,17 @@ inline SegmentIntegral linearColorOptics(double tau) {
   };
 }
 
+// The oblique perspective view of the unit box the frame tests share.
+inline Camera obliqueBoxCamera(int width, int height) {
+  Camera camera;
+  camera.eye = {2.6, -1.9, 2.2};
+  camera.lookAt = {0.5, 0.5, 0.5};
+  camera.fovYDeg = 40;
+  camera.width = width;
+  camera.height = height;
+  return camera;
+}
+
 inline Camera orthoCamera(Vec3 eye, Vec3 lookAt, Vec3 up, double height, int pixels) {
   Camera camera;
   camera.eye = eye;
