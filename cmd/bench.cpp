@@ -130,7 +130,7 @@ int runBench(const std::vector<std::string>& args) {
                 "\"problem_cells\": %llu, \"always_subdivided\": %llu, \"subdivided_cells\": %llu, "
                 "\"pool_cells\": %llu, \"subdivided_per_frame\": %.1f, \"restored_per_frame\": %.1f, "
                 "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, \"sort_edges\": %llu, "
-                "\"cycles_broken\": %llu, "
+                "\"cycles_broken\": %llu, \"gap_edges\": %llu, \"exterior_fragments\": %llu, "
                 "\"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
@@ -142,7 +142,8 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)home.subdividedCells, (unsigned long long)home.poolCells, median(subdivided),
                 median(restored), (unsigned long long)(stats.view.poolAllocations - home.poolAllocations),
                 (unsigned long long)home.exactArrows, (unsigned long long)stats.sortEdges,
-                (unsigned long long)stats.cycleBreaks, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
+                (unsigned long long)stats.cycleBreaks, (unsigned long long)stats.gapEdges,
+                (unsigned long long)stats.exteriorFragments, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.skippedNearPlane, (unsigned long long)stats.overflowCells);
     bool first = true;
     for (auto& [name, counts] : perType) {

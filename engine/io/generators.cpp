@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <span>
 
 #include "engine/core/error.h"
 
@@ -21,11 +22,11 @@ void checkCells(const std::array<int64_t, 3>& cells, const char* generator) {
 }
 
 LoadedMesh structured(const std::string& name, std::vector<Vec3> points, std::vector<double> scalar,
-                      const std::array<int64_t, 3>& cells) {
+                      const std::array<int64_t, 3>& cells, std::span<const uint8_t> keep = {}) {
   MeshAssembler assembler(name);
   assembler.setPoints(std::move(points), {"point", 0});
   const int64_t dims[3] = {cells[0] + 1, cells[1] + 1, cells[2] + 1};
-  assembler.addStructuredBlock(dims, 0, {}, "");
+  assembler.addStructuredBlock(dims, 0, keep, "hole");
   assembler.addPointField({"s", 1, std::move(scalar)}, {"point", 0});
   LoadedMesh loaded;
   loaded.mesh = assembler.finish(&loaded.stats);
@@ -80,10 +81,26 @@ LoadedMesh makeBox(const BoxParams& params) {
         points.push_back(p);
         scalar.push_back(params.offset + glm::dot(gradient, p));
       }
-  if (!params.tets) return structured("box", std::move(points), std::move(scalar), params.cells);
+  std::vector<uint8_t> keep;
+  if (!params.holes.empty()) {
+    keep.assign(size_t(params.cells[0] * params.cells[1] * params.cells[2]), 1);
+    for (const auto& hole : params.holes) {
+      for (int a = 0; a < 3; ++a)
+        if (!(0 <= hole[a] && hole[a] < hole[a + 3] && hole[a + 3] <= params.cells[a]))
+          throw InputError("box", "key mesh.params.holes",
+                           concat("hole [", hole[0], ", ", hole[1], ", ", hole[2], ", ", hole[3], ", ", hole[4], ", ",
+                                  hole[5], "] is not a non-empty block of cells in ", params.cells[0], " x ",
+                                  params.cells[1], " x ", params.cells[2]));
+      for (int64_t k = hole[2]; k < hole[5]; ++k)
+        for (int64_t j = hole[1]; j < hole[4]; ++j)
+          for (int64_t i = hole[0]; i < hole[3]; ++i)
+            keep[size_t((k * params.cells[1] + j) * params.cells[0] + i)] = 0;
+    }
+  }
+  if (!params.tets) return structured("box", std::move(points), std::move(scalar), params.cells, keep);
   // Tetrahedra: each hexahedron by the split table, so the tetrahedral mesh
   // is exactly the `linear` truth of the hexahedral one.
-  LoadedMesh hexes = structured("box", points, scalar, params.cells);
+  LoadedMesh hexes = structured("box", points, scalar, params.cells, keep);
   MeshAssembler assembler("box");
   assembler.setPoints(std::move(points), {"point", 0});
   for (size_t cellIndex = 0; cellIndex < hexes.mesh.cellCount(); ++cellIndex) {

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <array>
+#include <vector>
 #include <string>
 
 #include "engine/io/readers.h"
@@ -33,6 +34,10 @@ struct BoxParams {
   bool tets = false;
   std::array<double, 3> gradient{1.0, 0.0, 0.0};
   double offset = 0.0;
+  // Blocks of cells left out, each {i0, j0, k0, i1, j1, k1}: the cells
+  // (i, j, k) with i0 <= i < i1, j0 <= j < j1, k0 <= k < k1. Non-convex
+  // test meshes: a cavity, a U-shape.
+  std::vector<std::array<int64_t, 6>> holes;
 };
 
 // One cell of a zoo type ("tetra", "pyramid", "wedge", "hexahedron") in its

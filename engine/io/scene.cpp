@@ -97,6 +97,28 @@ class TableReader {
       }
     }
   }
+  // An array of arrays of N integers, at most `limit` of them.
+  template <size_t N>
+  void integerRows(const std::string& key, size_t limit, std::vector<std::array<int64_t, N>>* out) {
+    const toml::node* node = get(key);
+    if (!node) return;
+    const std::string what = concat("expected an array of arrays of ", N, " integers");
+    const toml::array* rows = node->as_array();
+    if (!rows) fail(key, node, what);
+    if (rows->size() > limit) fail(key, node, concat(rows->size(), " entries, at most ", limit));
+    out->clear();
+    for (const toml::node& row : *rows) {
+      const toml::array* items = row.as_array();
+      if (!items || items->size() != N) fail(key, &row, what);
+      std::array<int64_t, N> values{};
+      for (size_t k = 0; k < N; ++k) {
+        const toml::node* item = items->get(k);
+        if (!item->is_integer()) fail(key, &row, what);
+        values[k] = item->as_integer()->get();
+      }
+      out->push_back(values);
+    }
+  }
   // Every key present must have been asked for.
   void rejectUnknown() const {
     for (auto&& [key, node] : table_) {
@@ -239,6 +261,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
       p.boolean("tets", &scene.box.tets);
       p.numbers("gradient", &scene.box.gradient);
       p.number("offset", &scene.box.offset);
+      p.integerRows("holes", 1024, &scene.box.holes);
     } else if (scene.generator == "cell") {
       p.string("type", &scene.cell.type);
       p.number("size", &scene.cell.size);

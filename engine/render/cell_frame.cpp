@@ -244,12 +244,37 @@ uint32_t CellFrameBuilder::across(uint32_t cell, int localFace, int half) const 
   return u < 0 ? UINT32_MAX : blockFirst_[pool_.blockOf(neighbour)] + uint32_t(u);
 }
 
+void CellFrameBuilder::addExteriorFaces(uint32_t cell, int f, uint32_t node) {
+  const ZooType& zt = zoo(mesh_.cellTypes[cell]);
+  const ZooFace& face = zt.faces[f];
+  auto ids = mesh_.cellVertices(cell);
+  // On the plane: the face projects to a segment and holds no pixel.
+  auto add = [&](uint8_t a, uint8_t b, uint8_t c, Side side) {
+    if (side != Side::OnPlane)
+      exteriorFaces_.push_back({{ids[a], ids[b], ids[c]}, node, uint32_t(side == Side::Positive)});
+  };
+  if (face.vertexCount == 3) {
+    add(face.vertices[0], face.vertices[1], face.vertices[2], view_.arrow(cell, f, 0));
+    return;
+  }
+  int quad = 0;
+  for (int g = 0; g < f; ++g) quad += zt.faces[g].vertexCount == 4;
+  const bool oneThree = (masks_[cell] >> quad) & 1u;
+  const std::array<uint8_t, 4> corners{face.vertices[0], face.vertices[1], face.vertices[2], face.vertices[3]};
+  for (int h = 0; h < 2; ++h) {
+    const std::array<uint8_t, 3> half = quadHalf(corners, oneThree, h);
+    add(half[0], half[1], half[2], view_.arrow(cell, f, h));
+  }
+}
+
 void CellFrameBuilder::buildVisibilityGraph() {
   // Edges are added from the cell behind: a face it sees as front-facing
   // (Positive arrow; on the plane gives no edge from either side).
   edgeOffsets_.resize(unsorted_.size() + 1);
   edges_.clear();
   exterior_.assign(unsorted_.size(), 0);
+  exteriorFaces_.clear();
+  const bool collect = sort_ == SortMode::Sxmpvo;
   uint32_t r = 0;
   auto addEdge = [&](uint32_t target) {
     if (target != UINT32_MAX) edges_.push_back(target);
@@ -262,6 +287,7 @@ void CellFrameBuilder::buildVisibilityGraph() {
     for (int f = 0; f < zt.faceCount; ++f) {
       const uint32_t neighbour = topology_.neighbour(cell, f);
       exterior_[r] |= neighbour == kNoCell;
+      if (collect && neighbour == kNoCell) addExteriorFaces(cell, f, r);
       if (zt.faces[f].vertexCount == 3) {
         if (view_.arrow(cell, f, 0) == Side::Positive) addEdge(across(cell, f, 0));
         continue;
@@ -290,7 +316,16 @@ void CellFrameBuilder::buildVisibilityGraph() {
         const int8_t link = links.tetFace[t][f];
         // Inside the block, or on the parent's local face g, half h.
         const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
-        if (link < 0 && topology_.neighbour(cell, g) == kNoCell) exterior_[r] = 1;
+        if (link < 0 && topology_.neighbour(cell, g) == kNoCell) {
+          exterior_[r] = 1;
+          if (collect) {
+            // Tetrahedron arrows carry no on-plane answer: such a face has
+            // no area on the screen, and the gap builder leaves it out.
+            const auto& v = zoo(CellType::Tetra).faces[f].vertices;
+            const std::array<uint32_t, 4>& tet = block.tets[t];
+            exteriorFaces_.push_back({{tet[v[0]], tet[v[1]], tet[v[2]]}, r, (bits >> f) & 1u});
+          }
+        }
         if (!((bits >> f) & 1u)) continue;
         addEdge(link >= 0 ? blockFirst_[b] + uint32_t(link) : across(cell, g, h));
       }
@@ -298,6 +333,20 @@ void CellFrameBuilder::buildVisibilityGraph() {
     }
   }
   edgeOffsets_[r] = uint32_t(edges_.size());
+}
+
+void CellFrameBuilder::mergeGapEdges() {
+  // gaps_ is ascending, so each node's gap edges are contiguous.
+  const uint32_t nodes = uint32_t(unsorted_.size());
+  mergedOffsets_.resize(nodes + 1);
+  mergedEdges_.resize(edges_.size() + gaps_.size());
+  size_t g = 0, out = 0;
+  for (uint32_t node = 0; node < nodes; ++node) {
+    mergedOffsets_[node] = uint32_t(out);
+    for (uint32_t e = edgeOffsets_[node]; e < edgeOffsets_[node + 1]; ++e) mergedEdges_[out++] = edges_[e];
+    for (; g < gaps_.size() && uint32_t(gaps_[g] >> 32) == node; ++g) mergedEdges_[out++] = uint32_t(gaps_[g]);
+  }
+  mergedOffsets_[nodes] = uint32_t(out);
 }
 
 void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* frame) {
@@ -367,21 +416,50 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   stats.onPlaneArrows = viewStats.onPlane;
   stats.poolAllocations = pool_.allocations();
   frame->viewMs = timer.elapsedMs();
+  const double aspect = double(camera.width) / double(camera.height);
+  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
+  glsl::FrameConstants& c = frame->constants;
+  c.tanHalfX = float(tanHalf * aspect);
+  c.tanHalfY = float(tanHalf);
+  c.halfX = float(camera.orthoHeight / 2 * aspect);
+  c.halfY = float(camera.orthoHeight / 2);
+  c.ortho = camera.ortho ? 1 : 0;
+  c.colorMethod = colorMethod;
+  c.pass = 0;
+  c.ndcPerPixelX = float(2.0 / camera.width);
+  c.ndcPerPixelY = float(2.0 / camera.height);
 
   timer.restart();
   // Perspective: distance to the eye (squared: the same order);
   // orthographic: depth along the view axis. Cells behind the near plane
   // (NaN) sort last and are not drawn.
-  frame->sortEdges = frame->cycleBreaks = 0;
-  if (sort_ == SortMode::Mpvo || sort_ == SortMode::Mpvonc) {
+  frame->sortEdges = frame->cycleBreaks = frame->gapEdges = frame->exteriorFragments = 0;
+  if (sort_ != SortMode::Centroid) {
     buildVisibilityGraph();
     // The centroid order: MPVO's fallback that breaks cycles, MPVONC's
     // order of visits.
     sorter_.sortBackToFront(depths_, &fallback_);
     const uint32_t nodes = uint32_t(unsorted_.size());
-    const MpvoStats stats =
-        sort_ == SortMode::Mpvo ? mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, fallback_, &order_)
-                                : mpvo_.sortNonConvex(nodes, edgeOffsets_, edges_, fallback_, exterior_, &order_);
+    MpvoStats stats;
+    if (sort_ == SortMode::Sxmpvo) {
+      GapSampling sampling;
+      sampling.width = camera.width;
+      sampling.height = camera.height;
+      sampling.ortho = camera.ortho;
+      sampling.nearZ = nearZ;
+      sampling.tanHalfX = c.tanHalfX;
+      sampling.tanHalfY = c.tanHalfY;
+      sampling.halfX = c.halfX;
+      sampling.halfY = c.halfY;
+      const GapStats gapStats = gapBuilder_.build(frame->points, exteriorFaces_, sampling, &gaps_);
+      frame->gapEdges = gapStats.gapEdges;
+      frame->exteriorFragments = gapStats.fragments;
+      mergeGapEdges();
+      stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, fallback_, &order_);
+    } else {
+      stats = sort_ == SortMode::Mpvo ? mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, fallback_, &order_)
+                                      : mpvo_.sortNonConvex(nodes, edgeOffsets_, edges_, fallback_, exterior_, &order_);
+    }
     frame->sortEdges = stats.edges;
     frame->cycleBreaks = stats.cycleBreaks;
   } else {
@@ -402,19 +480,7 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   const size_t drawn = frame->cells.size();
   frame->otherCells = other;
   frame->sortMs = timer.elapsedMs();
-  const double aspect = double(camera.width) / double(camera.height);
-  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
-  glsl::FrameConstants& c = frame->constants;
-  c.tanHalfX = float(tanHalf * aspect);
-  c.tanHalfY = float(tanHalf);
-  c.halfX = float(camera.orthoHeight / 2 * aspect);
-  c.halfY = float(camera.orthoHeight / 2);
-  c.ortho = camera.ortho ? 1 : 0;
-  c.colorMethod = colorMethod;
-  c.cellCount = uint32_t(drawn);
-  c.pass = 0;
-  c.ndcPerPixelX = float(2.0 / camera.width);
-  c.ndcPerPixelY = float(2.0 / camera.height);
+  frame->constants.cellCount = uint32_t(drawn);
 }
 
 }  // namespace cellproj

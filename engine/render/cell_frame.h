@@ -24,6 +24,7 @@
 #include "engine/mesh/topology.h"
 #include "engine/sort/centroid_sort.h"
 #include "engine/sort/mpvo.h"
+#include "engine/sort/sxmpvo.h"
 #include "engine/view/cell_pool.h"
 #include "engine/view/view_state.h"
 #include "frame_constants.h"
@@ -41,8 +42,8 @@ struct FrameViewStats {
   uint64_t poolAllocations = 0;  // since the start
 };
 
-// `sort` (DESIGN.md §3) as far as this version goes.
-enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc };
+// `sort` (DESIGN.md §3).
+enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc, Sxmpvo };
 
 struct CellFrame {
   std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
@@ -51,6 +52,7 @@ struct CellFrame {
   uint64_t skippedNearPlane = 0;         // cells reaching behind the near plane (not drawn)
   uint64_t otherCells = 0;               // records that are not tetrahedra
   uint64_t sortEdges = 0, cycleBreaks = 0;  // mpvo: the visibility graph's edges, cycles broken
+  uint64_t gapEdges = 0, exteriorFragments = 0;  // sxmpvo: edges across gaps, exterior (pixel, face) samples
   FrameViewStats view;
   double viewMs = 0, sortMs = 0;
 };
@@ -74,6 +76,12 @@ class CellFrameBuilder {
   // edges_): from each renderable to the neighbours in front of it across
   // its front faces.
   void buildVisibilityGraph();
+  // sxmpvo: the exterior triangles of whole cell `cell` (renderable node)
+  // on its local face f, each half of a quadrilateral with its own arrow.
+  void addExteriorFaces(uint32_t cell, int f, uint32_t node);
+  // sxmpvo: the face graph with the gap edges merged in (mergedOffsets_,
+  // mergedEdges_).
+  void mergeGapEdges();
   // The renderable across half `half` of `cell`'s local face: the whole
   // neighbour, or the neighbour's tetrahedron on that half; UINT32_MAX on
   // the exterior.
@@ -99,6 +107,11 @@ class CellFrameBuilder {
   std::vector<uint32_t> edgeOffsets_, edges_, fallback_;
   std::vector<uint8_t> exterior_;  // per renderable: it has an exterior face
   MpvoSorter mpvo_;
+  // sxmpvo
+  std::vector<ExteriorFace> exteriorFaces_;
+  GapEdgeBuilder gapBuilder_;
+  std::vector<uint64_t> gaps_;
+  std::vector<uint32_t> mergedOffsets_, mergedEdges_;
 };
 
 }  // namespace cellproj

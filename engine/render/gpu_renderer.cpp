@@ -68,7 +68,7 @@ struct FrameSlot {
   uint32_t cellCount = 0, cpuTotal = 0;
   g::FrameConstants constants{};
   FrameViewStats view;
-  uint64_t skippedNearPlane = 0, sortEdges = 0, cycleBreaks = 0;
+  uint64_t skippedNearPlane = 0, sortEdges = 0, cycleBreaks = 0, gapEdges = 0, exteriorFragments = 0;
   double viewMs = 0, sortMs = 0, uploadMs = 0;
   Timer started;    // build start
   Timer submitted;  // submission
@@ -319,6 +319,8 @@ struct GpuRenderer::Impl {
     slot.skippedNearPlane = frame.skippedNearPlane;
     slot.sortEdges = frame.sortEdges;
     slot.cycleBreaks = frame.cycleBreaks;
+    slot.gapEdges = frame.gapEdges;
+    slot.exteriorFragments = frame.exteriorFragments;
     slot.viewMs = frame.viewMs;
     slot.sortMs = frame.sortMs;
     fitRecords(slot, slot.cellCount);
@@ -363,6 +365,8 @@ struct GpuRenderer::Impl {
       stats->skippedNearPlane = slot.skippedNearPlane;
       stats->sortEdges = slot.sortEdges;
       stats->cycleBreaks = slot.cycleBreaks;
+      stats->gapEdges = slot.gapEdges;
+      stats->exteriorFragments = slot.exteriorFragments;
       stats->triangles = result.totalTriangles;
       stats->overflowCells = result.overflowCells;
       stats->regrownFrames += regrown;

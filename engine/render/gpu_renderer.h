@@ -31,6 +31,7 @@ struct GpuFrameStats {
   uint64_t overflowCells = 0;     // cells whose pieces needed more than kMaxCellTriangles
   uint64_t regrownFrames = 0;     // frames drawn twice because the vertex buffer grew
   uint64_t sortEdges = 0, cycleBreaks = 0;  // mpvo
+  uint64_t gapEdges = 0, exteriorFragments = 0;  // sxmpvo
 };
 
 // Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`);

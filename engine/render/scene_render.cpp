@@ -41,8 +41,8 @@ void checkRenderSettings(const Scene& scene) {
   if (scene.subdivide != "none" && scene.subdivide != "problem" && scene.subdivide != "faces" &&
       scene.subdivide != "tets")
     notImplemented(scene, "render.subdivide", scene.subdivide, "none, problem, faces, tets");
-  if (scene.sort != "centroid" && scene.sort != "mpvo" && scene.sort != "mpvonc")
-    notImplemented(scene, "render.sort", scene.sort, "centroid, mpvo, mpvonc");
+  if (scene.sort != "centroid" && scene.sort != "mpvo" && scene.sort != "mpvonc" && scene.sort != "sxmpvo")
+    notImplemented(scene, "render.sort", scene.sort, "centroid, mpvo, mpvonc, sxmpvo");
   if (scene.color != "average" && scene.color != "pixel-exp" && scene.color != "thick-exact")
     notImplemented(scene, "render.color", scene.color, "average, pixel-exp, thick-exact");
 }
@@ -80,7 +80,10 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   const std::vector<double> scalar = sceneScalar(scene, sceneMesh);
   setup.renderMesh = sceneMesh;
   setup.subdivide = parseSubdivideMode(scene.subdivide);
-  setup.sort = scene.sort == "mpvo" ? SortMode::Mpvo : scene.sort == "mpvonc" ? SortMode::Mpvonc : SortMode::Centroid;
+  setup.sort = scene.sort == "mpvo"     ? SortMode::Mpvo
+               : scene.sort == "mpvonc" ? SortMode::Mpvonc
+               : scene.sort == "sxmpvo" ? SortMode::Sxmpvo
+                                        : SortMode::Centroid;
   setup.scalar = scalar;
   return setup;
 }

@@ -156,13 +156,40 @@ TEST(CellprojRender, BadCommandLines) {
   const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml";
   expectBadInput("render " + scene, "render needs -o OUT.png or OUT.exr");
   expectBadInput("render " + scene + " --reference cubic -o /tmp/x.png", "unknown truth (linear or trilinear)");
-  expectBadInput("render " + scene + " --set render.sort=sxmpvo -o /tmp/x.png",
-                 "key render.sort: 'sxmpvo' is not implemented yet on the GPU path");
+  expectBadInput("render " + scene + " --set render.color=preintegrated -o /tmp/x.png",
+                 "key render.color: 'preintegrated' is not implemented yet on the GPU path");
   expectBadInput("render " + scene + " --reference linear -o /tmp/x.jpg", "output must end in .exr or .png");
   expectBadInput("render " + scene + " --set render.sort=bogus --reference -o /tmp/x.png", "unknown value 'bogus'");
   expectBadInput("render " + scene + " --device no-such-device -o /tmp/x.png",
                  "--device: no usable Vulkan device matches \"no-such-device\"");
   expectBadInput("bench " + scene + " --frames 0", "--frames needs 1 to 100000");
+}
+
+TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
+  // scenes/three_sticks.toml: each stick lies over the next and no face
+  // joins them, so only sxmpvo's per-pixel lists see the order, and it is
+  // a cycle: reported, broken, and the frame drawn.
+  const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/three_sticks.toml";
+  Result r = run("bench " + scene + " --frames 2 --json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto number = [&](const std::string& key) {
+    const size_t at = r.out.find("\"" + key + "\": ");
+    EXPECT_NE(at, std::string::npos) << key << " in " << r.out;
+    return at == std::string::npos ? -1.0 : std::stod(r.out.substr(at + key.size() + 4));
+  };
+  EXPECT_GE(number("cycles_broken"), 1.0);
+  EXPECT_EQ(number("gap_edges"), 3.0);  // one per crossing
+  EXPECT_EQ(number("sort_edges"), 3.0);
+  EXPECT_EQ(number("drawn_cells"), 3.0);
+  const std::string out = ::testing::TempDir() + "cellproj_three_sticks.exr";
+  r = run("render " + scene + " -o " + out);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const cellproj::Image image = cellproj::readImage(out);
+  // A crossing (the horizontal stick's left end under the left stick) is
+  // drawn, the middle of the triangle is not.
+  const glm::vec4 crossing = image.at(40, 124), middle = image.at(100, 110);
+  EXPECT_GT(crossing.a, 0.3f);
+  EXPECT_LT(middle.a, 1e-6f);
 }
 
 }  // namespace

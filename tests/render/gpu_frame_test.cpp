@@ -3,9 +3,12 @@
 // reference where the method is exact.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <filesystem>
 
 #include "engine/io/generators.h"
+#include "engine/io/scene.h"
 #include "engine/optics/segment_integral.h"
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
@@ -13,6 +16,7 @@
 #include "engine/render/scene_render.h"
 #include "engine/render/gpu_renderer.h"
 #include "gpu/gpu_test_support.h"
+#include "support/non_convex.h"
 #include "support/reference_optics.h"
 
 namespace cellproj {
@@ -133,6 +137,68 @@ TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
     const ImageErrors e = compareImages(renderer.render(camera, method, true, nullptr, nullptr), truth);
     std::printf("method %d: mean %.2e max %.2e\n", method, e.mean, e.max);
     EXPECT_LT(e.mean, meanBound[method]) << method;
+  }
+}
+
+TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
+  // Every scene of scenes/ (each with its own subdivide mode), small, with
+  // each sort: it draws, and the exact sort reports no cycle except where
+  // the scene is made of one.
+  std::vector<std::filesystem::path> scenes;
+  for (const auto& entry : std::filesystem::directory_iterator(std::string(CELLPROJ_SOURCE_DIR) + "/scenes"))
+    if (entry.path().extension() == ".toml") scenes.push_back(entry.path());
+  std::sort(scenes.begin(), scenes.end());
+  ASSERT_GE(scenes.size(), 6u);
+  for (const auto& path : scenes) {
+    const Scene scene = loadScene(path.string(), {"camera.width=48", "camera.height=36"});
+    const SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+    const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+    for (SortMode sort : {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo}) {
+      GpuRenderer renderer(context(), setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width,
+                           scene.camera.height, setup.subdivide, sort);
+      GpuFrameStats stats;
+      const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, nullptr);
+      float alpha = 0;
+      for (const glm::vec4& p : image.pixels) alpha = std::max(alpha, p.a);
+      EXPECT_GT(alpha, 0.05f) << path << " sort " << int(sort);
+      if (sort == SortMode::Sxmpvo && path.stem() == "three_sticks") EXPECT_GE(stats.cycleBreaks, 1u);
+    }
+  }
+}
+
+TEST_F(GpuFrame, SortsAgainstTheReferenceOnNonConvexMeshes) {
+  // What exactness buys in the image: each sort with subdivide = tets (the
+  // geometry exact), thick-exact colour, against the `linear` reference,
+  // on the order checker's non-convex cases.
+  const std::vector<std::array<double, 5>> rows = {{0.0, 0.1, 0.2, 0.9, 3.0}, {1.0, 0.9, 0.1, 0.1, 3.0}};
+  for (const testing::NonConvexCase& c : testing::nonConvexCases()) {
+    std::vector<double> scalar(c.mesh.pointCount());
+    double low = 1e300, high = -1e300;
+    // Linear in space, so that pieces across a gap differ in colour.
+    auto field = [](const Vec3& p) { return p.x - 1.5 * p.z; };
+    for (const Vec3& p : c.mesh.points) low = std::min(low, field(p)), high = std::max(high, field(p));
+    for (size_t k = 0; k < scalar.size(); ++k) scalar[k] = (field(c.mesh.points[k]) - low) / (high - low);
+    const Image truth = linearReferenceImage(c.mesh, scalar, c.camera, rows);
+    ImageErrors errors[4];
+    const SortMode sorts[4] = {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo};
+    for (int k = 0; k < 4; ++k) {
+      GpuRenderer renderer(context(), c.mesh, scalar, makeTransferTable(rows, "test"), c.camera.width,
+                           c.camera.height, SubdivideMode::Tets, sorts[k]);
+      errors[k] = compareImages(renderer.render(c.camera, g::kColorThickExact, true, nullptr, nullptr), truth);
+    }
+    std::printf("%s: mean / max error centroid %.2e / %.3f, mpvo %.2e / %.3f, mpvonc %.2e / %.3f, sxmpvo %.2e / %.3f\n",
+                c.name, errors[0].mean, errors[0].max, errors[1].mean, errors[1].max, errors[2].mean, errors[2].max,
+                errors[3].mean, errors[3].max);
+    // The exact order leaves the colour method's error (measured: at most
+    // 1.1e-3 mean, on the long slab); no sort does visibly better. The
+    // wrong orders show where their pairs cover pixels (measured: mpvo
+    // 0.046 max on two blocks, 0.079 on the shell; centroid 0.012 on the
+    // U, 0.023 on the comb; sxmpvo 0.002-0.006 there).
+    EXPECT_LT(errors[3].mean, 1.2e-3) << c.name;
+    for (int k = 0; k < 3; ++k) {
+      EXPECT_LE(errors[3].mean, errors[k].mean + 2e-6) << c.name << " sort " << k;
+      EXPECT_LE(errors[3].max, errors[k].max + 1.0 / 255.0) << c.name << " sort " << k;
+    }
   }
 }
 

@@ -1,7 +1,9 @@
 // The order checker (issue 6): for every pixel ray, the reference's walk
-// meets tetrahedra front to back; a back-to-front order must put each one
-// after the next one behind it. With subdivide = tets the pool's cells are
-// the reference's tetrahedra (one split table), matched by their vertices.
+// meets cells front to back; a back-to-front order must put each one after
+// the next one behind it. With subdivide = tets the pool's cells are the
+// reference's tetrahedra (one split table), matched by their vertices; with
+// subdivide = faces on meshes of planar cells the pool holds the whole
+// cells, matched through the reference's parent cells.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,29 +15,52 @@
 #include "engine/reference/tet_mesh.h"
 #include "engine/render/cell_frame.h"
 #include "support/meshes.h"
+#include "support/non_convex.h"
 #include "support/reference_optics.h"
 
 namespace cellproj {
 namespace {
 
-std::array<uint32_t, 4> key(std::array<uint32_t, 4> ids) {
+std::vector<uint32_t> key(std::vector<uint32_t> ids) {
   std::sort(ids.begin(), ids.end());
   return ids;
 }
 
-// Pairs (front, back) of tetrahedra consecutive along some pixel ray that
-// the frame's order draws the wrong way round.
-size_t orderViolations(const Mesh& mesh, const Camera& camera, SortMode sort, uint64_t* cycles) {
-  CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), SubdivideMode::Tets, sort);
+std::vector<uint32_t> recordKey(const glsl::CellRecord& record) {
+  const uint32_t n = record.info.x;
+  const uint32_t all[8] = {record.pointsLow.x,  record.pointsLow.y,  record.pointsLow.z,  record.pointsLow.w,
+                           record.pointsHigh.x, record.pointsHigh.y, record.pointsHigh.z, record.pointsHigh.w};
+  return key(std::vector<uint32_t>(all, all + n));
+}
+
+struct OrderResult {
+  size_t violations = 0;  // distinct (front, back) pairs drawn the wrong way round
+  uint64_t cycles = 0, gapEdges = 0;
+};
+
+OrderResult checkOrder(const Mesh& mesh, const Camera& camera, SortMode sort, SubdivideMode mode) {
+  CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), mode, sort);
   CellFrame frame;
   builder.build(camera, 0, &frame);
-  *cycles = frame.cycleBreaks;
-  std::map<std::array<uint32_t, 4>, size_t> position;
-  for (size_t k = 0; k < frame.cells.size(); ++k) {
-    const glsl::uvec4& p = frame.cells[k].pointsLow;
-    position[key({p.x, p.y, p.z, p.w})] = k;
-  }
+  OrderResult result;
+  result.cycles = frame.cycleBreaks;
+  result.gapEdges = frame.gapEdges;
+  std::map<std::vector<uint32_t>, size_t> position;
+  for (size_t k = 0; k < frame.cells.size(); ++k) position[recordKey(frame.cells[k])] = k;
   const TetMesh tets = buildTetMesh(mesh);
+  // The frame's position of the cell a reference tetrahedron lies in.
+  std::vector<size_t> place(tets.tets.size());
+  for (size_t t = 0; t < tets.tets.size(); ++t) {
+    const auto& ids = tets.tets[t];
+    if (mode == SubdivideMode::Tets) {
+      const auto found = position.find(key({ids.begin(), ids.end()}));
+      place[t] = found == position.end() ? SIZE_MAX : found->second;
+    } else {
+      auto cell = mesh.cellVertices(tets.parentCells[t]);
+      const auto found = position.find(key({cell.begin(), cell.end()}));
+      place[t] = found == position.end() ? SIZE_MAX : found->second;
+    }
+  }
   const LinearReference reference(mesh, std::vector<double>(mesh.pointCount(), 0.0));
   const CameraFrame axes = cameraFrame(camera);
   std::set<std::pair<size_t, size_t>> violations;
@@ -43,13 +68,14 @@ size_t orderViolations(const Mesh& mesh, const Camera& camera, SortMode sort, ui
     for (int x = 0; x < camera.width; ++x) {
       const std::vector<RaySegment> segments = reference.traceRay(cameraRay(camera, axes, x + 0.5, y + 0.5));
       for (size_t s = 0; s + 1 < segments.size(); ++s) {
-        const auto& front = tets.tets[segments[s].tet];
-        const auto& back = tets.tets[segments[s + 1].tet];
-        const size_t pf = position.at(key(front)), pb = position.at(key(back));
+        const size_t pf = place[segments[s].tet], pb = place[segments[s + 1].tet];
+        // Cells reaching behind the near plane are not drawn (SIZE_MAX).
+        if (pf == SIZE_MAX || pb == SIZE_MAX) continue;
         if (pb > pf) violations.insert({pf, pb});
       }
     }
-  return violations.size();
+  result.violations = violations.size();
+  return result;
 }
 
 Camera view(bool ortho) {
@@ -64,46 +90,59 @@ TEST(OrderChecker, MpvoAndMpvoncAreExactOnAConvexMesh) {
   params.cells = {3, 3, 3};
   const LoadedMesh box = makeBox(params);
   for (bool ortho : {false, true}) {
-    uint64_t cycles = 0;
-    const size_t mpvo = orderViolations(box.mesh, view(ortho), SortMode::Mpvo, &cycles);
-    EXPECT_EQ(cycles, 0u);
-    const size_t mpvonc = orderViolations(box.mesh, view(ortho), SortMode::Mpvonc, &cycles);
-    EXPECT_EQ(mpvonc, 0u) << "ortho " << ortho;
-    const size_t centroid = orderViolations(box.mesh, view(ortho), SortMode::Centroid, &cycles);
-    std::printf("%s: mpvo %zu violations, mpvonc %zu, centroid %zu\n", ortho ? "ortho" : "persp", mpvo, mpvonc,
-                centroid);
-    EXPECT_EQ(mpvo, 0u) << "ortho " << ortho;
+    const OrderResult mpvo = checkOrder(box.mesh, view(ortho), SortMode::Mpvo, SubdivideMode::Tets);
+    const OrderResult mpvonc = checkOrder(box.mesh, view(ortho), SortMode::Mpvonc, SubdivideMode::Tets);
+    const OrderResult sxmpvo = checkOrder(box.mesh, view(ortho), SortMode::Sxmpvo, SubdivideMode::Tets);
+    const OrderResult centroid = checkOrder(box.mesh, view(ortho), SortMode::Centroid, SubdivideMode::Tets);
+    std::printf("%s: mpvo %zu violations, mpvonc %zu, sxmpvo %zu, centroid %zu\n", ortho ? "ortho" : "persp",
+                mpvo.violations, mpvonc.violations, sxmpvo.violations, centroid.violations);
+    EXPECT_EQ(mpvo.violations, 0u) << "ortho " << ortho;
+    EXPECT_EQ(mpvonc.violations, 0u) << "ortho " << ortho;
+    EXPECT_EQ(sxmpvo.violations, 0u) << "ortho " << ortho;
+    // A convex mesh has no gaps.
+    EXPECT_EQ(sxmpvo.gapEdges, 0u);
     // The checker sees what the centroid order gets wrong among split
     // cells (measured: 2 pairs in perspective, none orthographic).
-    if (!ortho) EXPECT_GT(centroid, 0u);
-    EXPECT_EQ(cycles, 0u);
+    if (!ortho) {
+      EXPECT_GT(centroid.violations, 0u);
+    }
+    EXPECT_EQ(mpvo.cycles + mpvonc.cycles + sxmpvo.cycles, 0u);
   }
 }
 
-TEST(OrderChecker, FaceGraphSortsFailAcrossAGap) {
-  // Two blocks one behind the other on the screen, no face between them:
-  // MPVO's graph has no edge across the gap, and the order between the
-  // blocks is left to chance (MPVO) or to the centroid order of the visits
-  // (MPVONC). The checker counts what each gets wrong; an exact sort for
-  // non-convex meshes (SXMPVO) is what would make it zero.
-  BoxParams params;
-  params.cells = {2, 2, 2};
-  const Mesh two = testing::twoDisjointBoxes(params, Vec3(0.3, 1.6, 0.0));
-  Camera camera = view(false);
-  camera.eye = {0.9, -3.5, 1.4};
-  camera.lookAt = {0.6, 1.4, 0.5};
-  uint64_t cycles = 0;
-  const size_t mpvo = orderViolations(two, camera, SortMode::Mpvo, &cycles);
-  const size_t mpvonc = orderViolations(two, camera, SortMode::Mpvonc, &cycles);
-  const size_t centroid = orderViolations(two, camera, SortMode::Centroid, &cycles);
-  std::printf("two blocks: mpvo %zu violations, mpvonc %zu, centroid %zu\n", mpvo, mpvonc, centroid);
-  RecordProperty("mpvo", std::to_string(mpvo));
-  RecordProperty("mpvonc", std::to_string(mpvonc));
-  // MPVO orders pairs across the gap wrongly (measured 23; centroid 30),
-  // MPVONC's centroid-ordered visits do no worse here (measured 0): the
-  // case SXMPVO exists for is a gap the visits get wrong too.
-  EXPECT_GT(mpvo, 0u);
-  EXPECT_LE(mpvonc, mpvo);
+TEST(OrderChecker, SxmpvoIsExactOnNonConvexMeshes) {
+  // The exact sort has no violations; the face-graph sorts and the
+  // centroid order each fail on these meshes somewhere, which shows the
+  // checker catches what they get wrong.
+  size_t centroidTotal = 0, mpvoTotal = 0, mpvoncTotal = 0;
+  for (testing::NonConvexCase c : testing::nonConvexCases()) {
+   for (bool ortho : {false, true}) {
+    if (ortho && c.orthoHeight == 0) continue;
+    c.camera.ortho = ortho;
+    c.camera.orthoHeight = c.orthoHeight;
+    for (SubdivideMode mode : {SubdivideMode::Tets, SubdivideMode::Faces}) {
+      // The shell's warped hexahedra are not convex: `faces` cannot be exact.
+      if (mode == SubdivideMode::Faces && std::string(c.name).rfind("shell", 0) == 0) continue;
+      const OrderResult sx = checkOrder(c.mesh, c.camera, SortMode::Sxmpvo, mode);
+      const OrderResult centroid = checkOrder(c.mesh, c.camera, SortMode::Centroid, mode);
+      const OrderResult mpvo = checkOrder(c.mesh, c.camera, SortMode::Mpvo, mode);
+      const OrderResult mpvonc = checkOrder(c.mesh, c.camera, SortMode::Mpvonc, mode);
+      const std::string modeName = std::string(mode == SubdivideMode::Tets ? "tets" : "faces") + (ortho ? ", ortho" : "");
+      std::printf("%s (%s): violations centroid %zu, mpvo %zu, mpvonc %zu, sxmpvo %zu (gap edges %llu, cycles %llu)\n",
+                  c.name, modeName.c_str(), centroid.violations, mpvo.violations, mpvonc.violations, sx.violations,
+                  (unsigned long long)sx.gapEdges, (unsigned long long)sx.cycles);
+      EXPECT_EQ(sx.violations, 0u) << c.name << " " << modeName;
+      EXPECT_GT(sx.gapEdges, 0u) << c.name << ": the view crosses no gap";
+      EXPECT_EQ(sx.cycles, 0u) << c.name << " " << modeName;
+      centroidTotal += centroid.violations;
+      mpvoTotal += mpvo.violations;
+      mpvoncTotal += mpvonc.violations;
+    }
+   }
+  }
+  EXPECT_GT(centroidTotal, 0u);
+  EXPECT_GT(mpvoTotal, 0u);
+  EXPECT_GT(mpvoncTotal, 0u);
 }
 
 }  // namespace

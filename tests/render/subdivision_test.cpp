@@ -112,7 +112,9 @@ TEST_F(Subdivision, EyeOnAndAcrossFacePlanesIsStable) {
         camera.height = 48;
         GpuFrameStats stats;
         const Image image = renderer.render(camera, g::kColorPixelExp, true, &stats, nullptr);
-        if (dx == 0.0 && twist == 0.0) EXPECT_EQ(stats.view.onPlaneArrows, 8u);  // the interior quads at x = 1
+        if (dx == 0.0 && twist == 0.0) {
+          EXPECT_EQ(stats.view.onPlaneArrows, 8u);  // the interior quads at x = 1
+        }
         const Image truth = testing::linearReferenceImage(box.mesh, scalar, camera, constantRows());
         const testing::ImageErrors e = testing::compareImages(image, truth);
         const std::string what = concat("twist ", twist, " ", subdivideModeName(mode), " dx ", dx);
@@ -126,7 +128,9 @@ TEST_F(Subdivision, EyeOnAndAcrossFacePlanesIsStable) {
           continue;
         }
         EXPECT_LT(e.max, 1e-4) << what;
-        if (!previous.pixels.empty()) EXPECT_LT(testing::compareImages(image, previous).max, 1e-4) << what;
+        if (!previous.pixels.empty()) {
+          EXPECT_LT(testing::compareImages(image, previous).max, 1e-4) << what;
+        }
         previous = image;
       }
     }

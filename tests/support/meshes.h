@@ -5,23 +5,29 @@
 
 namespace cellproj::testing {
 
-// The box twice, the copy moved by `shift`: two pieces no face connects
-// (a non-convex exterior: MPVO has no edge between them).
+// Both meshes in one, b's points moved by `shift`: pieces no face connects
+// (a non-convex exterior: MPVO has no edge between them). The meshes must
+// carry the same point fields.
+inline Mesh joinMeshes(const Mesh& a, const Mesh& b, const Vec3& shift) {
+  Mesh joined = a;
+  const uint32_t first = uint32_t(joined.points.size());
+  for (const Vec3& p : b.points) joined.points.push_back(p + shift);
+  for (size_t k = 0; k < joined.pointFields.size(); ++k) {
+    const std::vector<double>& values = b.pointFields[k].values;
+    joined.pointFields[k].values.insert(joined.pointFields[k].values.end(), values.begin(), values.end());
+  }
+  for (size_t cell = 0; cell < b.cellCount(); ++cell) {
+    joined.cellTypes.push_back(b.cellTypes[cell]);
+    for (uint32_t id : b.cellVertices(cell)) joined.connectivity.push_back(id + first);
+    joined.cellOffsets.push_back(uint32_t(joined.connectivity.size()));
+  }
+  return joined;
+}
+
+// The box twice, the copy moved by `shift`.
 inline Mesh twoDisjointBoxes(const BoxParams& params, const Vec3& shift) {
-  const LoadedMesh box = makeBox(params);
-  Mesh two = box.mesh;
-  const uint32_t first = uint32_t(two.points.size());
-  for (const Vec3& p : box.mesh.points) two.points.push_back(p + shift);
-  for (auto& field : two.pointFields) {
-    const std::vector<double> values = field.values;
-    field.values.insert(field.values.end(), values.begin(), values.end());
-  }
-  for (size_t cell = 0; cell < box.mesh.cellCount(); ++cell) {
-    two.cellTypes.push_back(box.mesh.cellTypes[cell]);
-    for (uint32_t id : box.mesh.cellVertices(cell)) two.connectivity.push_back(id + first);
-    two.cellOffsets.push_back(uint32_t(two.connectivity.size()));
-  }
-  return two;
+  const Mesh box = makeBox(params).mesh;
+  return joinMeshes(box, box, shift);
 }
 
 }  // namespace cellproj::testing
