@@ -5,9 +5,12 @@
 // BM_ViewUpdate/N: the twisted shell with N times the default cells along
 // each of two axes (1: 19,000; 7: 931,000). BM_FrameBuild/N: the whole CPU
 // half of a frame (camera-space points, view, pool, records, sort).
-// BM_Sort/N/S/M: the sort stage (counter sort_ms) of centroid (S 0), mpvo
-// (S 1) and mpvonc (S 2) over the pool of `problem` (M 0) or `tets` (M 1).
+// BM_Sort/N/S/M: the sort stage (counter sort_ms, the median frame) of
+// centroid (S 0), mpvo (S 1), mpvonc (S 2) and sxmpvo (S 3, at 641x465)
+// over the pool of `problem` (M 0) or `tets` (M 1).
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
 
 #include "engine/io/generators.h"
 #include "engine/render/cell_frame.h"
@@ -77,31 +80,38 @@ BENCHMARK(BM_FrameBuild)->Arg(1)->Arg(7)->Unit(benchmark::kMillisecond)->UseReal
 
 // The sort stage alone (frame.sortMs) for each sort, the pool as `problem`
 // or `tets` makes it: state.range(0) scales the shell as above,
-// state.range(1): 0 centroid, 1 mpvo, 2 mpvonc; state.range(2): 0 problem,
-// 1 tets.
+// state.range(1): 0 centroid, 1 mpvo, 2 mpvonc, 3 sxmpvo; state.range(2):
+// 0 problem, 1 tets.
 void BM_Sort(benchmark::State& state) {
   const LoadedMesh mesh = shell(int(state.range(0)));
-  const SortMode sort = state.range(1) == 2 ? SortMode::Mpvonc : state.range(1) ? SortMode::Mpvo : SortMode::Centroid;
+  const SortMode sorts[4] = {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo};
+  const SortMode sort = sorts[state.range(1)];
   const SubdivideMode mode = state.range(2) ? SubdivideMode::Tets : SubdivideMode::Problem;
   CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), mode, sort);
   CellFrame frame;
   const Camera camera = shellCamera();
   builder.build(camera, glsl::kColorThickExact, &frame);
   int n = 1;
-  double sortMs = 0;
-  uint64_t cycles = 0;
+  std::vector<double> sortMs;
+  uint64_t cycles = 0, gaps = 0, fragments = 0;
   for (auto _ : state) {
     builder.build(orbitCamera(camera, 2.0 * n++), glsl::kColorThickExact, &frame);
-    sortMs += frame.sortMs;
+    sortMs.push_back(frame.sortMs);
     cycles += frame.cycleBreaks;
+    gaps += frame.gapEdges;
+    fragments += frame.exteriorFragments;
   }
-  state.counters["sort_ms"] = sortMs / double(n - 1);
+  std::sort(sortMs.begin(), sortMs.end());
+  const double frames = double(n - 1);
+  state.counters["sort_ms"] = sortMs[sortMs.size() / 2];
   state.counters["pool_cells"] = double(frame.view.poolCells);
-  state.counters["cycle_breaks"] = double(cycles) / double(n - 1);
+  state.counters["cycle_breaks"] = double(cycles) / frames;
+  state.counters["gap_edges"] = double(gaps) / frames;
+  state.counters["fragments"] = double(fragments) / frames;
 }
 BENCHMARK(BM_Sort)
-    ->ArgsProduct({{1, 3, 7}, {0, 1, 2}, {0}})
-    ->ArgsProduct({{1, 3}, {0, 1, 2}, {1}})
+    ->ArgsProduct({{1, 3, 7}, {0, 1, 2, 3}, {0}})
+    ->ArgsProduct({{1, 3}, {0, 1, 2, 3}, {1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(5);

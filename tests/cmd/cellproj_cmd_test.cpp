@@ -102,6 +102,10 @@ TEST(CellprojBadInput, SceneUnknownKeyAndBadCommandLine) {
   expectBadInput("check " + path, path + ": line 3: key mesh.colour: unknown key");
   expectBadInput("check", "check needs a MESH or SCENE.toml");
   expectBadInput("frobnicate", "unknown command 'frobnicate'");
+  const std::string holes = cellproj::testing::writeTempFile(
+      "holes.toml", "[mesh]\ngenerator = \"box\"\n[mesh.params]\ncells = [2, 2, 2]\nholes = [[0, 0, 0, 9, 1, 1]]\n");
+  expectBadInput("check " + holes,
+                 holes + ": line 5: key mesh.params.holes: hole [0, 0, 0, 9, 1, 1] is not a non-empty block of the 2 x 2 x 2 cells");
 }
 
 }  // namespace
