@@ -20,7 +20,20 @@ namespace cellproj {
 
 namespace {
 
-int renderOnGpu(const Scene& scene, const std::string& output, const std::string& device) {
+// `--compare REF.exr`: the error of the image just made against a reference
+// image of the same size, one line on stdout.
+void printComparison(const std::string& compare, const Image& image) {
+  if (compare.empty()) return;
+  const Image truth = readImage(compare);
+  if (truth.width != image.width || truth.height != image.height)
+    throw InputError(compare, "--compare",
+                     concat("is ", truth.width, "x", truth.height, ", the image is ", image.width, "x", image.height));
+  const ImageErrors e = compareImages(image, truth);
+  std::printf("compare %s: mean %.3e, max %.4f at pixel (%d, %d), %.2f%% of pixels over 1/255\n", compare.c_str(),
+              e.mean, e.max, e.maxX, e.maxY, 100.0 * e.fractionOver);
+}
+
+int renderOnGpu(const Scene& scene, const std::string& output, const std::string& device, const std::string& compare) {
   checkRenderSettings(scene);
   Timer timer;
   // The device first: a --device that matches nothing is bad input, told
@@ -39,6 +52,7 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
   GpuFrameTimings timings;
   const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, &timings);
   writeImage(output, image, scene.background);
+  printComparison(compare, image);
   std::fprintf(stderr,
                "%s: %dx%d, %llu mesh cells, %llu problem cells, %llu pool cells drawn, %llu triangles, frame %.1f ms "
                "(total %.0f ms)\n",
@@ -56,7 +70,7 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
 
 int runRender(const std::vector<std::string>& args) {
   const std::string command = "cellproj render";
-  std::string scenePath, output, truth, device;
+  std::string scenePath, output, truth, device, compare;
   bool reference = false;
   int threads = 0;
   std::vector<std::string> overrides;
@@ -70,6 +84,8 @@ int runRender(const std::vector<std::string>& args) {
       output = value("an output file");
     else if (arg == "--device")
       device = value("a device name");
+    else if (arg == "--compare")
+      compare = value("a reference image (.exr)");
     else if (arg == "--set")
       overrides.push_back(value("key=value"));
     else if (arg == "--threads") {
@@ -95,7 +111,9 @@ int runRender(const std::vector<std::string>& args) {
   const Scene scene = loadScene(scenePath, overrides);
   const std::string extension = output.size() > 4 ? output.substr(output.size() - 4) : "";
   if (extension != ".png" && extension != ".exr") throw InputError(output, "", "output must end in .exr or .png");
-  if (!reference) return renderOnGpu(scene, output, device);
+  if (!compare.empty() && (compare.size() < 4 || compare.substr(compare.size() - 4) != ".exr"))
+    throw InputError(compare, "--compare", "the reference image must be an .exr (linear, premultiplied)");
+  if (!reference) return renderOnGpu(scene, output, device, compare);
   if (truth != "linear" && truth != "trilinear")
     throw InputError(command, "--reference " + truth, "unknown truth (linear or trilinear)");
   Timer timer;
@@ -107,6 +125,7 @@ int runRender(const std::vector<std::string>& args) {
   ReferenceStats stats;
   const Image image = renderSceneReference(scene, sceneMesh.loaded.mesh, truth, options, &stats);
   writeImage(output, image, scene.background);
+  printComparison(compare, image);
   std::fprintf(stderr, "%s: %s reference, %dx%d, %llu segments, %.0f ms (total %.0f ms)\n", output.c_str(), truth.c_str(),
                image.width, image.height, (unsigned long long)stats.segments, stats.milliseconds, timer.elapsedMs());
   if (stats.lostRays) std::fprintf(stderr, "%s: warning: %llu rays lost their walk\n", output.c_str(), (unsigned long long)stats.lostRays);

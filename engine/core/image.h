@@ -2,6 +2,8 @@
 // A = opacity, row 0 at the top (DESIGN.md §5).
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -17,5 +19,37 @@ struct Image {
   glm::vec4& at(int x, int y) { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
   const glm::vec4& at(int x, int y) const { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
 };
+
+// How far image a is from image b (same size): absolute differences over
+// all four channels.
+struct ImageErrors {
+  double mean = 0, max = 0;  // mean and largest absolute channel difference
+  int maxX = 0, maxY = 0;    // the pixel of the largest
+  double fractionOver = 0;   // pixels with any channel off by more than 1/255
+};
+
+inline ImageErrors compareImages(const Image& a, const Image& b) {
+  ImageErrors e;
+  size_t over = 0;
+  for (size_t k = 0; k < a.pixels.size(); ++k) {
+    double pixelMax = 0;
+    for (int c = 0; c < 4; ++c) {
+      const double d = std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c]));
+      e.mean += d;
+      pixelMax = std::max(pixelMax, d);
+    }
+    if (pixelMax > e.max) {
+      e.max = pixelMax;
+      e.maxX = int(k % size_t(a.width));
+      e.maxY = int(k / size_t(a.width));
+    }
+    over += pixelMax > 1.0 / 255.0;
+  }
+  if (!a.pixels.empty()) {
+    e.mean /= double(a.pixels.size() * 4);
+    e.fractionOver = double(over) / double(a.pixels.size());
+  }
+  return e;
+}
 
 }  // namespace cellproj

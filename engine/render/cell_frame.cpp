@@ -434,11 +434,20 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   // orthographic: depth along the view axis. Cells behind the near plane
   // (NaN) sort last and are not drawn.
   frame->sortEdges = frame->cycleBreaks = frame->gapEdges = frame->exteriorFragments = 0;
+  CellFrame::SortParts& parts = frame->sortParts;
+  parts = {};
+  Timer part;
+  auto lap = [&part](double* ms) {
+    *ms = part.elapsedMs();
+    part.restart();
+  };
   if (sort_ != SortMode::Centroid) {
     buildVisibilityGraph();
+    lap(&parts.graph);
     // The centroid order: MPVO's fallback that breaks cycles, MPVONC's
     // order of visits.
     sorter_.sortBackToFront(depths_, &fallback_);
+    lap(&parts.centroid);
     const uint32_t nodes = uint32_t(unsorted_.size());
     MpvoStats stats;
     if (sort_ == SortMode::Sxmpvo) {
@@ -455,6 +464,7 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
       frame->gapEdges = gapStats.gapEdges;
       frame->exteriorFragments = gapStats.fragments;
       mergeGapEdges();
+      lap(&parts.gaps);
       stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, fallback_, &order_);
     } else {
       stats = sort_ == SortMode::Mpvo ? mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, fallback_, &order_)
@@ -462,8 +472,10 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     }
     frame->sortEdges = stats.edges;
     frame->cycleBreaks = stats.cycleBreaks;
+    lap(&parts.order);
   } else {
     sorter_.sortBackToFront(depths_, &order_);
+    lap(&parts.centroid);
   }
   uint64_t skipped = 0;
   frame->cells.clear();
@@ -479,6 +491,7 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   frame->skippedNearPlane = skipped;
   const size_t drawn = frame->cells.size();
   frame->otherCells = other;
+  lap(&parts.gather);
   frame->sortMs = timer.elapsedMs();
   frame->constants.cellCount = uint32_t(drawn);
 }

@@ -55,6 +55,12 @@ struct CellFrame {
   uint64_t gapEdges = 0, exteriorFragments = 0;  // sxmpvo: edges across gaps, exterior (pixel, face) samples
   FrameViewStats view;
   double viewMs = 0, sortMs = 0;
+  // sortMs in parts (ms): the face graph (and sxmpvo's exterior faces), the
+  // centroid radix sort, sxmpvo's scan of the exterior faces and merge, the
+  // graph sort, the gather of the records in order.
+  struct SortParts {
+    double graph = 0, centroid = 0, gaps = 0, order = 0, gather = 0;
+  } sortParts;
 };
 
 class CellFrameBuilder {

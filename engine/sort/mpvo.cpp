@@ -3,6 +3,17 @@
 
 namespace cellproj {
 
+void MpvoSorter::reverseEdges(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges) {
+  // behind_[behindOffsets_[k] ..] are the cells behind k.
+  behindOffsets_.assign(nodes + 1, 0);
+  for (uint32_t target : edges) ++behindOffsets_[target + 1];
+  for (uint32_t k = 0; k < nodes; ++k) behindOffsets_[k + 1] += behindOffsets_[k];
+  behind_.resize(edges.size());
+  cursor_.assign(behindOffsets_.begin(), behindOffsets_.end() - 1);
+  for (uint32_t k = 0; k < nodes; ++k)
+    for (uint32_t e = offsets[k]; e < offsets[k + 1]; ++e) behind_[cursor_[edges[e]]++] = k;
+}
+
 MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets,
                                       std::span<const uint32_t> edges, std::span<const uint32_t> fallback,
                                       std::vector<uint32_t>* order) {
@@ -18,15 +29,34 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
   order->clear();
   order->reserve(nodes);
   size_t head = 0, cursor = 0;
+  bool reversed = false;
+  uint32_t walk = 0;  // stamp of the current walk in walked_
   while (order->size() < nodes) {
     if (head == ready_.size()) {
-      // The first waiting cell of the fallback order; cells before the
-      // cursor are emitted or queued, so it only moves forward.
+      // Every waiting cell waits on another: the graph holds a cycle. From
+      // the first waiting cell of the fallback order (cells before the
+      // cursor are emitted or queued, so it only moves forward), follow
+      // the cells it waits on, back to front, until the walk meets itself:
+      // that cell lies on a cycle, and is emitted.
       while (cursor < fallback.size() && (emitted_[fallback[cursor]] || indegree_[fallback[cursor]] == 0)) ++cursor;
       if (cursor == fallback.size()) break;  // cannot happen: some cell waits
-      const uint32_t best = fallback[cursor];
-      indegree_[best] = 0;
-      ready_.push_back(best);
+      if (!reversed) {
+        reverseEdges(nodes, offsets, edges);
+        walked_.assign(nodes, 0);
+        reversed = true;
+      }
+      ++walk;
+      uint32_t node = fallback[cursor];
+      while (walked_[node] != walk) {
+        walked_[node] = walk;
+        // A waiting cell has a cell behind it not yet emitted (its
+        // count only falls as those are emitted).
+        uint32_t e = behindOffsets_[node];
+        while (emitted_[behind_[e]]) ++e;
+        node = behind_[e];
+      }
+      indegree_[node] = 0;
+      ready_.push_back(node);
       ++stats.cycleBreaks;
     }
     const uint32_t node = ready_[head++];
@@ -47,14 +77,7 @@ MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> of
                                     std::vector<uint32_t>* order) {
   MpvoStats stats;
   stats.edges = edges.size();
-  // Reverse the edges: behind_[behindOffsets_[k] ..] are the cells behind k.
-  behindOffsets_.assign(nodes + 1, 0);
-  for (uint32_t target : edges) ++behindOffsets_[target + 1];
-  for (uint32_t k = 0; k < nodes; ++k) behindOffsets_[k + 1] += behindOffsets_[k];
-  behind_.resize(edges.size());
-  cursor_.assign(behindOffsets_.begin(), behindOffsets_.end() - 1);
-  for (uint32_t k = 0; k < nodes; ++k)
-    for (uint32_t e = offsets[k]; e < offsets[k + 1]; ++e) behind_[cursor_[edges[e]]++] = k;
+  reverseEdges(nodes, offsets, edges);
   // 0 unvisited, 1 open (on the stack), 2 emitted.
   emitted_.assign(nodes, 0);
   order->clear();

@@ -8,11 +8,14 @@
 // convex; a non-convex exterior can need edges across gaps that no face
 // carries (SXMPVO, a later issue).
 //
-// Cycles (three cells each partly behind the next) stop the emission: the
-// waiting cell that comes first in a given fallback order (the centroid
-// order, farthest first) is emitted anyway, and the cycle is counted. Never
-// an endless loop: every break emits a cell, and a cursor walks the
-// fallback order once in all.
+// Cycles (three cells each partly behind the next) stop the emission. From
+// the waiting cell that comes first in a given fallback order (the centroid
+// order, farthest first) the sort walks back along the cells it waits on
+// until the walk meets itself, and emits that cell, which lies on a cycle:
+// one break per cycle met, not one per cell waiting downstream of it. The
+// break is counted. Never an endless loop: every break emits a cell, a walk
+// visits each cell at most once, and a cursor walks the fallback order
+// once in all.
 #pragma once
 
 #include <cstdint>
@@ -49,7 +52,10 @@ class MpvoSorter {
                           std::vector<uint32_t>* order);
 
  private:
-  std::vector<uint32_t> indegree_, ready_;
+  // The reversed graph (who is behind whom): behindOffsets_, behind_.
+  void reverseEdges(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges);
+
+  std::vector<uint32_t> indegree_, ready_, walked_;
   std::vector<uint8_t> emitted_;
   // mpvonc: the reversed graph (who is behind whom) and the DFS stack.
   std::vector<uint32_t> behindOffsets_, behind_, stack_, cursor_;

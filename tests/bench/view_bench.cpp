@@ -92,18 +92,31 @@ void BM_Sort(benchmark::State& state) {
   const Camera camera = shellCamera();
   builder.build(camera, glsl::kColorThickExact, &frame);
   int n = 1;
-  std::vector<double> sortMs;
+  std::vector<double> sortMs, graph, centroid, gapMs, order, gather;
   uint64_t cycles = 0, gaps = 0, fragments = 0;
   for (auto _ : state) {
     builder.build(orbitCamera(camera, 2.0 * n++), glsl::kColorThickExact, &frame);
     sortMs.push_back(frame.sortMs);
+    graph.push_back(frame.sortParts.graph);
+    centroid.push_back(frame.sortParts.centroid);
+    gapMs.push_back(frame.sortParts.gaps);
+    order.push_back(frame.sortParts.order);
+    gather.push_back(frame.sortParts.gather);
     cycles += frame.cycleBreaks;
     gaps += frame.gapEdges;
     fragments += frame.exteriorFragments;
   }
-  std::sort(sortMs.begin(), sortMs.end());
+  auto median = [](std::vector<double> v) {
+    std::sort(v.begin(), v.end());
+    return v[v.size() / 2];
+  };
   const double frames = double(n - 1);
-  state.counters["sort_ms"] = sortMs[sortMs.size() / 2];
+  state.counters["sort_ms"] = median(sortMs);
+  state.counters["graph_ms"] = median(graph);
+  state.counters["centroid_ms"] = median(centroid);
+  state.counters["gaps_ms"] = median(gapMs);
+  state.counters["order_ms"] = median(order);
+  state.counters["gather_ms"] = median(gather);
   state.counters["pool_cells"] = double(frame.view.poolCells);
   state.counters["cycle_breaks"] = double(cycles) / frames;
   state.counters["gap_edges"] = double(gaps) / frames;

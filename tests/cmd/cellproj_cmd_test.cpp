@@ -142,6 +142,16 @@ height = 16
     EXPECT_NEAR(p.a, 1 - std::exp(-2.0), 1e-6);
     EXPECT_NEAR(p.r, p.a, 1e-6);  // white, premultiplied
   }
+  // The GPU's image against it (--compare): exact here (constant optics,
+  // axis-aligned orthographic view), within float rounding.
+  r = run("render " + scene + " -o " + ::testing::TempDir() + "cellproj_render_box_gpu.exr --compare " + out);
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const size_t at = r.out.find("compare " + out + ": mean ");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_LT(std::stod(r.out.substr(at + out.size() + 15)), 1e-6) << r.out;
+  EXPECT_NE(r.out.find("0.00% of pixels over 1/255"), std::string::npos) << r.out;
+  expectBadInput("render " + scene + " -o /tmp/x.png --compare /tmp/x.png",
+                 "/tmp/x.png: --compare: the reference image must be an .exr (linear, premultiplied)");
 }
 
 TEST(CellprojRender, DefaultSceneSmall) {

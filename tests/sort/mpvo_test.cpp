@@ -51,6 +51,22 @@ TEST(Mpvo, ACycleIsBrokenAtTheFallbackOrdersFirstWaitingCellAndCounted) {
   EXPECT_EQ(sorted, (std::vector<uint32_t>{0, 1, 2, 3}));
 }
 
+TEST(Mpvo, ACycleIsBrokenOnTheCycleNotDownstreamOfIt) {
+  // 0 -> 1 -> 2 -> 0 and a chain 2 -> 3 -> 4 -> 5 waiting on it, the
+  // chain farthest in the fallback order. Emitting the first waiting cell
+  // (5) would break the order three times before reaching the cycle; the
+  // walk back from 5 finds the cycle and breaks it once, and the chain
+  // keeps its order.
+  MpvoStats stats;
+  const std::vector<uint32_t> order =
+      sortGraph(6, {{1}, {2}, {0, 3}, {4}, {5}, {}}, {5, 4, 3, 0, 1, 2}, &stats);
+  ASSERT_EQ(order.size(), 6u);
+  EXPECT_EQ(stats.cycleBreaks, 1u);
+  EXPECT_LT(position(order, 2), position(order, 3));
+  EXPECT_LT(position(order, 3), position(order, 4));
+  EXPECT_LT(position(order, 4), position(order, 5));
+}
+
 TEST(Mpvonc, DepthFirstPutsEveryCellAfterThoseBehindIt) {
   // Two separate chains (no face between them): 0 -> 1 and 2 -> 3. The
   // visits start at the exterior cells in the fallback order (3, 1 are

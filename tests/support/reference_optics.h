@@ -66,27 +66,7 @@ inline Image linearReferenceImage(const Mesh& mesh, const std::vector<double>& s
   return LinearReference(mesh, scalar).render(camera, transferIntegral(transfer), {}, nullptr);
 }
 
-struct ImageErrors {
-  double mean = 0, max = 0;  // absolute, over all four channels
-  double fractionOver = 0;   // pixels with any channel off by more than 1/255
-};
-
-inline ImageErrors compareImages(const Image& a, const Image& b) {
-  ImageErrors e;
-  size_t over = 0;
-  for (size_t k = 0; k < a.pixels.size(); ++k) {
-    double pixelMax = 0;
-    for (int c = 0; c < 4; ++c) {
-      const double d = std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c]));
-      e.mean += d;
-      pixelMax = std::max(pixelMax, d);
-    }
-    e.max = std::max(e.max, pixelMax);
-    over += pixelMax > 1.0 / 255.0;
-  }
-  e.mean /= double(a.pixels.size() * 4);
-  e.fractionOver = double(over) / double(a.pixels.size());
-  return e;
-}
+using cellproj::compareImages;
+using cellproj::ImageErrors;
 
 }  // namespace cellproj::testing
