@@ -110,6 +110,7 @@ void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool 
   }
   record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
   unsorted_.push_back(record);
+  tetBackBits_.push_back(0);
   depths_.push_back(behind ? std::nanf("") : ortho ? centroid.z : glm::dot(centroid, centroid));
 }
 
@@ -119,7 +120,7 @@ void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera
   // there, whatever the filter does.
   const ZooType& zt = zoo(CellType::Tetra);
   const Vec3 direction = camera.lookAt - camera.eye;
-  uint32_t bits = 0;
+  uint32_t bits = 0, back = 0;
   for (int f = 0; f < 4; ++f) {
     const auto& v = zt.faces[f].vertices;
     const Vec3 &a = mesh_.points[ids[v[0]]], &b = mesh_.points[ids[v[1]]], &c = mesh_.points[ids[v[2]]];
@@ -129,12 +130,14 @@ void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera
                                    : plane.sideOfEye(camera.eye, b, c, &fallback);
     *exact += fallback;
     bits |= uint32_t(side == Side::Positive) << f;
+    back |= uint32_t(side == Side::Negative) << f;
   }
   glsl::CellRecord record;
   record.pointsLow = glsl::uvec4(ids[0], ids[1], ids[2], ids[3]);
   record.pointsHigh = glsl::uvec4(0u);
   record.info = glsl::uvec4(4u, 0u, 0u, bits);
   unsorted_.push_back(record);
+  tetBackBits_.push_back(uint8_t(back));
   depths_.push_back(0.0f);  // set by build(), which has the camera-space points
 }
 
@@ -267,9 +270,10 @@ void CellFrameBuilder::addExteriorFaces(uint32_t cell, int f, uint32_t node) {
   }
 }
 
-void CellFrameBuilder::buildVisibilityGraph() {
-  // Edges are added from the cell behind: a face it sees as front-facing
-  // (Positive arrow; on the plane gives no edge from either side).
+void CellFrameBuilder::buildVisibilityGraph(Side toward) {
+  // Positive: edges from the cell behind, across a face it sees as
+  // front-facing; Negative: from the cell in front, across its back faces.
+  // On the plane gives no edge from either side.
   edgeOffsets_.resize(unsorted_.size() + 1);
   edges_.clear();
   exterior_.assign(unsorted_.size(), 0);
@@ -289,18 +293,18 @@ void CellFrameBuilder::buildVisibilityGraph() {
       exterior_[r] |= neighbour == kNoCell;
       if (collect && neighbour == kNoCell) addExteriorFaces(cell, f, r);
       if (zt.faces[f].vertexCount == 3) {
-        if (view_.arrow(cell, f, 0) == Side::Positive) addEdge(across(cell, f, 0));
+        if (view_.arrow(cell, f, 0) == toward) addEdge(across(cell, f, 0));
         continue;
       }
       const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
       if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
         // Two whole cells: one edge, only when both halves agree (a fold
         // seen from both sides orders nothing).
-        if (first == Side::Positive && second == Side::Positive) edges_.push_back(wholeIndex_[neighbour]);
+        if (first == toward && second == toward) edges_.push_back(wholeIndex_[neighbour]);
         continue;
       }
-      if (first == Side::Positive) addEdge(across(cell, f, 0));
-      if (second == Side::Positive) addEdge(across(cell, f, 1));
+      if (first == toward) addEdge(across(cell, f, 0));
+      if (second == toward) addEdge(across(cell, f, 1));
     }
     ++r;
   }
@@ -311,19 +315,19 @@ void CellFrameBuilder::buildVisibilityGraph() {
     const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
     for (int t = 0; t < block.tetCount; ++t) {
       edgeOffsets_[r] = uint32_t(edges_.size());
-      const uint32_t bits = unsorted_[r].info.w;
+      const uint32_t front = unsorted_[r].info.w, back = tetBackBits_[r];
+      const uint32_t bits = toward == Side::Positive ? front : back;
       for (int f = 0; f < 4; ++f) {
         const int8_t link = links.tetFace[t][f];
         // Inside the block, or on the parent's local face g, half h.
         const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
         if (link < 0 && topology_.neighbour(cell, g) == kNoCell) {
           exterior_[r] = 1;
-          if (collect) {
-            // Tetrahedron arrows carry no on-plane answer: such a face has
-            // no area on the screen, and the gap builder leaves it out.
+          // On the plane: no area on the screen, no face.
+          if (collect && (((front | back) >> f) & 1u)) {
             const auto& v = zoo(CellType::Tetra).faces[f].vertices;
             const std::array<uint32_t, 4>& tet = block.tets[t];
-            exteriorFaces_.push_back({{tet[v[0]], tet[v[1]], tet[v[2]]}, r, (bits >> f) & 1u});
+            exteriorFaces_.push_back({{tet[v[0]], tet[v[1]], tet[v[2]]}, r, (front >> f) & 1u});
           }
         }
         if (!((bits >> f) & 1u)) continue;
@@ -372,6 +376,7 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   const PoolUpdate update = pool_.update(wanted_);
 
   unsorted_.clear();
+  tetBackBits_.clear();
   depths_.clear();
   const std::vector<uint8_t>& subdivided = pool_.subdivided();
   wholeIndex_.resize(cellCount);
@@ -442,7 +447,7 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     part.restart();
   };
   if (sort_ != SortMode::Centroid) {
-    buildVisibilityGraph();
+    buildVisibilityGraph(sort_ == SortMode::Mpvonc ? Side::Negative : Side::Positive);
     lap(&parts.graph);
     // The centroid order: MPVO's fallback that breaks cycles, MPVONC's
     // order of visits.

@@ -79,9 +79,11 @@ class CellFrameBuilder {
   void addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho);
   void addTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint64_t* exact);
   // The visibility graph over this frame's renderables (edgeOffsets_,
-  // edges_): from each renderable to the neighbours in front of it across
-  // its front faces.
-  void buildVisibilityGraph();
+  // edges_): from each renderable to its neighbours across the faces whose
+  // arrow is `toward`: Positive, the neighbours in front of it (MPVO's
+  // edges); Negative, those behind it (MPVONC's relation, the same edges
+  // reversed, made without reversing).
+  void buildVisibilityGraph(Side toward);
   // sxmpvo: the exterior triangles of whole cell `cell` (renderable node)
   // on its local face f, each half of a quadrilateral with its own arrow.
   void addExteriorFaces(uint32_t cell, int f, uint32_t node);
@@ -105,6 +107,7 @@ class CellFrameBuilder {
   // Per renderable of this frame, before sorting: the record and the depth.
   std::vector<glsl::CellRecord> unsorted_;
   std::vector<float> depths_;
+  std::vector<uint8_t> tetBackBits_;  // per renderable: a tetrahedron's faces with Negative arrows
   std::vector<uint32_t> order_;
   CentroidSorter sorter_;
   // mpvo: renderable of each whole cell (UINT32_MAX when subdivided), of

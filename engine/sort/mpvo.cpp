@@ -72,12 +72,12 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
   return stats;
 }
 
-MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
-                                    std::span<const uint32_t> fallback, std::span<const uint8_t> exterior,
-                                    std::vector<uint32_t>* order) {
+MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> behindOffsets,
+                                    std::span<const uint32_t> behind, std::span<const uint32_t> fallback,
+                                    std::span<const uint8_t> exterior, std::vector<uint32_t>* order) {
   MpvoStats stats;
-  stats.edges = edges.size();
-  reverseEdges(nodes, offsets, edges);
+  stats.edges = behind.size();
+  cursor_.resize(nodes);
   // 0 unvisited, 1 open (on the stack), 2 emitted.
   emitted_.assign(nodes, 0);
   order->clear();
@@ -87,16 +87,16 @@ MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> of
     if (emitted_[root]) return;
     emitted_[root] = 1;
     stack_.push_back(root);
-    cursor_[root] = behindOffsets_[root];
+    cursor_[root] = behindOffsets[root];
     while (!stack_.empty()) {
       const uint32_t node = stack_.back();
-      if (cursor_[node] < behindOffsets_[node + 1]) {
-        const uint32_t next = behind_[cursor_[node]++];
+      if (cursor_[node] < behindOffsets[node + 1]) {
+        const uint32_t next = behind[cursor_[node]++];
         if (emitted_[next] == 1) {
           ++stats.cycleBreaks;
         } else if (emitted_[next] == 0) {
           emitted_[next] = 1;
-          cursor_[next] = behindOffsets_[next];
+          cursor_[next] = behindOffsets[next];
           stack_.push_back(next);
         }
         continue;

@@ -46,8 +46,10 @@ class MpvoSorter {
   // left in that order. Where no face connects two parts of a non-convex
   // mesh the centroid order of the visits decides between them
   // (approximate). A cell met again while its own visit is open closes a
-  // cycle: counted, and not followed.
-  MpvoStats sortNonConvex(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
+  // cycle: counted, and not followed. The graph is given as the behind
+  // relation itself: behind[behindOffsets[k] .. behindOffsets[k+1]) are the
+  // cells behind k (the reversed edges of sortBackToFront's graph).
+  MpvoStats sortNonConvex(uint32_t nodes, std::span<const uint32_t> behindOffsets, std::span<const uint32_t> behind,
                           std::span<const uint32_t> fallback, std::span<const uint8_t> exterior,
                           std::vector<uint32_t>* order);
 

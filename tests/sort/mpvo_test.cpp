@@ -70,8 +70,9 @@ TEST(Mpvo, ACycleIsBrokenOnTheCycleNotDownstreamOfIt) {
 TEST(Mpvonc, DepthFirstPutsEveryCellAfterThoseBehindIt) {
   // Two separate chains (no face between them): 0 -> 1 and 2 -> 3. The
   // visits start at the exterior cells in the fallback order (3, 1 are
-  // exterior; fallback farthest first 2, 0, 3, 1).
-  std::vector<uint32_t> offsets{0, 1, 1, 2, 2}, edges{1, 3};
+  // exterior; fallback farthest first 2, 0, 3, 1). Given as the behind
+  // relation: 0 is behind 1, 2 behind 3.
+  std::vector<uint32_t> offsets{0, 0, 1, 1, 2}, edges{0, 2};
   const std::vector<uint32_t> fallback{2, 0, 3, 1};
   const std::vector<uint8_t> exterior{0, 1, 0, 1};
   MpvoSorter sorter;
@@ -80,7 +81,7 @@ TEST(Mpvonc, DepthFirstPutsEveryCellAfterThoseBehindIt) {
   EXPECT_EQ(order, (std::vector<uint32_t>{2, 3, 0, 1}));
   EXPECT_EQ(stats.cycleBreaks, 0u);
   // A cycle 0 -> 1 -> 2 -> 0 is closed once and every cell still comes out.
-  std::vector<uint32_t> cycleOffsets{0, 1, 2, 3}, cycleEdges{1, 2, 0};
+  std::vector<uint32_t> cycleOffsets{0, 1, 2, 3}, cycleEdges{2, 0, 1};
   const MpvoStats cyc = sorter.sortNonConvex(3, cycleOffsets, cycleEdges, std::vector<uint32_t>{0, 1, 2},
                                              std::vector<uint8_t>{1, 1, 1}, &order);
   EXPECT_EQ(cyc.cycleBreaks, 1u);
