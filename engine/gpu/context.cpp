@@ -246,6 +246,9 @@ Context::Context(const ContextOptions& options) {
     createDevice();
     pinVulkanLibrariesForLeakReports();
   } catch (...) {
+    // Also when no device is chosen (bad input): the loader has the
+    // drivers loaded by now and unloads them in destroy().
+    pinVulkanLibrariesForLeakReports();
     destroy();
     throw;
   }
