@@ -83,6 +83,7 @@ int runBench(const std::vector<std::string>& args) {
   }
 
   std::vector<double> view, sort, upload, gpuMs, total, floorMs, countMs, scanMs, writeMs, rasterMs;
+  std::vector<double> sortGraph, sortCentroid, sortGaps, sortOrder, sortGather;
   GpuFrameStats stats;
   // One frame to warm up (pipelines, buffer growth), not counted; its view
   // statistics are the scene camera's.
@@ -97,6 +98,11 @@ int runBench(const std::vector<std::string>& args) {
     renderer.renderFloor(false, &f);
     view.push_back(t.view);
     sort.push_back(t.sort);
+    sortGraph.push_back(t.sortParts.graph);
+    sortCentroid.push_back(t.sortParts.centroid);
+    sortGaps.push_back(t.sortParts.gaps);
+    sortOrder.push_back(t.sortParts.order);
+    sortGather.push_back(t.sortParts.gather);
     upload.push_back(t.upload);
     gpuMs.push_back(t.gpu);
     total.push_back(t.total);
@@ -125,6 +131,8 @@ int runBench(const std::vector<std::string>& args) {
                 "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", "
                 "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f, "
                 "\"pipelined\": %.3f}, "
+                "\"sort_parts_ms\": {\"graph\": %.3f, \"centroid\": %.3f, \"gaps\": %.3f, \"order\": %.3f, "
+                "\"gather\": %.3f}, "
                 "\"shader_ms\": {\"count\": %.3f, \"scan\": %.3f, \"write\": %.3f, \"raster\": %.3f}, "
                 "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_faces\": %llu, "
                 "\"problem_cells\": %llu, \"always_subdivided\": %llu, \"subdivided_cells\": %llu, "
@@ -135,7 +143,8 @@ int runBench(const std::vector<std::string>& args) {
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
                 scene.subdivide.c_str(), scene.sort.c_str(), scene.color.c_str(), median(view), median(sort),
-                median(upload), median(gpuMs), totalMedian, median(periods), median(countMs), median(scanMs), median(writeMs),
+                median(upload), median(gpuMs), totalMedian, median(periods), median(sortGraph), median(sortCentroid),
+                median(sortGaps), median(sortOrder), median(sortGather), median(countMs), median(scanMs), median(writeMs),
                 median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,
                 (unsigned long long)sceneMesh.loaded.mesh.cellCount(), (unsigned long long)home.problemFaces,
                 (unsigned long long)home.problemCells, (unsigned long long)home.alwaysSubdivided,

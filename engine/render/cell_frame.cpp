@@ -449,11 +449,15 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   if (sort_ != SortMode::Centroid) {
     buildVisibilityGraph(sort_ == SortMode::Mpvonc ? Side::Negative : Side::Positive);
     lap(&parts.graph);
-    // The centroid order: MPVO's fallback that breaks cycles, MPVONC's
-    // order of visits.
-    sorter_.sortBackToFront(depths_, &fallback_);
-    lap(&parts.centroid);
     const uint32_t nodes = uint32_t(unsorted_.size());
+    // MPVO's fallback that breaks cycles: the centroid order, made only
+    // when a cycle needs it.
+    const FallbackOrder fallback = [&]() {
+      Timer centroid;
+      sorter_.sortBackToFront(depths_, &fallback_);
+      parts.centroid = centroid.elapsedMs();
+      return std::span<const uint32_t>(fallback_);
+    };
     MpvoStats stats;
     if (sort_ == SortMode::Sxmpvo) {
       GapSampling sampling;
@@ -470,14 +474,28 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
       frame->exteriorFragments = gapStats.fragments;
       mergeGapEdges();
       lap(&parts.gaps);
-      stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, fallback_, &order_);
+      stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, fallback, &order_);
+    } else if (sort_ == SortMode::Mpvo) {
+      stats = mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, fallback, &order_);
     } else {
-      stats = sort_ == SortMode::Mpvo ? mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, fallback_, &order_)
-                                      : mpvo_.sortNonConvex(nodes, edgeOffsets_, edges_, fallback_, exterior_, &order_);
+      // MPVONC's visits: the exterior cells in centroid order (the only
+      // cells sorted), then the rest as they come.
+      exteriorNodes_.clear();
+      exteriorDepths_.clear();
+      for (uint32_t r = 0; r < nodes; ++r)
+        if (exterior_[r]) {
+          exteriorNodes_.push_back(r);
+          exteriorDepths_.push_back(depths_[r]);
+        }
+      sorter_.sortBackToFront(exteriorDepths_, &fallback_);
+      for (uint32_t& k : fallback_) k = exteriorNodes_[k];
+      lap(&parts.centroid);
+      stats = mpvo_.sortNonConvex(nodes, edgeOffsets_, edges_, fallback_, &order_);
     }
     frame->sortEdges = stats.edges;
     frame->cycleBreaks = stats.cycleBreaks;
     lap(&parts.order);
+    if (sort_ != SortMode::Mpvonc) parts.order -= parts.centroid;  // made inside the emission
   } else {
     sorter_.sortBackToFront(depths_, &order_);
     lap(&parts.centroid);

@@ -115,6 +115,8 @@ class CellFrameBuilder {
   std::vector<uint32_t> wholeIndex_, blockFirst_;
   std::vector<uint32_t> edgeOffsets_, edges_, fallback_;
   std::vector<uint8_t> exterior_;  // per renderable: it has an exterior face
+  std::vector<uint32_t> exteriorNodes_;  // mpvonc: the exterior renderables, their depths
+  std::vector<float> exteriorDepths_;
   MpvoSorter mpvo_;
   // sxmpvo
   std::vector<ExteriorFace> exteriorFaces_;

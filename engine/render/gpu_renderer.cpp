@@ -70,6 +70,7 @@ struct FrameSlot {
   FrameViewStats view;
   uint64_t skippedNearPlane = 0, sortEdges = 0, cycleBreaks = 0, gapEdges = 0, exteriorFragments = 0;
   double viewMs = 0, sortMs = 0, uploadMs = 0;
+  CellFrame::SortParts sortParts;
   Timer started;    // build start
   Timer submitted;  // submission
 
@@ -323,6 +324,7 @@ struct GpuRenderer::Impl {
     slot.exteriorFragments = frame.exteriorFragments;
     slot.viewMs = frame.viewMs;
     slot.sortMs = frame.sortMs;
+    slot.sortParts = frame.sortParts;
     fitRecords(slot, slot.cellCount);
     slot.cpuTotal = layoutTetra(slot.tetraOnly);
     if (slot.tetraOnly) growTo(slot.cpuTotal);
@@ -374,6 +376,7 @@ struct GpuRenderer::Impl {
     if (timings) {
       timings->view = slot.viewMs;
       timings->sort = slot.sortMs;
+      timings->sortParts = slot.sortParts;
       timings->upload = slot.uploadMs;
       timings->gpu = gpuMs;
       timings->total = slot.started.elapsedMs();

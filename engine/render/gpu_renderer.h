@@ -40,6 +40,7 @@ struct GpuFrameStats {
 struct GpuFrameTimings {
   double view = 0, sort = 0, upload = 0, gpu = 0, total = 0;
   double count = 0, scan = 0, write = 0, raster = 0;
+  CellFrame::SortParts sortParts;  // sort in parts (CellFrame)
 };
 
 class GpuRenderer {

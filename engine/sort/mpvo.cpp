@@ -15,12 +15,14 @@ void MpvoSorter::reverseEdges(uint32_t nodes, std::span<const uint32_t> offsets,
 }
 
 MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets,
-                                      std::span<const uint32_t> edges, std::span<const uint32_t> fallback,
+                                      std::span<const uint32_t> edges, const FallbackOrder& makeFallback,
                                       std::vector<uint32_t>* order) {
   MpvoStats stats;
   stats.edges = edges.size();
+  // indegree_: edges from cells not yet emitted. It reaches 0 once, when
+  // the cell is queued (or is forced to 0 by a cycle break), so a cell is
+  // queued once; with the queue empty, 0 means emitted.
   indegree_.assign(nodes, 0);
-  emitted_.assign(nodes, 0);
   for (uint32_t target : edges) ++indegree_[target];
   ready_.clear();
   ready_.reserve(nodes);
@@ -29,30 +31,31 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
   order->clear();
   order->reserve(nodes);
   size_t head = 0, cursor = 0;
-  bool reversed = false;
+  std::span<const uint32_t> fallback;
+  bool stalled = false;
   uint32_t walk = 0;  // stamp of the current walk in walked_
   while (order->size() < nodes) {
     if (head == ready_.size()) {
       // Every waiting cell waits on another: the graph holds a cycle. From
       // the first waiting cell of the fallback order (cells before the
-      // cursor are emitted or queued, so it only moves forward), follow
-      // the cells it waits on, back to front, until the walk meets itself:
-      // that cell lies on a cycle, and is emitted.
-      while (cursor < fallback.size() && (emitted_[fallback[cursor]] || indegree_[fallback[cursor]] == 0)) ++cursor;
-      if (cursor == fallback.size()) break;  // cannot happen: some cell waits
-      if (!reversed) {
+      // cursor are emitted, so it only moves forward), follow the cells it
+      // waits on, back to front, until the walk meets itself: that cell
+      // lies on a cycle, and is emitted.
+      if (!stalled) {
+        fallback = makeFallback();
         reverseEdges(nodes, offsets, edges);
         walked_.assign(nodes, 0);
-        reversed = true;
+        stalled = true;
       }
+      while (cursor < fallback.size() && indegree_[fallback[cursor]] == 0) ++cursor;
+      if (cursor == fallback.size()) break;  // cannot happen: some cell waits
       ++walk;
       uint32_t node = fallback[cursor];
       while (walked_[node] != walk) {
         walked_[node] = walk;
-        // A waiting cell has a cell behind it not yet emitted (its
-        // count only falls as those are emitted).
+        // A waiting cell has a cell behind it not yet emitted.
         uint32_t e = behindOffsets_[node];
-        while (emitted_[behind_[e]]) ++e;
+        while (indegree_[behind_[e]] == 0) ++e;
         node = behind_[e];
       }
       indegree_[node] = 0;
@@ -60,21 +63,18 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
       ++stats.cycleBreaks;
     }
     const uint32_t node = ready_[head++];
-    if (emitted_[node]) continue;
-    emitted_[node] = 1;
     order->push_back(node);
     for (uint32_t e = offsets[node]; e < offsets[node + 1]; ++e) {
       const uint32_t next = edges[e];
-      if (emitted_[next] || indegree_[next] == 0) continue;
-      if (--indegree_[next] == 0) ready_.push_back(next);
+      if (indegree_[next] != 0 && --indegree_[next] == 0) ready_.push_back(next);
     }
   }
   return stats;
 }
 
 MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> behindOffsets,
-                                    std::span<const uint32_t> behind, std::span<const uint32_t> fallback,
-                                    std::span<const uint8_t> exterior, std::vector<uint32_t>* order) {
+                                    std::span<const uint32_t> behind, std::span<const uint32_t> roots,
+                                    std::vector<uint32_t>* order) {
   MpvoStats stats;
   stats.edges = behind.size();
   cursor_.resize(nodes);
@@ -106,9 +106,8 @@ MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> be
       order->push_back(node);
     }
   };
-  for (uint32_t node : fallback)
-    if (exterior[node]) visit(node);
-  for (uint32_t node : fallback) visit(node);
+  for (uint32_t node : roots) visit(node);
+  for (uint32_t node = 0; node < nodes; ++node) visit(node);
   return stats;
 }
 

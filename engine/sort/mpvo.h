@@ -19,6 +19,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -29,29 +30,32 @@ struct MpvoStats {
   uint64_t cycleBreaks = 0;  // cells emitted while others still waited on them
 };
 
+// Every node once, the order cycle breaks follow (farthest first); asked
+// for only when the graph holds a cycle, so that an acyclic graph costs no
+// centroid sort.
+using FallbackOrder = std::function<std::span<const uint32_t>()>;
+
 // Reusable buffers: allocates nothing once they have grown.
 class MpvoSorter {
  public:
   // nodes cells; out-edges of node k at edges[offsets[k] .. offsets[k+1])
-  // (node indices in front of k); fallback: every node once, the order
-  // cycle breaks follow (farthest first). order receives every node once,
-  // back to front.
+  // (node indices in front of k). order receives every node once, back to
+  // front.
   MpvoStats sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
-                            std::span<const uint32_t> fallback, std::vector<uint32_t>* order);
+                            const FallbackOrder& fallback, std::vector<uint32_t>* order);
 
   // `sort = mpvonc` (Williams 1992, the non-convex variant): depth-first
   // over the "behind" relation, so a cell is emitted after every cell
-  // behind it; the visits start at the exterior cells (exterior[k] != 0),
-  // farthest first in the fallback (centroid) order, then at whatever is
-  // left in that order. Where no face connects two parts of a non-convex
+  // behind it; the visits start at `roots` (the exterior cells, farthest
+  // first in centroid order), then at whatever is left, in index order
+  // (rare: following front faces from any cell reaches the exterior). Where no face connects two parts of a non-convex
   // mesh the centroid order of the visits decides between them
   // (approximate). A cell met again while its own visit is open closes a
   // cycle: counted, and not followed. The graph is given as the behind
   // relation itself: behind[behindOffsets[k] .. behindOffsets[k+1]) are the
   // cells behind k (the reversed edges of sortBackToFront's graph).
   MpvoStats sortNonConvex(uint32_t nodes, std::span<const uint32_t> behindOffsets, std::span<const uint32_t> behind,
-                          std::span<const uint32_t> fallback, std::span<const uint8_t> exterior,
-                          std::vector<uint32_t>* order);
+                          std::span<const uint32_t> roots, std::vector<uint32_t>* order);
 
  private:
   // The reversed graph (who is behind whom): behindOffsets_, behind_.

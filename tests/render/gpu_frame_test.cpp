@@ -161,7 +161,9 @@ TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
       float alpha = 0;
       for (const glm::vec4& p : image.pixels) alpha = std::max(alpha, p.a);
       EXPECT_GT(alpha, 0.05f) << path << " sort " << int(sort);
-      if (sort == SortMode::Sxmpvo && path.stem() == "three_sticks") EXPECT_GE(stats.cycleBreaks, 1u);
+      if (sort == SortMode::Sxmpvo && path.stem() == "three_sticks") {
+        EXPECT_GE(stats.cycleBreaks, 1u);
+      }
     }
   }
 }

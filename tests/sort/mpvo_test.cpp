@@ -17,7 +17,8 @@ std::vector<uint32_t> sortGraph(uint32_t nodes, const std::vector<std::vector<ui
   }
   MpvoSorter sorter;
   std::vector<uint32_t> order;
-  *stats = sorter.sortBackToFront(nodes, offsets, edges, fallback, &order);
+  *stats = sorter.sortBackToFront(
+      nodes, offsets, edges, [&] { return std::span<const uint32_t>(fallback); }, &order);
   return order;
 }
 
@@ -34,6 +35,23 @@ TEST(Mpvo, EveryEdgeGoesBackToFront) {
   EXPECT_EQ(order.back(), 3u);
   EXPECT_EQ(stats.cycleBreaks, 0u);
   EXPECT_EQ(stats.edges, 4u);
+}
+
+TEST(Mpvo, AnAcyclicGraphNeverAsksForTheFallbackOrder) {
+  std::vector<uint32_t> offsets{0, 2, 3, 4, 4}, edges{1, 2, 3, 3};
+  MpvoSorter sorter;
+  std::vector<uint32_t> order;
+  int asked = 0;
+  const std::vector<uint32_t> fallback{0, 1, 2, 3};
+  sorter.sortBackToFront(
+      4, offsets, edges,
+      [&] {
+        ++asked;
+        return std::span<const uint32_t>(fallback);
+      },
+      &order);
+  EXPECT_EQ(asked, 0);
+  EXPECT_EQ(order.size(), 4u);
 }
 
 TEST(Mpvo, ACycleIsBrokenAtTheFallbackOrdersFirstWaitingCellAndCounted) {
@@ -69,21 +87,18 @@ TEST(Mpvo, ACycleIsBrokenOnTheCycleNotDownstreamOfIt) {
 
 TEST(Mpvonc, DepthFirstPutsEveryCellAfterThoseBehindIt) {
   // Two separate chains (no face between them): 0 -> 1 and 2 -> 3. The
-  // visits start at the exterior cells in the fallback order (3, 1 are
-  // exterior; fallback farthest first 2, 0, 3, 1). Given as the behind
-  // relation: 0 is behind 1, 2 behind 3.
+  // visits start at the exterior cells, farthest first: 3, then 1. Given
+  // as the behind relation: 0 is behind 1, 2 behind 3.
   std::vector<uint32_t> offsets{0, 0, 1, 1, 2}, edges{0, 2};
-  const std::vector<uint32_t> fallback{2, 0, 3, 1};
-  const std::vector<uint8_t> exterior{0, 1, 0, 1};
+  const std::vector<uint32_t> roots{3, 1};
   MpvoSorter sorter;
   std::vector<uint32_t> order;
-  const MpvoStats stats = sorter.sortNonConvex(4, offsets, edges, fallback, exterior, &order);
+  const MpvoStats stats = sorter.sortNonConvex(4, offsets, edges, roots, &order);
   EXPECT_EQ(order, (std::vector<uint32_t>{2, 3, 0, 1}));
   EXPECT_EQ(stats.cycleBreaks, 0u);
   // A cycle 0 -> 1 -> 2 -> 0 is closed once and every cell still comes out.
   std::vector<uint32_t> cycleOffsets{0, 1, 2, 3}, cycleEdges{2, 0, 1};
-  const MpvoStats cyc = sorter.sortNonConvex(3, cycleOffsets, cycleEdges, std::vector<uint32_t>{0, 1, 2},
-                                             std::vector<uint8_t>{1, 1, 1}, &order);
+  const MpvoStats cyc = sorter.sortNonConvex(3, cycleOffsets, cycleEdges, std::vector<uint32_t>{0, 1, 2}, &order);
   EXPECT_EQ(cyc.cycleBreaks, 1u);
   std::vector<uint32_t> sorted = order;
   std::sort(sorted.begin(), sorted.end());
