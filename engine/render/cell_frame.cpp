@@ -279,6 +279,12 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   exterior_.assign(unsorted_.size(), 0);
   exteriorFaces_.clear();
   const bool collect = sort_ == SortMode::Sxmpvo;
+  // With toward = Positive, each renderable's count of edges into it: its
+  // faces with the opposite arrow and a renderable across (the same edges
+  // seen from the other end, counted where the cell's arrows are at hand).
+  const bool count = toward == Side::Positive;
+  const Side away = toward == Side::Positive ? Side::Negative : Side::Positive;
+  inDegree_.assign(count ? unsorted_.size() : 0, 0);
   uint32_t r = 0;
   auto addEdge = [&](uint32_t target) {
     if (target != UINT32_MAX) edges_.push_back(target);
@@ -293,7 +299,9 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
       exterior_[r] |= neighbour == kNoCell;
       if (collect && neighbour == kNoCell) addExteriorFaces(cell, f, r);
       if (zt.faces[f].vertexCount == 3) {
-        if (view_.arrow(cell, f, 0) == toward) addEdge(across(cell, f, 0));
+        const Side side = view_.arrow(cell, f, 0);
+        if (side == toward) addEdge(across(cell, f, 0));
+        if (count && neighbour != kNoCell) inDegree_[r] += side == away;
         continue;
       }
       const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
@@ -301,10 +309,12 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
         // Two whole cells: one edge, only when both halves agree (a fold
         // seen from both sides orders nothing).
         if (first == toward && second == toward) edges_.push_back(wholeIndex_[neighbour]);
+        if (count) inDegree_[r] += first == away && second == away;
         continue;
       }
       if (first == toward) addEdge(across(cell, f, 0));
       if (second == toward) addEdge(across(cell, f, 1));
+      if (count && neighbour != kNoCell) inDegree_[r] += uint32_t(first == away) + uint32_t(second == away);
     }
     ++r;
   }
@@ -317,11 +327,14 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
       edgeOffsets_[r] = uint32_t(edges_.size());
       const uint32_t front = unsorted_[r].info.w, back = tetBackBits_[r];
       const uint32_t bits = toward == Side::Positive ? front : back;
+      const uint32_t awayBits = toward == Side::Positive ? back : front;
       for (int f = 0; f < 4; ++f) {
         const int8_t link = links.tetFace[t][f];
         // Inside the block, or on the parent's local face g, half h.
         const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
-        if (link < 0 && topology_.neighbour(cell, g) == kNoCell) {
+        const bool outside = link < 0 && topology_.neighbour(cell, g) == kNoCell;
+        if (count && !outside) inDegree_[r] += (awayBits >> f) & 1u;
+        if (outside) {
           exterior_[r] = 1;
           // On the plane: no area on the screen, no face.
           if (collect && (((front | back) >> f) & 1u)) {
@@ -339,6 +352,16 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   edgeOffsets_[r] = uint32_t(edges_.size());
 }
 
+bool CellFrameBuilder::inDegreesMatchEdges() const {
+  std::vector<uint32_t> counted(inDegree_.size(), 0);
+  const std::vector<uint32_t>& edges = sort_ == SortMode::Sxmpvo ? mergedEdges_ : edges_;
+  for (uint32_t target : edges) {
+    if (target >= counted.size()) return false;
+    ++counted[target];
+  }
+  return counted == inDegree_;
+}
+
 void CellFrameBuilder::mergeGapEdges() {
   // gaps_ is ascending, so each node's gap edges are contiguous.
   const uint32_t nodes = uint32_t(unsorted_.size());
@@ -348,7 +371,10 @@ void CellFrameBuilder::mergeGapEdges() {
   for (uint32_t node = 0; node < nodes; ++node) {
     mergedOffsets_[node] = uint32_t(out);
     for (uint32_t e = edgeOffsets_[node]; e < edgeOffsets_[node + 1]; ++e) mergedEdges_[out++] = edges_[e];
-    for (; g < gaps_.size() && uint32_t(gaps_[g] >> 32) == node; ++g) mergedEdges_[out++] = uint32_t(gaps_[g]);
+    for (; g < gaps_.size() && uint32_t(gaps_[g] >> 32) == node; ++g) {
+      mergedEdges_[out++] = uint32_t(gaps_[g]);
+      ++inDegree_[uint32_t(gaps_[g])];
+    }
   }
   mergedOffsets_[nodes] = uint32_t(out);
 }
@@ -474,9 +500,9 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
       frame->exteriorFragments = gapStats.fragments;
       mergeGapEdges();
       lap(&parts.gaps);
-      stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, fallback, &order_);
+      stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, inDegree_, fallback, &order_);
     } else if (sort_ == SortMode::Mpvo) {
-      stats = mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, fallback, &order_);
+      stats = mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, inDegree_, fallback, &order_);
     } else {
       // MPVONC's visits: the exterior cells in centroid order (the only
       // cells sorted), then the rest as they come.
@@ -503,14 +529,26 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   uint64_t skipped = 0;
   frame->cells.clear();
   uint64_t other = 0;
-  for (uint32_t r : order_) {
+  // A gather in the order's sequence, which for the centroid order is all
+  // over memory: the records a few places ahead are fetched early.
+  constexpr size_t kAhead = 16;
+  frame->cells.resize(order_.size());
+  size_t drawnSoFar = 0;
+  for (size_t k = 0; k < order_.size(); ++k) {
+    if (k + kAhead < order_.size()) {
+      __builtin_prefetch(&unsorted_[order_[k + kAhead]]);
+      __builtin_prefetch(&depths_[order_[k + kAhead]]);
+    }
+    const uint32_t r = order_[k];
     if (std::isnan(depths_[r])) {
       ++skipped;
       continue;
     }
-    frame->cells.push_back(unsorted_[r]);
-    other += unsorted_[r].info.x != 4u;
+    const glsl::CellRecord& record = unsorted_[r];
+    frame->cells[drawnSoFar++] = record;
+    other += record.info.x != 4u;
   }
+  frame->cells.resize(drawnSoFar);
   frame->skippedNearPlane = skipped;
   const size_t drawn = frame->cells.size();
   frame->otherCells = other;

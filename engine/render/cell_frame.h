@@ -74,6 +74,9 @@ class CellFrameBuilder {
   uint64_t cellCount() const { return mesh_.cellCount(); }
   const CellPool& pool() const { return pool_; }
   const ViewState& viewState() const { return view_; }
+  // Tests: after a build with mpvo or sxmpvo, the in-degrees counted from
+  // the cells' own arrows equal those of the graph's edges.
+  bool inDegreesMatchEdges() const;
 
  private:
   void addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho);
@@ -113,7 +116,7 @@ class CellFrameBuilder {
   // mpvo: renderable of each whole cell (UINT32_MAX when subdivided), of
   // each block's first tetrahedron; the graph.
   std::vector<uint32_t> wholeIndex_, blockFirst_;
-  std::vector<uint32_t> edgeOffsets_, edges_, fallback_;
+  std::vector<uint32_t> edgeOffsets_, edges_, fallback_, inDegree_;
   std::vector<uint8_t> exterior_;  // per renderable: it has an exterior face
   std::vector<uint32_t> exteriorNodes_;  // mpvonc: the exterior renderables, their depths
   std::vector<float> exteriorDepths_;

@@ -15,15 +15,19 @@ void MpvoSorter::reverseEdges(uint32_t nodes, std::span<const uint32_t> offsets,
 }
 
 MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets,
-                                      std::span<const uint32_t> edges, const FallbackOrder& makeFallback,
-                                      std::vector<uint32_t>* order) {
+                                      std::span<const uint32_t> edges, std::span<const uint32_t> inDegree,
+                                      const FallbackOrder& makeFallback, std::vector<uint32_t>* order) {
   MpvoStats stats;
   stats.edges = edges.size();
   // indegree_: edges from cells not yet emitted. It reaches 0 once, when
   // the cell is queued (or is forced to 0 by a cycle break), so a cell is
   // queued once; with the queue empty, 0 means emitted.
-  indegree_.assign(nodes, 0);
-  for (uint32_t target : edges) ++indegree_[target];
+  if (inDegree.size() == nodes) {
+    indegree_.assign(inDegree.begin(), inDegree.end());
+  } else {
+    indegree_.assign(nodes, 0);
+    for (uint32_t target : edges) ++indegree_[target];
+  }
   ready_.clear();
   ready_.reserve(nodes);
   for (uint32_t k = 0; k < nodes; ++k)

@@ -39,10 +39,12 @@ using FallbackOrder = std::function<std::span<const uint32_t>()>;
 class MpvoSorter {
  public:
   // nodes cells; out-edges of node k at edges[offsets[k] .. offsets[k+1])
-  // (node indices in front of k). order receives every node once, back to
-  // front.
+  // (node indices in front of k); inDegree: per node the number of edges
+  // into it, when the caller has it (else empty: counted here). order
+  // receives every node once, back to front.
   MpvoStats sortBackToFront(uint32_t nodes, std::span<const uint32_t> offsets, std::span<const uint32_t> edges,
-                            const FallbackOrder& fallback, std::vector<uint32_t>* order);
+                            std::span<const uint32_t> inDegree, const FallbackOrder& fallback,
+                            std::vector<uint32_t>* order);
 
   // `sort = mpvonc` (Williams 1992, the non-convex variant): depth-first
   // over the "behind" relation, so a cell is emitted after every cell

@@ -110,6 +110,31 @@ TEST(OrderChecker, MpvoAndMpvoncAreExactOnAConvexMesh) {
   }
 }
 
+TEST(OrderChecker, InDegreesFromTheArrowsMatchTheEdges) {
+  // MPVO's in-degrees are counted from each cell's own arrows while the
+  // graph is built; they must equal the edges' (whole cells, split quads
+  // next to subdivided cells, tetrahedra, gap edges), or the emission
+  // stalls or goes early.
+  TwistedShellParams shell;
+  shell.cells = {12, 8, 3};
+  const Mesh mesh = makeTwistedShell(shell).mesh;
+  Camera camera = testing::obliqueBoxCamera(160, 120);
+  camera.eye = {5.0, -4.0, 3.0};
+  camera.lookAt = {0.0, 0.0, 1.5};
+  for (SubdivideMode mode : {SubdivideMode::None, SubdivideMode::Problem, SubdivideMode::Tets})
+    for (SortMode sort : {SortMode::Mpvo, SortMode::Sxmpvo}) {
+      CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), mode, sort);
+      CellFrame frame;
+      for (int step = 0; step < 3; ++step) {
+        builder.build(orbitCamera(camera, 25.0 * step, 10.0 * step), 0, &frame);
+        EXPECT_TRUE(builder.inDegreesMatchEdges()) << "mode " << int(mode) << " sort " << int(sort) << " step " << step;
+        if (mode == SubdivideMode::Problem && step == 0) {
+          EXPECT_GT(frame.view.subdividedCells, 0u);
+        }
+      }
+    }
+}
+
 TEST(OrderChecker, SxmpvoIsExactOnNonConvexMeshes) {
   // The exact sort has no violations; the face-graph sorts and the
   // centroid order each fail on these meshes somewhere, which shows the

@@ -18,7 +18,7 @@ std::vector<uint32_t> sortGraph(uint32_t nodes, const std::vector<std::vector<ui
   MpvoSorter sorter;
   std::vector<uint32_t> order;
   *stats = sorter.sortBackToFront(
-      nodes, offsets, edges, [&] { return std::span<const uint32_t>(fallback); }, &order);
+      nodes, offsets, edges, {}, [&] { return std::span<const uint32_t>(fallback); }, &order);
   return order;
 }
 
@@ -44,7 +44,7 @@ TEST(Mpvo, AnAcyclicGraphNeverAsksForTheFallbackOrder) {
   int asked = 0;
   const std::vector<uint32_t> fallback{0, 1, 2, 3};
   sorter.sortBackToFront(
-      4, offsets, edges,
+      4, offsets, edges, {},
       [&] {
         ++asked;
         return std::span<const uint32_t>(fallback);
