@@ -478,12 +478,13 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     const uint32_t nodes = uint32_t(unsorted_.size());
     // MPVO's fallback that breaks cycles: the centroid order, made only
     // when a cycle needs it.
-    const FallbackOrder fallback = [&]() {
+    auto centroidOrder = [&]() {
       Timer centroid;
       sorter_.sortBackToFront(depths_, &fallback_);
       parts.centroid = centroid.elapsedMs();
       return std::span<const uint32_t>(fallback_);
     };
+    const FallbackOrder fallback = fallbackOrder(centroidOrder);
     MpvoStats stats;
     if (sort_ == SortMode::Sxmpvo) {
       GapSampling sampling;

@@ -19,7 +19,6 @@
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <span>
 #include <vector>
 
@@ -32,8 +31,18 @@ struct MpvoStats {
 
 // Every node once, the order cycle breaks follow (farthest first); asked
 // for only when the graph holds a cycle, so that an acyclic graph costs no
-// centroid sort.
-using FallbackOrder = std::function<std::span<const uint32_t>()>;
+// centroid sort. A non-owning reference to a callable (no allocation): the
+// callable must outlive the sort.
+struct FallbackOrder {
+  void* context = nullptr;
+  std::span<const uint32_t> (*make)(void*) = nullptr;
+  std::span<const uint32_t> operator()() const { return make(context); }
+};
+
+template <class Callable>
+FallbackOrder fallbackOrder(Callable& callable) {
+  return {&callable, [](void* c) { return std::span<const uint32_t>((*static_cast<Callable*>(c))()); }};
+}
 
 // Reusable buffers: allocates nothing once they have grown.
 class MpvoSorter {

@@ -17,8 +17,8 @@ std::vector<uint32_t> sortGraph(uint32_t nodes, const std::vector<std::vector<ui
   }
   MpvoSorter sorter;
   std::vector<uint32_t> order;
-  *stats = sorter.sortBackToFront(
-      nodes, offsets, edges, {}, [&] { return std::span<const uint32_t>(fallback); }, &order);
+  auto make = [&] { return std::span<const uint32_t>(fallback); };
+  *stats = sorter.sortBackToFront(nodes, offsets, edges, {}, fallbackOrder(make), &order);
   return order;
 }
 
@@ -43,13 +43,11 @@ TEST(Mpvo, AnAcyclicGraphNeverAsksForTheFallbackOrder) {
   std::vector<uint32_t> order;
   int asked = 0;
   const std::vector<uint32_t> fallback{0, 1, 2, 3};
-  sorter.sortBackToFront(
-      4, offsets, edges, {},
-      [&] {
-        ++asked;
-        return std::span<const uint32_t>(fallback);
-      },
-      &order);
+  auto make = [&] {
+    ++asked;
+    return std::span<const uint32_t>(fallback);
+  };
+  sorter.sortBackToFront(4, offsets, edges, {}, fallbackOrder(make), &order);
   EXPECT_EQ(asked, 0);
   EXPECT_EQ(order.size(), 4u);
 }
