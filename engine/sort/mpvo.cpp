@@ -34,12 +34,15 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
     if (indegree_[k] == 0) ready_.push_back(k);
   order->clear();
   order->reserve(nodes);
-  size_t head = 0, cursor = 0;
+  // The ready cells as a stack: the next cell released is emitted next, so
+  // that the emission stays near where it was in the mesh (a queue sweeps
+  // a wavefront over the whole mesh, and its memory).
+  size_t cursor = 0;
   std::span<const uint32_t> fallback;
   bool stalled = false;
   uint32_t walk = 0;  // stamp of the current walk in walked_
   while (order->size() < nodes) {
-    if (head == ready_.size()) {
+    if (ready_.empty()) {
       // Every waiting cell waits on another: the graph holds a cycle. From
       // the first waiting cell of the fallback order (cells before the
       // cursor are emitted, so it only moves forward), follow the cells it
@@ -66,7 +69,8 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
       ready_.push_back(node);
       ++stats.cycleBreaks;
     }
-    const uint32_t node = ready_[head++];
+    const uint32_t node = ready_.back();
+    ready_.pop_back();
     order->push_back(node);
     for (uint32_t e = offsets[node]; e < offsets[node + 1]; ++e) {
       const uint32_t next = edges[e];
