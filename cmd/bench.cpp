@@ -74,8 +74,8 @@ int runBench(const std::vector<std::string>& args) {
     CellFrame frame;
     builder.build(scene.camera, setup.colorMethod, &frame);
     const std::vector<uint32_t> triangles = countTrianglesOnCpu(frame);
-    for (size_t k = 0; k < frame.cells.size(); ++k) {
-      const uint32_t n = frame.cells[k].info.x;
+    for (size_t k = 0; k < frame.drawn.size(); ++k) {
+      const uint32_t n = frame.cell(k).info.x;
       const char* name = n == 4 ? "tetra" : n == 5 ? "pyramid" : n == 6 ? "wedge" : "hexahedron";
       ++perType[name].first;
       perType[name].second += triangles[k];

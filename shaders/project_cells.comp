@@ -21,7 +21,7 @@ layout(local_size_x = 64) in;
 void main() {
   uint cell = gl_GlobalInvocationID.x;
   if (cell >= frame.cellCount) return;
-  CellRecord record = cells[cell];
+  CellRecord record = cells[drawn[cell]];
   // Tetrahedra are project_tetra.comp's.
   if (record.info.x == 4u) return;
   CellGeometry geometry;

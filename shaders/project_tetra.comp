@@ -22,9 +22,10 @@ layout(local_size_x = 64) in;
 void main() {
   uint cell = gl_GlobalInvocationID.x;
   if (cell >= frame.cellCount) return;
-  uvec4 info = cells[cell].info;
+  uint record = drawn[cell];
+  uvec4 info = cells[record].info;
   if (info.x != 4u) return;
-  uvec4 ids = cells[cell].pointsLow;
+  uvec4 ids = cells[record].pointsLow;
   vec4 p0 = points[ids.x], p1 = points[ids.y], p2 = points[ids.z], p3 = points[ids.w];
   CellGeometry geometry;
   geometry.points[0] = p0.xyz;

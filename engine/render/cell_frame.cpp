@@ -5,6 +5,7 @@
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
 #include "engine/mesh/zoo.h"
+#include "cell_overlay.h"
 
 namespace cellproj {
 
@@ -527,33 +528,27 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     sorter_.sortBackToFront(depths_, &order_);
     lap(&parts.centroid);
   }
-  uint64_t skipped = 0;
-  frame->cells.clear();
-  uint64_t other = 0;
-  // A gather in the order's sequence, which for the centroid order is all
-  // over memory: the records a few places ahead are fetched early.
-  constexpr size_t kAhead = 16;
-  frame->cells.resize(order_.size());
-  size_t drawnSoFar = 0;
-  for (size_t k = 0; k < order_.size(); ++k) {
-    if (k + kAhead < order_.size()) {
-      __builtin_prefetch(&unsorted_[order_[k + kAhead]]);
-      __builtin_prefetch(&depths_[order_[k + kAhead]]);
-    }
-    const uint32_t r = order_[k];
-    if (std::isnan(depths_[r])) {
-      ++skipped;
-      continue;
-    }
-    const glsl::CellRecord& record = unsorted_[r];
-    frame->cells[drawnSoFar++] = record;
-    other += record.info.x != 4u;
+  uint64_t skipped = 0, other = 0;
+  // The drawn cells back to front, as indices into the records; cells
+  // behind the near plane (NaN) are left out.
+  frame->drawn.clear();
+  frame->drawn.reserve(order_.size());
+  for (uint32_t r : order_)
+    if (!std::isnan(depths_[r])) frame->drawn.push_back(r);
+  const size_t drawnCount = frame->drawn.size();
+  skipped = order_.size() - drawnCount;
+  frame->tetTriangles.resize(unsorted_.size());
+  for (size_t r = 0; r < unsorted_.size(); ++r) {
+    const glsl::uvec4& info = unsorted_[r].info;
+    const bool tet = info.x == 4u;
+    frame->tetTriangles[r] = tet ? uint8_t(glsl::tetraTriangleCount(info.w)) : 0;
+    other += !tet && !std::isnan(depths_[r]);
   }
-  frame->cells.resize(drawnSoFar);
+  std::swap(frame->records, unsorted_);
   frame->skippedNearPlane = skipped;
-  const size_t drawn = frame->cells.size();
+  const size_t drawn = drawnCount;
   frame->otherCells = other;
-  lap(&parts.gather);
+  lap(&parts.gather);  // the drawn list and the per-record counts
   frame->sortMs = timer.elapsedMs();
   frame->constants.cellCount = uint32_t(drawn);
 }

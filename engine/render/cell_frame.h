@@ -47,7 +47,13 @@ enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc, Sxmpvo };
 
 struct CellFrame {
   std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
-  std::vector<glsl::CellRecord> cells;   // sorted back to front
+  // The pool's records in the builder's order (not sorted), and the
+  // drawn ones back to front as indices into them: the GPU reads
+  // records[drawn[k]], so that no pass copies the records into order.
+  std::vector<glsl::CellRecord> records;
+  std::vector<uint32_t> drawn;
+  std::vector<uint8_t> tetTriangles;    // per record: a tetrahedron's triangle count (3 or 4), else 0
+  const glsl::CellRecord& cell(size_t k) const { return records[drawn[k]]; }
   glsl::FrameConstants constants{};
   uint64_t skippedNearPlane = 0;         // cells reaching behind the near plane (not drawn)
   uint64_t otherCells = 0;               // records that are not tetrahedra
@@ -108,6 +114,8 @@ class CellFrameBuilder {
   std::vector<uint8_t> wanted_;
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
   // Per renderable of this frame, before sorting: the record and the depth.
+  // The records are swapped into the frame at the end (the frame's old
+  // vector comes back, with its capacity).
   std::vector<glsl::CellRecord> unsorted_;
   std::vector<float> depths_;
   std::vector<uint8_t> tetBackBits_;  // per renderable: a tetrahedron's faces with Negative arrows

@@ -39,16 +39,17 @@ g::CellProjection projectRecord(const CellFrame& frame, const g::CellRecord& rec
 
 std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame) {
   std::vector<uint32_t> counts;
-  counts.reserve(frame.cells.size());
-  for (const g::CellRecord& record : frame.cells) counts.push_back(uint32_t(std::min(projectRecord(frame, record).triangleCount, g::kMaxCellTriangles)));
+  counts.reserve(frame.drawn.size());
+  for (uint32_t r : frame.drawn)
+    counts.push_back(uint32_t(std::min(projectRecord(frame, frame.records[r]).triangleCount, g::kMaxCellTriangles)));
   return counts;
 }
 
 std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table) {
   const g::ProjectionParams params = paramsOf(frame.constants);
   std::vector<g::RasterVertex> out;
-  for (const g::CellRecord& record : frame.cells) {
-    const g::CellProjection projected = projectRecord(frame, record);
+  for (uint32_t r : frame.drawn) {
+    const g::CellProjection projected = projectRecord(frame, frame.records[r]);
     for (int k = 0; k < 3 * std::min(projected.triangleCount, g::kMaxCellTriangles); ++k) {
       g::ProjectedVertex v = projected.vertices[k];
       const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));

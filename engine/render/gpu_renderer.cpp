@@ -57,7 +57,7 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
 // CPU can fill one slot while the GPU reads the other), its descriptor
 // sets, commands, timestamps and fence, and what finish() reports.
 struct FrameSlot {
-  gpu::Buffer points, cells, counts, offsets, status;
+  gpu::Buffer points, cells, counts, offsets, status, drawn;
   gpu::DescriptorSet projectSet, projectTetraSet, scanSet;
   gpu::CommandBuffer commands;
   gpu::TimestampPool timestamps;
@@ -83,6 +83,7 @@ struct FrameSlot {
         counts(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("counts", index)),
         offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("offsets", index)),
         status(ctx, gpu::BufferIntent::Upload, sizeof(Status), concat("status", index)),
+        drawn(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("drawn", index)),
         projectSet(ctx, project.descriptorSetLayout()),
         projectTetraSet(ctx, projectTetra.descriptorSetLayout()),
         scanSet(ctx, scan.descriptorSetLayout()),
@@ -125,8 +126,8 @@ struct GpuRenderer::Impl {
         builder(mesh, scalar, mode, sort),
         width(w),
         height(h),
-        project(ctx, {spirv_project_cells_comp, 9, sizeof(g::FrameConstants), "project_cells"}),
-        projectTetra(ctx, {spirv_project_tetra_comp, 9, sizeof(g::FrameConstants), "project_tetra"}),
+        project(ctx, {spirv_project_cells_comp, 10, sizeof(g::FrameConstants), "project_cells"}),
+        projectTetra(ctx, {spirv_project_tetra_comp, 10, sizeof(g::FrameConstants), "project_tetra"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
         blend(ctx, {spirv_blend_vert, spirv_blend_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "blend"}),
@@ -166,9 +167,9 @@ struct GpuRenderer::Impl {
 
   void bindSets(FrameSlot& slot) {
     slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
-                                        &slot.status, &indices, &pointTransfer});
+                                        &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
-                                             &transfer, &slot.status, &indices, &pointTransfer});
+                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
   }
 
@@ -180,12 +181,14 @@ struct GpuRenderer::Impl {
   }
 
   // The slot's per-record buffers hold its frame's pool (whole cells plus
-  // tetrahedra), which subdivision may make larger than the mesh; the slot
-  // is not pending.
-  void fitRecords(FrameSlot& slot, size_t records) {
+  // tetrahedra), which subdivision may make larger than the mesh: all
+  // records, and per drawn cell its index, count and offset. The slot is
+  // not pending.
+  void fitRecords(FrameSlot& slot, size_t records, size_t drawnCells) {
     bool grown = slot.cells.ensureSize(std::max<size_t>(1, records) * sizeof(g::CellRecord));
-    grown |= slot.counts.ensureSize(std::max<size_t>(1, records) * 4);
-    grown |= slot.offsets.ensureSize(std::max<size_t>(1, records) * 4);
+    grown |= slot.drawn.ensureSize(std::max<size_t>(1, drawnCells) * 4);
+    grown |= slot.counts.ensureSize(std::max<size_t>(1, drawnCells) * 4);
+    grown |= slot.offsets.ensureSize(std::max<size_t>(1, drawnCells) * 4);
     if (grown) bindSets(slot);
   }
 
@@ -196,8 +199,7 @@ struct GpuRenderer::Impl {
     cpuLayout.resize(cellCount);
     uint32_t running = 0;
     for (uint32_t k = 0; k < cellCount; ++k) {
-      const g::uvec4& info = frame.cells[k].info;
-      const uint32_t count = info.x == 4u ? uint32_t(g::tetraTriangleCount(info.w)) : 0u;
+      const uint32_t count = frame.tetTriangles[frame.drawn[k]];
       cpuLayout[k] = tetraOnly ? running : count;
       running += count;
     }
@@ -325,12 +327,13 @@ struct GpuRenderer::Impl {
     slot.viewMs = frame.viewMs;
     slot.sortMs = frame.sortMs;
     slot.sortParts = frame.sortParts;
-    fitRecords(slot, slot.cellCount);
+    fitRecords(slot, frame.records.size(), slot.cellCount);
     slot.cpuTotal = layoutTetra(slot.tetraOnly);
     if (slot.tetraOnly) growTo(slot.cpuTotal);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
     if (slot.cellCount > 0) {
-      slot.cells.writeValues(std::span<const g::CellRecord>(frame.cells));
+      slot.cells.writeValues(std::span<const g::CellRecord>(frame.records));
+      slot.drawn.writeValues(std::span<const uint32_t>(frame.drawn));
       (slot.tetraOnly ? slot.offsets : slot.counts).writeValues(std::span<const uint32_t>(cpuLayout));
     }
     slot.uploadMs = upload.elapsedMs();

@@ -1,7 +1,8 @@
 // GLSL only: what both projection shaders (project_tetra.comp,
 // project_cells.comp) declare, and the output hooks of cell_overlay.h.
 //
-// A cell owns the triangle slots [offsets[cell], offsets[cell] + count) of
+// The k-th drawn cell (back to front) is cells[drawn[k]]; below, `cell` is
+// k. A cell owns the triangle slots [offsets[cell], offsets[cell] + count) of
 // the index buffer and the vertex slots [3 offsets[cell], ...) of the
 // vertex buffer (cell_overlay.h: at most 3 vertices per triangle), so the
 // cells write in sorted order without any atomics. Slots past the buffers'
@@ -21,6 +22,9 @@ layout(std430, binding = 7) writeonly buffer Indices { uint indices[]; };
 // Per mesh point: the transfer function at its scalar (r, g, b, tau), made
 // once per mesh on the CPU (glsl::evaluateTransfer, the same float code).
 layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]; };
+// The drawn cells back to front: the k-th is cells[drawn[k]] (the records
+// stay in the CPU's build order; only these indices are sorted).
+layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 

@@ -46,7 +46,7 @@ OrderResult checkOrder(const Mesh& mesh, const Camera& camera, SortMode sort, Su
   result.cycles = frame.cycleBreaks;
   result.gapEdges = frame.gapEdges;
   std::map<std::vector<uint32_t>, size_t> position;
-  for (size_t k = 0; k < frame.cells.size(); ++k) position[recordKey(frame.cells[k])] = k;
+  for (size_t k = 0; k < frame.drawn.size(); ++k) position[recordKey(frame.cell(k))] = k;
   const TetMesh tets = buildTetMesh(mesh);
   // The frame's position of the cell a reference tetrahedron lies in.
   std::vector<size_t> place(tets.tets.size());
