@@ -112,6 +112,8 @@ void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool 
   record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
   unsorted_.push_back(record);
   tetBackBits_.push_back(0);
+  tetTriangles_.push_back(record.info.x == 4u ? uint8_t(glsl::tetraTriangleCount(bits)) : 0);
+  otherDrawn_ += record.info.x != 4u && !behind;
   depths_.push_back(behind ? std::nanf("") : ortho ? centroid.z : glm::dot(centroid, centroid));
 }
 
@@ -139,6 +141,7 @@ void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera
   record.info = glsl::uvec4(4u, 0u, 0u, bits);
   unsorted_.push_back(record);
   tetBackBits_.push_back(uint8_t(back));
+  tetTriangles_.push_back(uint8_t(glsl::tetraTriangleCount(bits)));
   depths_.push_back(0.0f);  // set by build(), which has the camera-space points
 }
 
@@ -404,6 +407,8 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
 
   unsorted_.clear();
   tetBackBits_.clear();
+  tetTriangles_.clear();
+  otherDrawn_ = 0;
   depths_.clear();
   const std::vector<uint8_t>& subdivided = pool_.subdivided();
   wholeIndex_.resize(cellCount);
@@ -537,14 +542,9 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     if (!std::isnan(depths_[r])) frame->drawn.push_back(r);
   const size_t drawnCount = frame->drawn.size();
   skipped = order_.size() - drawnCount;
-  frame->tetTriangles.resize(unsorted_.size());
-  for (size_t r = 0; r < unsorted_.size(); ++r) {
-    const glsl::uvec4& info = unsorted_[r].info;
-    const bool tet = info.x == 4u;
-    frame->tetTriangles[r] = tet ? uint8_t(glsl::tetraTriangleCount(info.w)) : 0;
-    other += !tet && !std::isnan(depths_[r]);
-  }
+  other = otherDrawn_;
   std::swap(frame->records, unsorted_);
+  std::swap(frame->tetTriangles, tetTriangles_);
   frame->skippedNearPlane = skipped;
   const size_t drawn = drawnCount;
   frame->otherCells = other;

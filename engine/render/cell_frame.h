@@ -119,6 +119,8 @@ class CellFrameBuilder {
   std::vector<glsl::CellRecord> unsorted_;
   std::vector<float> depths_;
   std::vector<uint8_t> tetBackBits_;  // per renderable: a tetrahedron's faces with Negative arrows
+  std::vector<uint8_t> tetTriangles_;  // per renderable: CellFrame::tetTriangles, swapped in at the end
+  uint64_t otherDrawn_ = 0;            // whole cells not tetrahedra, not behind the near plane
   std::vector<uint32_t> order_;
   CentroidSorter sorter_;
   // mpvo: renderable of each whole cell (UINT32_MAX when subdivided), of
