@@ -536,12 +536,20 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   uint64_t skipped = 0, other = 0;
   // The drawn cells back to front, as indices into the records; cells
   // behind the near plane (NaN) are left out.
-  frame->drawn.clear();
-  frame->drawn.reserve(order_.size());
-  for (uint32_t r : order_)
-    if (!std::isnan(depths_[r])) frame->drawn.push_back(r);
+  if (sort_ == SortMode::Centroid) {
+    // The centroid order puts them last.
+    size_t end = order_.size();
+    while (end > 0 && std::isnan(depths_[order_[end - 1]])) --end;
+    std::swap(frame->drawn, order_);
+    frame->drawn.resize(end);
+  } else {
+    frame->drawn.clear();
+    frame->drawn.reserve(order_.size());
+    for (uint32_t r : order_)
+      if (!std::isnan(depths_[r])) frame->drawn.push_back(r);
+  }
   const size_t drawnCount = frame->drawn.size();
-  skipped = order_.size() - drawnCount;
+  skipped = depths_.size() - drawnCount;
   other = otherDrawn_;
   std::swap(frame->records, unsorted_);
   std::swap(frame->tetTriangles, tetTriangles_);

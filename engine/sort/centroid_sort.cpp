@@ -21,22 +21,29 @@ void CentroidSorter::sortBackToFront(std::span<const float> depths, std::vector<
   keysScratch_.resize(n);
   indexScratch_.resize(n);
   order->resize(n);
+  // The keys and all four byte histograms in one pass.
+  size_t counts[4][257] = {};
   for (size_t k = 0; k < n; ++k) {
-    keys_[k] = backToFrontKey(depths[k]);
+    const uint32_t key = backToFrontKey(depths[k]);
+    keys_[k] = key;
     (*order)[k] = uint32_t(k);
+    ++counts[0][(key & 0xFFu) + 1];
+    ++counts[1][((key >> 8) & 0xFFu) + 1];
+    ++counts[2][((key >> 16) & 0xFFu) + 1];
+    ++counts[3][(key >> 24) + 1];
   }
   // Four passes of 8 bits, least significant first; each pass is stable.
   uint32_t* keys = keys_.data();
   uint32_t* keysOut = keysScratch_.data();
   uint32_t* index = order->data();
   uint32_t* indexOut = indexScratch_.data();
-  for (int shift = 0; shift < 32; shift += 8) {
-    size_t counts[257] = {};
-    for (size_t k = 0; k < n; ++k) ++counts[((keys[k] >> shift) & 0xFFu) + 1];
-    if (counts[1 + ((keys[0] >> shift) & 0xFFu)] == n && n > 0) continue;  // every key has the same byte
-    for (int b = 0; b < 256; ++b) counts[b + 1] += counts[b];
+  for (int pass = 0; pass < 4; ++pass) {
+    const int shift = 8 * pass;
+    size_t* count = counts[pass];
+    if (n == 0 || count[1 + ((keys[0] >> shift) & 0xFFu)] == n) continue;  // every key has the same byte
+    for (int b = 0; b < 256; ++b) count[b + 1] += count[b];
     for (size_t k = 0; k < n; ++k) {
-      const size_t at = counts[(keys[k] >> shift) & 0xFFu]++;
+      const size_t at = count[(keys[k] >> shift) & 0xFFu]++;
       keysOut[at] = keys[k];
       indexOut[at] = index[k];
     }
