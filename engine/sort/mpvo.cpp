@@ -85,33 +85,31 @@ MpvoStats MpvoSorter::sortNonConvex(uint32_t nodes, std::span<const uint32_t> be
                                     std::vector<uint32_t>* order) {
   MpvoStats stats;
   stats.edges = behind.size();
-  cursor_.resize(nodes);
   // 0 unvisited, 1 open (on the stack), 2 emitted.
   emitted_.assign(nodes, 0);
   order->clear();
   order->reserve(nodes);
-  stack_.clear();
+  // Each open cell with the next and the end of its behind list.
+  dfs_.clear();
   auto visit = [&](uint32_t root) {
     if (emitted_[root]) return;
     emitted_[root] = 1;
-    stack_.push_back(root);
-    cursor_[root] = behindOffsets[root];
-    while (!stack_.empty()) {
-      const uint32_t node = stack_.back();
-      if (cursor_[node] < behindOffsets[node + 1]) {
-        const uint32_t next = behind[cursor_[node]++];
+    dfs_.push_back({root, behindOffsets[root], behindOffsets[root + 1]});
+    while (!dfs_.empty()) {
+      Open& top = dfs_.back();
+      if (top.next < top.end) {
+        const uint32_t next = behind[top.next++];
         if (emitted_[next] == 1) {
           ++stats.cycleBreaks;
         } else if (emitted_[next] == 0) {
           emitted_[next] = 1;
-          cursor_[next] = behindOffsets[next];
-          stack_.push_back(next);
+          dfs_.push_back({next, behindOffsets[next], behindOffsets[next + 1]});
         }
         continue;
       }
-      stack_.pop_back();
-      emitted_[node] = 2;
-      order->push_back(node);
+      emitted_[top.node] = 2;
+      order->push_back(top.node);
+      dfs_.pop_back();
     }
   };
   for (uint32_t node : roots) visit(node);

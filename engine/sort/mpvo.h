@@ -75,7 +75,11 @@ class MpvoSorter {
   std::vector<uint32_t> indegree_, ready_, walked_;
   std::vector<uint8_t> emitted_;
   // mpvonc: the reversed graph (who is behind whom) and the DFS stack.
-  std::vector<uint32_t> behindOffsets_, behind_, stack_, cursor_;
+  std::vector<uint32_t> behindOffsets_, behind_, cursor_;
+  struct Open {
+    uint32_t node, next, end;
+  };
+  std::vector<Open> dfs_;
 };
 
 }  // namespace cellproj
