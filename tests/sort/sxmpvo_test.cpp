@@ -29,63 +29,62 @@ void addSquare(std::vector<glm::vec4>* points, std::vector<ExteriorFace>* faces,
   faces->push_back({{first + 2, first + 3, first}, node, entering});  // the other winding
 }
 
-TEST(GapEdges, EachPixelCentreOnASharedEdgeBelongsToOneTriangle) {
+// A scene of exterior faces and what the builder makes of it.
+struct Scene {
   std::vector<glm::vec4> points;
   std::vector<ExteriorFace> faces;
-  addSquare(&points, &faces, 1.0f, 0, 0);
-  GapEdgeBuilder builder;
   std::vector<uint64_t> gaps;
-  const GapStats stats = builder.build(points, faces, sampling(), &gaps);
+  GapStats build(const GapSampling& s = sampling()) {
+    GapEdgeBuilder builder;
+    return builder.build(points, faces, s, &gaps);
+  }
+};
+
+TEST(GapEdges, EachPixelCentreOnASharedEdgeBelongsToOneTriangle) {
+  Scene scene;
+  addSquare(&scene.points, &scene.faces, 1.0f, 0, 0);
+  const GapStats stats = scene.build();
   // 5 x 5 centres lie in the closed square; the top-left rule keeps the
   // left column and the top row, not the right and bottom: 4 x 4, and the
   // 4 centres on the diagonal once each.
   EXPECT_EQ(stats.fragments, 16u);
-  EXPECT_TRUE(gaps.empty());
+  EXPECT_TRUE(scene.gaps.empty());
 }
 
 TEST(GapEdges, LeavingThenEnteringIsAGapEdgeFromTheFarCell) {
-  std::vector<glm::vec4> points;
-  std::vector<ExteriorFace> faces;
+  Scene scene;
   // Node 3 is left at depth 1, node 7 entered at depth 2: 7 is behind 3.
-  addSquare(&points, &faces, 2.0f, 7, 1);
-  addSquare(&points, &faces, 1.0f, 3, 0);
-  GapEdgeBuilder builder;
-  std::vector<uint64_t> gaps;
-  const GapStats stats = builder.build(points, faces, sampling(), &gaps);
+  addSquare(&scene.points, &scene.faces, 2.0f, 7, 1);
+  addSquare(&scene.points, &scene.faces, 1.0f, 3, 0);
+  const GapStats stats = scene.build();
   EXPECT_EQ(stats.fragments, 32u);
-  ASSERT_EQ(gaps.size(), 1u);  // one edge, however many pixels show it
-  EXPECT_EQ(gaps[0], (uint64_t(7) << 32) | 3u);
+  ASSERT_EQ(scene.gaps.size(), 1u);  // one edge, however many pixels show it
+  EXPECT_EQ(scene.gaps[0], (uint64_t(7) << 32) | 3u);
   EXPECT_EQ(stats.gapEdges, 1u);
 }
 
 TEST(GapEdges, EnteringThenLeavingIsNoGap) {
   // The two sides of one body: no edge (the face graph orders inside).
-  std::vector<glm::vec4> points;
-  std::vector<ExteriorFace> faces;
-  addSquare(&points, &faces, 1.0f, 3, 1);
-  addSquare(&points, &faces, 2.0f, 7, 0);
-  GapEdgeBuilder builder;
-  std::vector<uint64_t> gaps;
-  builder.build(points, faces, sampling(), &gaps);
-  EXPECT_TRUE(gaps.empty());
+  Scene scene;
+  addSquare(&scene.points, &scene.faces, 1.0f, 3, 1);
+  addSquare(&scene.points, &scene.faces, 2.0f, 7, 0);
+  scene.build();
+  EXPECT_TRUE(scene.gaps.empty());
 }
 
 TEST(GapEdges, FacesBehindTheNearPlaneAndFlatFacesAreLeftOut) {
-  std::vector<glm::vec4> points;
-  std::vector<ExteriorFace> faces;
-  addSquare(&points, &faces, -1.0f, 7, 1);  // behind the eye plane
-  addSquare(&points, &faces, 1.0f, 3, 0);
+  Scene scene;
+  addSquare(&scene.points, &scene.faces, -1.0f, 7, 1);  // behind the eye plane
+  addSquare(&scene.points, &scene.faces, 1.0f, 3, 0);
   // Seen edge on: no area.
-  const uint32_t first = uint32_t(points.size());
-  points.push_back({0.0f, -0.5f, 1.0f, 0.0f});
-  points.push_back({0.0f, 0.5f, 1.0f, 0.0f});
-  points.push_back({0.0f, 0.0f, 3.0f, 0.0f});
-  faces.push_back({{first, first + 1, first + 2}, 9, 1});
-  GapEdgeBuilder builder;
-  std::vector<uint64_t> gaps;
-  const GapStats stats = builder.build(points, faces, sampling(), &gaps);
+  const uint32_t first = uint32_t(scene.points.size());
+  scene.points.push_back({0.0f, -0.5f, 1.0f, 0.0f});
+  scene.points.push_back({0.0f, 0.5f, 1.0f, 0.0f});
+  scene.points.push_back({0.0f, 0.0f, 3.0f, 0.0f});
+  scene.faces.push_back({{first, first + 1, first + 2}, 9, 1});
+  const GapStats stats = scene.build();
   EXPECT_EQ(stats.fragments, 16u);
-  EXPECT_TRUE(gaps.empty());
+  EXPECT_TRUE(scene.gaps.empty());
 }
 
 TEST(GapEdges, PerspectiveFacesAreOrderedAlongTheRay) {
@@ -97,8 +96,9 @@ TEST(GapEdges, PerspectiveFacesAreOrderedAlongTheRay) {
   s.ortho = false;
   s.tanHalfX = s.tanHalfY = 1;
   s.nearZ = 1e-3f;
-  std::vector<glm::vec4> points;
-  std::vector<ExteriorFace> faces;
+  Scene scene;
+  std::vector<glm::vec4>& points = scene.points;
+  std::vector<ExteriorFace>& faces = scene.faces;
   // Flat leave face at z = 2 over ndc [-0.5, 0.5]^2.
   for (auto [x, y] : {std::pair{-1.0f, -1.0f}, {1.0f, -1.0f}, {1.0f, 1.0f}, {-1.0f, 1.0f}})
     points.push_back(glm::vec4(x, y, 2.0f, 0.0f));
@@ -110,11 +110,9 @@ TEST(GapEdges, PerspectiveFacesAreOrderedAlongTheRay) {
     points.push_back(glm::vec4(nx * z, ny * z, z, 0.0f));
   faces.push_back({{4, 5, 6}, 2, 1});
   faces.push_back({{6, 7, 4}, 2, 1});
-  GapEdgeBuilder builder;
-  std::vector<uint64_t> gaps;
-  builder.build(points, faces, s, &gaps);
-  ASSERT_EQ(gaps.size(), 1u);
-  EXPECT_EQ(gaps[0], (uint64_t(2) << 32) | 1u);
+  scene.build(s);
+  ASSERT_EQ(scene.gaps.size(), 1u);
+  EXPECT_EQ(scene.gaps[0], (uint64_t(2) << 32) | 1u);
 }
 
 }  // namespace
