@@ -274,51 +274,32 @@ void CellFrameBuilder::addExteriorFaces(uint32_t cell, int f, uint32_t node) {
   }
 }
 
-void CellFrameBuilder::buildVisibilityGraph(Side toward) {
-  // Positive: edges from the cell behind, across a face it sees as
-  // front-facing; Negative: from the cell in front, across its back faces.
-  // On the plane gives no edge from either side.
-  edgeOffsets_.resize(unsorted_.size() + 1);
-  edges_.clear();
-  exterior_.assign(unsorted_.size(), 0);
-  exteriorFaces_.clear();
-  const bool collect = sort_ == SortMode::Sxmpvo;
-  // With toward = Positive, each renderable's count of edges into it: its
-  // faces with the opposite arrow and a renderable across (the same edges
-  // seen from the other end, counted where the cell's arrows are at hand).
-  const bool count = toward == Side::Positive;
-  const Side away = toward == Side::Positive ? Side::Negative : Side::Positive;
-  inDegree_.assign(count ? unsorted_.size() : 0, 0);
+void CellFrameBuilder::buildAdjacency() {
+  // Per renderable, its face slots in order: what lies across each (a
+  // renderable, or UINT32_MAX on the exterior) and which arrow decides the
+  // edge. Depends on the pool only, not on the view.
+  const uint32_t renderables = uint32_t(unsorted_.size());
+  adjacencyOffsets_.resize(renderables + 1);
+  adjacency_.clear();
+  slotCell_.resize(renderables);
   uint32_t r = 0;
-  auto addEdge = [&](uint32_t target) {
-    if (target != UINT32_MAX) edges_.push_back(target);
-  };
   const size_t cellCount = mesh_.cellCount();
   for (uint32_t cell = 0; cell < cellCount; ++cell) {
     if (wholeIndex_[cell] == UINT32_MAX) continue;
-    edgeOffsets_[r] = uint32_t(edges_.size());
+    adjacencyOffsets_[r] = uint32_t(adjacency_.size());
+    slotCell_[r] = cell;
     const ZooType& zt = zoo(mesh_.cellTypes[cell]);
     for (int f = 0; f < zt.faceCount; ++f) {
       const uint32_t neighbour = topology_.neighbour(cell, f);
-      exterior_[r] |= neighbour == kNoCell;
-      if (collect && neighbour == kNoCell) addExteriorFaces(cell, f, r);
+      const uint8_t face = uint8_t(f << 2);
       if (zt.faces[f].vertexCount == 3) {
-        const Side side = view_.arrow(cell, f, 0);
-        if (side == toward) addEdge(across(cell, f, 0));
-        if (count && neighbour != kNoCell) inDegree_[r] += side == away;
-        continue;
+        adjacency_.push_back({across(cell, f, 0), uint8_t(face | kHalf0)});
+      } else if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
+        adjacency_.push_back({wholeIndex_[neighbour], uint8_t(face | kWholeQuad)});
+      } else {
+        adjacency_.push_back({across(cell, f, 0), uint8_t(face | kHalf0)});
+        adjacency_.push_back({across(cell, f, 1), uint8_t(face | kHalf1)});
       }
-      const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
-      if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
-        // Two whole cells: one edge, only when both halves agree (a fold
-        // seen from both sides orders nothing).
-        if (first == toward && second == toward) edges_.push_back(wholeIndex_[neighbour]);
-        if (count) inDegree_[r] += first == away && second == away;
-        continue;
-      }
-      if (first == toward) addEdge(across(cell, f, 0));
-      if (second == toward) addEdge(across(cell, f, 1));
-      if (count && neighbour != kNoCell) inDegree_[r] += uint32_t(first == away) + uint32_t(second == away);
     }
     ++r;
   }
@@ -328,32 +309,77 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
     const uint32_t cell = block.cell;
     const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
     for (int t = 0; t < block.tetCount; ++t) {
-      edgeOffsets_[r] = uint32_t(edges_.size());
-      const uint32_t front = unsorted_[r].info.w, back = tetBackBits_[r];
-      const uint32_t bits = toward == Side::Positive ? front : back;
-      const uint32_t awayBits = toward == Side::Positive ? back : front;
+      adjacencyOffsets_[r] = uint32_t(adjacency_.size());
+      slotCell_[r] = cell;
       for (int f = 0; f < 4; ++f) {
         const int8_t link = links.tetFace[t][f];
         // Inside the block, or on the parent's local face g, half h.
         const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
-        const bool outside = link < 0 && topology_.neighbour(cell, g) == kNoCell;
-        if (count && !outside) inDegree_[r] += (awayBits >> f) & 1u;
-        if (outside) {
-          exterior_[r] = 1;
-          // On the plane: no area on the screen, no face.
-          if (collect && (((front | back) >> f) & 1u)) {
-            const auto& v = zoo(CellType::Tetra).faces[f].vertices;
-            const std::array<uint32_t, 4>& tet = block.tets[t];
-            exteriorFaces_.push_back({{tet[v[0]], tet[v[1]], tet[v[2]]}, r, (front >> f) & 1u});
-          }
-        }
-        if (!((bits >> f) & 1u)) continue;
-        addEdge(link >= 0 ? blockFirst_[b] + uint32_t(link) : across(cell, g, h));
+        const uint32_t target = link >= 0 ? blockFirst_[b] + uint32_t(link) : across(cell, g, h);
+        adjacency_.push_back({target, uint8_t(f << 2 | kTetFace)});
       }
       ++r;
     }
   }
-  edgeOffsets_[r] = uint32_t(edges_.size());
+  adjacencyOffsets_[r] = uint32_t(adjacency_.size());
+}
+
+void CellFrameBuilder::buildVisibilityGraph(Side toward) {
+  // Positive: edges from the cell behind, across a face it sees as
+  // front-facing; Negative: from the cell in front, across its back faces.
+  // On the plane gives no edge from either side.
+  const uint32_t renderables = uint32_t(unsorted_.size());
+  edgeOffsets_.resize(renderables + 1);
+  edges_.clear();
+  exterior_.assign(renderables, 0);
+  exteriorFaces_.clear();
+  const bool collect = sort_ == SortMode::Sxmpvo;
+  // With toward = Positive, each renderable's count of edges into it: its
+  // slots with the opposite arrow and a renderable across (the same edges
+  // seen from the other end, counted where the cell's arrows are at hand).
+  const bool count = toward == Side::Positive;
+  const Side away = toward == Side::Positive ? Side::Negative : Side::Positive;
+  inDegree_.assign(count ? renderables : 0, 0);
+  for (uint32_t r = 0; r < renderables; ++r) {
+    edgeOffsets_[r] = uint32_t(edges_.size());
+    const uint32_t cell = slotCell_[r];
+    const uint32_t front = unsorted_[r].info.w, back = tetBackBits_[r];
+    uint32_t in = 0;
+    for (uint32_t k = adjacencyOffsets_[r]; k < adjacencyOffsets_[r + 1]; ++k) {
+      const AdjacencySlot slot = adjacency_[k];
+      const int f = slot.code >> 2;
+      const uint8_t kind = slot.code & 3u;
+      // The slot's arrow, oriented outward of r.
+      Side side;
+      if (kind == kTetFace) {
+        side = (front >> f) & 1u ? Side::Positive : (back >> f) & 1u ? Side::Negative : Side::OnPlane;
+      } else if (kind == kWholeQuad) {
+        // Two whole cells: one edge, only when both halves agree (a fold
+        // seen from both sides orders nothing).
+        const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
+        side = first == second ? first : Side::OnPlane;
+      } else {
+        side = view_.arrow(cell, f, kind == kHalf1 ? 1 : 0);
+      }
+      if (slot.target == UINT32_MAX) {
+        exterior_[r] = 1;
+        if (!collect) continue;
+        if (kind == kTetFace && side != Side::OnPlane) {
+          // Flat on the screen (on the plane): no face.
+          const auto& v = zoo(CellType::Tetra).faces[f].vertices;
+          const glsl::uvec4& ids = unsorted_[r].pointsLow;
+          exteriorFaces_.push_back({{ids[v[0]], ids[v[1]], ids[v[2]]}, r, uint32_t(side == Side::Positive)});
+        } else if (kind == kHalf0) {
+          addExteriorFaces(cell, f, r);  // both halves of a quadrilateral, each with its arrow
+        }
+        continue;
+      }
+      if (side == toward) edges_.push_back(slot.target);
+      in += side == away;
+    }
+    if (count) inDegree_[r] = in;
+  }
+  edgeOffsets_[renderables] = uint32_t(edges_.size());
 }
 
 bool CellFrameBuilder::inDegreesMatchEdges() const {
@@ -479,6 +505,11 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     part.restart();
   };
   if (sort_ != SortMode::Centroid) {
+    // The slots depend on the pool only: made again when it changed.
+    if (!adjacencyValid_ || update.subdivided + update.restored > 0) {
+      buildAdjacency();
+      adjacencyValid_ = true;
+    }
     buildVisibilityGraph(sort_ == SortMode::Mpvonc ? Side::Negative : Side::Positive);
     lap(&parts.graph);
     const uint32_t nodes = uint32_t(unsorted_.size());

@@ -93,6 +93,8 @@ class CellFrameBuilder {
   // edges); Negative, those behind it (MPVONC's relation, the same edges
   // reversed, made without reversing).
   void buildVisibilityGraph(Side toward);
+  // The renderables' face slots (adjacency_), from the pool alone.
+  void buildAdjacency();
   // sxmpvo: the exterior triangles of whole cell `cell` (renderable node)
   // on its local face f, each half of a quadrilateral with its own arrow.
   void addExteriorFaces(uint32_t cell, int f, uint32_t node);
@@ -131,6 +133,18 @@ class CellFrameBuilder {
   std::vector<uint32_t> exteriorNodes_;  // mpvonc: the exterior renderables, their depths
   std::vector<float> exteriorDepths_;
   MpvoSorter mpvo_;
+  // Per renderable, at adjacencyOffsets_: a slot per face (a whole cell's
+  // quadrilateral next to a subdivided cell or the exterior: per half);
+  // code = local face << 2 | kind. slotCell_: the mesh cell of each
+  // renderable.
+  static constexpr uint8_t kHalf0 = 0, kHalf1 = 1, kWholeQuad = 2, kTetFace = 3;
+  struct AdjacencySlot {
+    uint32_t target;  // the renderable across, UINT32_MAX on the exterior
+    uint8_t code;
+  };
+  std::vector<AdjacencySlot> adjacency_;
+  std::vector<uint32_t> adjacencyOffsets_, slotCell_;
+  bool adjacencyValid_ = false;
   // sxmpvo
   std::vector<ExteriorFace> exteriorFaces_;
   GapEdgeBuilder gapBuilder_;
