@@ -1,0 +1,55 @@
+// The CPU half of a frame allocates nothing once its buffers have grown
+// (issue 6: "no allocation per frame"): operator new is counted while a
+// second orbit repeats the first one's views.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "engine/io/generators.h"
+#include "engine/render/cell_frame.h"
+#include "support/reference_optics.h"
+
+namespace {
+std::atomic<uint64_t> allocations{0};
+}  // namespace
+
+// Counting replacements for the whole test binary; they allocate as the
+// default ones do.
+void* operator new(size_t size) {
+  allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, size_t) noexcept { std::free(p); }
+
+namespace cellproj {
+namespace {
+
+TEST(FrameAllocations, ASecondOrbitAllocatesNothing) {
+  TwistedShellParams shell;
+  shell.cells = {12, 8, 3};
+  const Mesh mesh = makeTwistedShell(shell).mesh;
+  Camera camera = testing::obliqueBoxCamera(160, 120);
+  camera.eye = {5.0, -4.0, 3.0};
+  camera.lookAt = {0.0, 0.0, 1.5};
+  for (SubdivideMode mode : {SubdivideMode::None, SubdivideMode::Problem, SubdivideMode::Tets})
+    for (SortMode sort : {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo}) {
+      CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), mode, sort);
+      CellFrame frame;
+      // The first orbit grows every buffer to what these views need (the
+      // pool included); the second sees the same views again.
+      const uint64_t start = allocations.load();
+      for (int step = 0; step < 12; ++step) builder.build(orbitCamera(camera, 30.0 * step), 0, &frame);
+      const uint64_t before = allocations.load();
+      EXPECT_GT(before - start, 0u) << "the counter sees the first frames grow their buffers";
+      for (int step = 0; step < 12; ++step) builder.build(orbitCamera(camera, 30.0 * step), 0, &frame);
+      EXPECT_EQ(allocations.load() - before, 0u) << "mode " << int(mode) << " sort " << int(sort);
+      EXPECT_GT(frame.drawn.size(), 0u);
+    }
+}
+
+}  // namespace
+}  // namespace cellproj
