@@ -56,14 +56,17 @@ struct CellFrame {
   const glsl::CellRecord& cell(size_t k) const { return records[drawn[k]]; }
   glsl::FrameConstants constants{};
   uint64_t skippedNearPlane = 0;         // cells reaching behind the near plane (not drawn)
-  uint64_t otherCells = 0;               // records that are not tetrahedra
-  uint64_t sortEdges = 0, cycleBreaks = 0;  // mpvo: the visibility graph's edges, cycles broken
+  uint64_t otherCells = 0;               // drawn records that are not tetrahedra
+  // Graph sorts: the visibility graph's edges; cycles broken (mpvo, sxmpvo:
+  // cells emitted on a cycle; mpvonc: back edges not followed).
+  uint64_t sortEdges = 0, cycleBreaks = 0;
   uint64_t gapEdges = 0, exteriorFragments = 0;  // sxmpvo: edges across gaps, exterior (pixel, face) samples
   FrameViewStats view;
   double viewMs = 0, sortMs = 0;
   // sortMs in parts (ms): the face graph (and sxmpvo's exterior faces), the
-  // centroid radix sort, sxmpvo's scan of the exterior faces and merge, the
-  // graph sort, the gather of the records in order.
+  // centroid radix sort (mpvo and sxmpvo: only when a cycle needs it;
+  // mpvonc: the exterior cells only), sxmpvo's scan of the exterior faces
+  // and merge, the graph sort, and `gather`: the drawn list.
   struct SortParts {
     double graph = 0, centroid = 0, gaps = 0, order = 0, gather = 0;
   } sortParts;
