@@ -4,9 +4,10 @@
 //
 // Mouse: drag with the left button to orbit about look_at, the wheel to
 // move closer or away. Keys: C cycles the colour method (average,
-// pixel-exp, thick-exact), T cycles subdivide (none, problem, faces, tets), R
-// puts the camera back, Q or Esc quits. The title shows the methods and the
-// last frame's milliseconds. With --frames N the window closes after N
+// pixel-exp, thick-exact), T cycles subdivide (none, problem, faces, tets), S
+// cycles the sort (centroid, mpvo, mpvonc, sxmpvo), R puts the camera back,
+// Q or Esc quits. The title shows the methods, the cycles the sort broke and
+// the last frame's milliseconds. With --frames N the window closes after N
 // frames and the median frame time is printed (scripts, tests); stdout gets
 // one line when the first frame is on the screen; SIGINT or SIGTERM close
 // the window like Q.
@@ -78,7 +79,7 @@ struct Controls {
   double lastX = 0, lastY = 0;
   double azimuthDeg = 0, elevationDeg = 0;  // accumulated since the last frame
   double dolly = 1.0;                       // factor on the eye's distance
-  bool cycleColor = false, toggleTets = false, reset = false;
+  bool cycleColor = false, toggleTets = false, cycleSort = false, reset = false;
 };
 
 Controls& controlsOf(GLFWwindow* window) { return *static_cast<Controls*>(glfwGetWindowUserPointer(window)); }
@@ -89,6 +90,7 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
   if (key == GLFW_KEY_ESCAPE || key == GLFW_KEY_Q) glfwSetWindowShouldClose(window, GLFW_TRUE);
   if (key == GLFW_KEY_C) c.cycleColor = true;
   if (key == GLFW_KEY_T) c.toggleTets = true;
+  if (key == GLFW_KEY_S) c.cycleSort = true;
   if (key == GLFW_KEY_R) c.reset = true;
 }
 
@@ -201,17 +203,26 @@ int runView(const std::vector<std::string>& args) {
     controls.reset = false;
     if (controls.cycleColor) colorMethod = (colorMethod + 1) % 3;  // kColorAverage, kColorPixelExp, kColorThickExact
     controls.cycleColor = false;
-    if (controls.toggleTets) {
+    if (controls.toggleTets || controls.cycleSort) {
       // none -> problem -> faces -> tets -> none.
-      scene.subdivide = subdivideModeName(SubdivideMode((int(parseSubdivideMode(scene.subdivide)) + 1) % 4));
+      if (controls.toggleTets)
+        scene.subdivide = subdivideModeName(SubdivideMode((int(parseSubdivideMode(scene.subdivide)) + 1) % 4));
+      if (controls.cycleSort) {
+        const char* sorts[4] = {"centroid", "mpvo", "mpvonc", "sxmpvo"};
+        int next = 0;
+        for (int k = 0; k < 4; ++k)
+          if (scene.sort == sorts[k]) next = (k + 1) % 4;
+        scene.sort = sorts[next];
+      }
       const int keep = colorMethod;
       makeRenderer();
       colorMethod = keep;
     }
-    controls.toggleTets = false;
+    controls.toggleTets = controls.cycleSort = false;
 
     GpuFrameTimings timings;
-    renderer->render(camera, colorMethod, false, nullptr, &timings);
+    GpuFrameStats stats;
+    renderer->render(camera, colorMethod, false, &stats, &timings);
     frameMs.push_back(timings.total);
     glfwGetFramebufferSize(window.handle, &framebufferWidth, &framebufferHeight);
     if (swapchain.present(renderer->target(), uint32_t(framebufferWidth), uint32_t(framebufferHeight))) {
@@ -222,8 +233,9 @@ int runView(const std::vector<std::string>& args) {
         std::fflush(stdout);
       }
     }
-    const std::string title = concat("cellproj view - ", scene.subdivide, ", ", colorName(colorMethod), " - ",
-                                     int(timings.total + 0.5), " ms");
+    const std::string title =
+        concat("cellproj view - ", scene.subdivide, ", ", scene.sort, " (", stats.cycleBreaks, " cycles), ",
+               colorName(colorMethod), " - ", int(timings.total + 0.5), " ms");
     glfwSetWindowTitle(window.handle, title.c_str());
   }
   std::fprintf(stderr, "%s: %ld frames presented at %ux%u, median frame %.1f ms\n", scene.file.c_str(), presented,
