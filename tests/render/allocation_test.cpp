@@ -16,14 +16,33 @@ std::atomic<uint64_t> allocations{0};
 }  // namespace
 
 // Counting replacements for the whole test binary; they allocate as the
-// default ones do.
-void* operator new(size_t size) {
+// default ones do. Every non-aligned form is replaced, so that whatever
+// one of them allocates (libraries such as LLVM under lavapipe included)
+// the matching one frees with the same allocator (AddressSanitizer checks
+// the pairs); the aligned forms keep the default pair.
+namespace {
+void* countedAllocation(size_t size) noexcept {
   allocations.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  return std::malloc(size == 0 ? 1 : size);
+}
+}  // namespace
+
+void* operator new(size_t size) {
+  if (void* p = countedAllocation(size)) return p;
   throw std::bad_alloc();
 }
+void* operator new[](size_t size) {
+  if (void* p = countedAllocation(size)) return p;
+  throw std::bad_alloc();
+}
+void* operator new(size_t size, const std::nothrow_t&) noexcept { return countedAllocation(size); }
+void* operator new[](size_t size, const std::nothrow_t&) noexcept { return countedAllocation(size); }
 void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, size_t) noexcept { std::free(p); }
+void operator delete[](void* p, size_t) noexcept { std::free(p); }
+void operator delete(void* p, const std::nothrow_t&) noexcept { std::free(p); }
+void operator delete[](void* p, const std::nothrow_t&) noexcept { std::free(p); }
 
 namespace cellproj {
 namespace {
