@@ -9,6 +9,7 @@
 
 #include "engine/io/generators.h"
 #include "engine/render/cell_frame.h"
+#include "support/meshes.h"
 #include "support/reference_optics.h"
 
 namespace {
@@ -48,12 +49,8 @@ namespace cellproj {
 namespace {
 
 TEST(FrameAllocations, ASecondOrbitAllocatesNothing) {
-  TwistedShellParams shell;
-  shell.cells = {12, 8, 3};
-  const Mesh mesh = makeTwistedShell(shell).mesh;
-  Camera camera = testing::obliqueBoxCamera(160, 120);
-  camera.eye = {5.0, -4.0, 3.0};
-  camera.lookAt = {0.0, 0.0, 1.5};
+  const Mesh mesh = testing::smallTwistedShell();
+  const Camera camera = testing::smallShellCamera();
   for (SubdivideMode mode : {SubdivideMode::None, SubdivideMode::Problem, SubdivideMode::Tets})
     for (SortMode sort : {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo}) {
       CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), mode, sort);

@@ -115,12 +115,8 @@ TEST(OrderChecker, InDegreesFromTheArrowsMatchTheEdges) {
   // graph is built; they must equal the edges' (whole cells, split quads
   // next to subdivided cells, tetrahedra, gap edges), or the emission
   // stalls or goes early.
-  TwistedShellParams shell;
-  shell.cells = {12, 8, 3};
-  const Mesh mesh = makeTwistedShell(shell).mesh;
-  Camera camera = testing::obliqueBoxCamera(160, 120);
-  camera.eye = {5.0, -4.0, 3.0};
-  camera.lookAt = {0.0, 0.0, 1.5};
+  const Mesh mesh = testing::smallTwistedShell();
+  const Camera camera = testing::smallShellCamera();
   for (SubdivideMode mode : {SubdivideMode::None, SubdivideMode::Problem, SubdivideMode::Tets})
     for (SortMode sort : {SortMode::Mpvo, SortMode::Sxmpvo}) {
       CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), mode, sort);

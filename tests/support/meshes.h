@@ -30,4 +30,12 @@ inline Mesh twoDisjointBoxes(const BoxParams& params, const Vec3& shift) {
   return joinMeshes(box, box, shift);
 }
 
+// A small twisted shell (12 x 8 x 3 hexahedra, warped faces, problem
+// cells from the view below) for tests that build many frames.
+inline Mesh smallTwistedShell() {
+  TwistedShellParams shell;
+  shell.cells = {12, 8, 3};
+  return makeTwistedShell(shell).mesh;
+}
+
 }  // namespace cellproj::testing

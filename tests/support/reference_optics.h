@@ -47,6 +47,14 @@ inline Camera obliqueBoxCamera(int width, int height) {
   return camera;
 }
 
+// A 160 x 120 view of meshes.h's smallTwistedShell() from outside.
+inline Camera smallShellCamera() {
+  Camera camera = obliqueBoxCamera(160, 120);
+  camera.eye = {5.0, -4.0, 3.0};
+  camera.lookAt = {0.0, 0.0, 1.5};
+  return camera;
+}
+
 inline Camera orthoCamera(Vec3 eye, Vec3 lookAt, Vec3 up, double height, int pixels) {
   Camera camera;
   camera.eye = eye;
