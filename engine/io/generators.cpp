@@ -57,6 +57,14 @@ LoadedMesh makeTwistedShell(const TwistedShellParams& params) {
   return structured("twisted_shell", std::move(points), std::move(scalar), params.cells);
 }
 
+std::string boxHoleProblem(const std::array<int64_t, 6>& hole, const std::array<int64_t, 3>& cells) {
+  for (int a = 0; a < 3; ++a)
+    if (!(0 <= hole[a] && hole[a] < hole[a + 3] && hole[a + 3] <= cells[a]))
+      return concat("hole [", hole[0], ", ", hole[1], ", ", hole[2], ", ", hole[3], ", ", hole[4], ", ", hole[5],
+                    "] is not a non-empty block of the ", cells[0], " x ", cells[1], " x ", cells[2], " cells");
+  return "";
+}
+
 LoadedMesh makeBox(const BoxParams& params) {
   checkCells(params.cells, "box");
   for (double extent : params.size)
@@ -85,12 +93,8 @@ LoadedMesh makeBox(const BoxParams& params) {
   if (!params.holes.empty()) {
     keep.assign(size_t(params.cells[0] * params.cells[1] * params.cells[2]), 1);
     for (const auto& hole : params.holes) {
-      for (int a = 0; a < 3; ++a)
-        if (!(0 <= hole[a] && hole[a] < hole[a + 3] && hole[a + 3] <= params.cells[a]))
-          throw InputError("box", "key mesh.params.holes",
-                           concat("hole [", hole[0], ", ", hole[1], ", ", hole[2], ", ", hole[3], ", ", hole[4], ", ",
-                                  hole[5], "] is not a non-empty block of cells in ", params.cells[0], " x ",
-                                  params.cells[1], " x ", params.cells[2]));
+      if (const std::string problem = boxHoleProblem(hole, params.cells); !problem.empty())
+        throw InputError("box", "key mesh.params.holes", problem);
       for (int64_t k = hole[2]; k < hole[5]; ++k)
         for (int64_t j = hole[1]; j < hole[4]; ++j)
           for (int64_t i = hole[0]; i < hole[3]; ++i)

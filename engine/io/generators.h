@@ -49,6 +49,10 @@ struct CellParams {
   double offset = 0.0;
 };
 
+// What is wrong with one of BoxParams::holes in a box of `cells`, or ""
+// when it is a non-empty block inside the box.
+std::string boxHoleProblem(const std::array<int64_t, 6>& hole, const std::array<int64_t, 3>& cells);
+
 LoadedMesh makeTwistedShell(const TwistedShellParams& params);
 LoadedMesh makeBox(const BoxParams& params);
 LoadedMesh makeCells(const CellParams& params);

@@ -262,13 +262,10 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
       p.numbers("gradient", &scene.box.gradient);
       p.number("offset", &scene.box.offset);
       p.integerRows("holes", 1024, &scene.box.holes);
+      // Checked here too, so that the message names the scene's line.
       for (const auto& hole : scene.box.holes)
-        for (int a = 0; a < 3; ++a)
-          if (!(0 <= hole[a] && hole[a] < hole[a + 3] && hole[a + 3] <= scene.box.cells[a]))
-            p.fail("holes", p.get("holes"),
-                   concat("hole [", hole[0], ", ", hole[1], ", ", hole[2], ", ", hole[3], ", ", hole[4], ", ", hole[5],
-                          "] is not a non-empty block of the ", scene.box.cells[0], " x ", scene.box.cells[1], " x ",
-                          scene.box.cells[2], " cells"));
+        if (const std::string problem = boxHoleProblem(hole, scene.box.cells); !problem.empty())
+          p.fail("holes", p.get("holes"), problem);
     } else if (scene.generator == "cell") {
       p.string("type", &scene.cell.type);
       p.number("size", &scene.cell.size);

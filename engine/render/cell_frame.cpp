@@ -282,6 +282,7 @@ void CellFrameBuilder::buildAdjacency() {
   adjacencyOffsets_.resize(renderables + 1);
   adjacency_.clear();
   slotCell_.resize(renderables);
+  exterior_.assign(renderables, 0);
   uint32_t r = 0;
   const size_t cellCount = mesh_.cellCount();
   for (uint32_t cell = 0; cell < cellCount; ++cell) {
@@ -322,6 +323,9 @@ void CellFrameBuilder::buildAdjacency() {
     }
   }
   adjacencyOffsets_[r] = uint32_t(adjacency_.size());
+  for (uint32_t k = 0; k < renderables; ++k)
+    for (uint32_t slot = adjacencyOffsets_[k]; slot < adjacencyOffsets_[k + 1]; ++slot)
+      exterior_[k] |= adjacency_[slot].target == UINT32_MAX;
 }
 
 void CellFrameBuilder::buildVisibilityGraph(Side toward) {
@@ -331,7 +335,6 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   const uint32_t renderables = uint32_t(unsorted_.size());
   edgeOffsets_.resize(renderables + 1);
   edges_.clear();
-  exterior_.assign(renderables, 0);
   exteriorFaces_.clear();
   const bool collect = sort_ == SortMode::Sxmpvo;
   // With toward = Positive, each renderable's count of edges into it: its
@@ -362,7 +365,6 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
         side = view_.arrow(cell, f, kind == kHalf1 ? 1 : 0);
       }
       if (slot.target == UINT32_MAX) {
-        exterior_[r] = 1;
         if (!collect) continue;
         if (kind == kTetFace && side != Side::OnPlane) {
           // Flat on the screen (on the plane): no face.
@@ -564,7 +566,6 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     sorter_.sortBackToFront(depths_, &order_);
     lap(&parts.centroid);
   }
-  uint64_t skipped = 0, other = 0;
   // The drawn cells back to front, as indices into the records; cells
   // behind the near plane (NaN) are left out.
   if (sort_ == SortMode::Centroid) {
@@ -579,17 +580,13 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
     for (uint32_t r : order_)
       if (!std::isnan(depths_[r])) frame->drawn.push_back(r);
   }
-  const size_t drawnCount = frame->drawn.size();
-  skipped = depths_.size() - drawnCount;
-  other = otherDrawn_;
+  frame->skippedNearPlane = depths_.size() - frame->drawn.size();
+  frame->otherCells = otherDrawn_;
+  frame->constants.cellCount = uint32_t(frame->drawn.size());
   std::swap(frame->records, unsorted_);
   std::swap(frame->tetTriangles, tetTriangles_);
-  frame->skippedNearPlane = skipped;
-  const size_t drawn = drawnCount;
-  frame->otherCells = other;
-  lap(&parts.gather);  // the drawn list and the per-record counts
+  lap(&parts.gather);
   frame->sortMs = timer.elapsedMs();
-  frame->constants.cellCount = uint32_t(drawn);
 }
 
 }  // namespace cellproj

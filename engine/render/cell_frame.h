@@ -132,7 +132,7 @@ class CellFrameBuilder {
   // each block's first tetrahedron; the graph.
   std::vector<uint32_t> wholeIndex_, blockFirst_;
   std::vector<uint32_t> edgeOffsets_, edges_, fallback_, inDegree_;
-  std::vector<uint8_t> exterior_;  // per renderable: it has an exterior face
+  std::vector<uint8_t> exterior_;  // per renderable: it has an exterior face (made with the slots)
   std::vector<uint32_t> exteriorNodes_;  // mpvonc: the exterior renderables, their depths
   std::vector<float> exteriorDepths_;
   MpvoSorter mpvo_;
