@@ -23,6 +23,15 @@
 
 namespace cellproj {
 
+namespace {
+
+template <class Mode>
+const char* name(Mode mode) {
+  return methodName(mode).data();  // the tables' names are literals: NUL-terminated
+}
+
+}  // namespace
+
 int runBench(const std::vector<std::string>& args) {
   const std::string command = "cellproj bench";
   std::string scenePath, device;
@@ -72,7 +81,7 @@ int runBench(const std::vector<std::string>& args) {
   {
     CellFrameBuilder builder(setup.renderMesh, setup.scalar, setup.subdivide, setup.sort);
     CellFrame frame;
-    builder.build(scene.camera, setup.colorMethod, &frame);
+    builder.build(scene.camera, setup.color, &frame);
     const std::vector<uint32_t> triangles = countTrianglesOnCpu(frame);
     for (size_t k = 0; k < frame.drawn.size(); ++k) {
       const uint32_t n = frame.cell(k).info.x;
@@ -87,12 +96,12 @@ int runBench(const std::vector<std::string>& args) {
   GpuFrameStats stats;
   // One frame to warm up (pipelines, buffer growth), not counted; its view
   // statistics are the scene camera's.
-  renderer.render(scene.camera, setup.colorMethod, false, &stats, nullptr);
+  renderer.render(scene.camera, setup.color, false, &stats, nullptr);
   const FrameViewStats home = stats.view;
   std::vector<double> subdivided, restored;
   for (int frame = 0; frame < frames; ++frame) {
     GpuFrameTimings t, f;
-    renderer.render(orbitCamera(scene.camera, 2.0 * frame), setup.colorMethod, false, &stats, &t);
+    renderer.render(orbitCamera(scene.camera, 2.0 * frame), setup.color, false, &stats, &t);
     subdivided.push_back(double(stats.view.subdivided));
     restored.push_back(double(stats.view.restored));
     renderer.renderFloor(false, &f);
@@ -118,7 +127,7 @@ int runBench(const std::vector<std::string>& args) {
   {
     Timer sinceLast;
     for (int frame = 0; frame <= frames; ++frame) {
-      if (frame < frames) renderer.submit(orbitCamera(scene.camera, 2.0 * frame), setup.colorMethod);
+      if (frame < frames) renderer.submit(orbitCamera(scene.camera, 2.0 * frame), setup.color);
       if (frame == 0) continue;
       renderer.finish(nullptr, nullptr);
       if (frame > 1) periods.push_back(sinceLast.elapsedMs());
@@ -142,7 +151,7 @@ int runBench(const std::vector<std::string>& args) {
                 "\"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
-                scene.subdivide.c_str(), scene.sort.c_str(), scene.color.c_str(), median(view), median(sort),
+                name(scene.subdivide), name(scene.sort), name(scene.color), median(view), median(sort),
                 median(upload), median(gpuMs), totalMedian, median(periods), median(sortGraph), median(sortCentroid),
                 median(sortGaps), median(sortOrder), median(sortGather), median(countMs), median(scanMs), median(writeMs),
                 median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,

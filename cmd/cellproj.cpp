@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "engine/core/error.h"
+#include "engine/core/methods.h"
 
 namespace cellproj {
 int runCheck(const std::vector<std::string>& args);
@@ -23,11 +24,27 @@ constexpr const char* kUsage =
     "       cellproj bench SCENE.toml [--frames N] [--json]\n"
     "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n";
 
+// The methods a scene's [render] keys take (--set render.KEY=NAME), from the
+// tables of engine/core/methods.h.
+template <class Mode>
+std::string methodLines() {
+  std::string lines = cellproj::concat("  render.", cellproj::Methods<Mode>::key, ":\n");
+  for (const auto& entry : cellproj::Methods<Mode>::entries)
+    lines += cellproj::concat("    ", entry.name, entry.implemented ? "" : " (not implemented yet)", ": ",
+                              entry.description, "\n");
+  return lines;
+}
+
+std::string usage() {
+  return std::string(kUsage) + "methods (cheap to exact):\n" + methodLines<cellproj::SubdivideMode>() +
+         methodLines<cellproj::SortMode>() + methodLines<cellproj::ColorMethod>();
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   if (argc < 2) {
-    std::fputs(kUsage, stderr);
+    std::fputs(usage().c_str(), stderr);
     return 2;
   }
   const std::string command = argv[1];
@@ -38,7 +55,7 @@ int main(int argc, char** argv) {
     if (command == "bench") return cellproj::runBench(args);
     if (command == "view") return cellproj::runView(args);
     if (command == "-h" || command == "--help" || command == "help") {
-      std::fputs(kUsage, stdout);
+      std::fputs(usage().c_str(), stdout);
       return 0;
     }
     std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view; --help for usage)\n", command.c_str());

@@ -1,5 +1,5 @@
 // `cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]...
-//  [--reference [linear|trilinear]] [--threads N]`
+//  [--reference [linear|trilinear]] [--threads N] [--compare REF.exr [--diff DIFF.png]]`
 #include <unistd.h>
 
 #include <cstdio>
@@ -20,20 +20,27 @@ namespace cellproj {
 
 namespace {
 
-// `--compare REF.exr`: the error of the image just made against a reference
-// image of the same size, one line on stdout.
-void printComparison(const std::string& compare, const Image& image) {
-  if (compare.empty()) return;
-  const Image truth = readImage(compare);
+// `--compare REF.exr [--diff DIFF.png]`: the error of the image just made
+// against a reference image of the same size, one line on stdout; the
+// difference image (grey: 64 x the largest channel error, so 1/255 is a
+// quarter grey) where asked.
+struct Comparison {
+  std::string reference, difference;
+};
+
+void printComparison(const Comparison& compare, const Image& image) {
+  if (compare.reference.empty()) return;
+  const Image truth = readImage(compare.reference);
   if (truth.width != image.width || truth.height != image.height)
-    throw InputError(compare, "--compare",
+    throw InputError(compare.reference, "--compare",
                      concat("is ", truth.width, "x", truth.height, ", the image is ", image.width, "x", image.height));
   const ImageErrors e = compareImages(image, truth);
-  std::printf("compare %s: mean %.3e, max %.4f at pixel (%d, %d), %.2f%% of pixels over 1/255\n", compare.c_str(),
-              e.mean, e.max, e.maxX, e.maxY, 100.0 * e.fractionOver);
+  std::printf("compare %s: mean %.3e, max %.4f at pixel (%d, %d), %.2f%% of pixels over 1/255\n",
+              compare.reference.c_str(), e.mean, e.max, e.maxX, e.maxY, 100.0 * e.fractionOver);
+  if (!compare.difference.empty()) writeImage(compare.difference, differenceImage(image, truth, 64.0), Vec3(0.0));
 }
 
-int renderOnGpu(const Scene& scene, const std::string& output, const std::string& device, const std::string& compare) {
+int renderOnGpu(const Scene& scene, const std::string& output, const std::string& device, const Comparison& compare) {
   checkRenderSettings(scene);
   Timer timer;
   // The device first: a --device that matches nothing is bad input, told
@@ -50,7 +57,7 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   GpuFrameStats stats;
   GpuFrameTimings timings;
-  const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, &timings);
+  const Image image = renderer.render(scene.camera, setup.color, true, &stats, &timings);
   writeImage(output, image, scene.background);
   printComparison(compare, image);
   std::fprintf(stderr,
@@ -70,7 +77,8 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
 
 int runRender(const std::vector<std::string>& args) {
   const std::string command = "cellproj render";
-  std::string scenePath, output, truth, device, compare;
+  std::string scenePath, output, truth, device;
+  Comparison compare;
   bool reference = false;
   int threads = 0;
   std::vector<std::string> overrides;
@@ -85,7 +93,9 @@ int runRender(const std::vector<std::string>& args) {
     else if (arg == "--device")
       device = value("a device name");
     else if (arg == "--compare")
-      compare = value("a reference image (.exr)");
+      compare.reference = value("a reference image (.exr)");
+    else if (arg == "--diff")
+      compare.difference = value("a difference image (.png or .exr)");
     else if (arg == "--set")
       overrides.push_back(value("key=value"));
     else if (arg == "--threads") {
@@ -111,8 +121,10 @@ int runRender(const std::vector<std::string>& args) {
   const Scene scene = loadScene(scenePath, overrides);
   const std::string extension = output.size() > 4 ? output.substr(output.size() - 4) : "";
   if (extension != ".png" && extension != ".exr") throw InputError(output, "", "output must end in .exr or .png");
-  if (!compare.empty() && (compare.size() < 4 || compare.substr(compare.size() - 4) != ".exr"))
-    throw InputError(compare, "--compare", "the reference image must be an .exr (linear, premultiplied)");
+  const std::string& ref = compare.reference;
+  if (!ref.empty() && (ref.size() < 4 || ref.substr(ref.size() - 4) != ".exr"))
+    throw InputError(ref, "--compare", "the reference image must be an .exr (linear, premultiplied)");
+  if (!compare.difference.empty() && ref.empty()) throw InputError(command, "command line", "--diff needs --compare");
   if (!reference) return renderOnGpu(scene, output, device, compare);
   if (truth != "linear" && truth != "trilinear")
     throw InputError(command, "--reference " + truth, "unknown truth (linear or trilinear)");

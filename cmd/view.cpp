@@ -3,9 +3,9 @@
 // and blitted to the window's swapchain (engine/gpu/swapchain.h).
 //
 // Mouse: drag with the left button to orbit about look_at, the wheel to
-// move closer or away. Keys: C cycles the colour method (average,
-// pixel-exp, thick-exact), T cycles subdivide (none, problem, faces, tets), S
-// cycles the sort (centroid, mpvo, mpvonc, sxmpvo), R puts the camera back,
+// move closer or away. Keys: C cycles the colour method, T cycles
+// subdivide, S cycles the sort (each through its implemented methods in the
+// order of engine/core/methods.h), R puts the camera back,
 // Q or Esc quits. The title shows the methods, the cycles the sort broke and
 // the last frame's milliseconds. With --frames N the window closes after N
 // frames and the median frame time is printed (scripts, tests); stdout gets
@@ -112,10 +112,6 @@ void onCursor(GLFWwindow* window, double x, double y) {
 
 void onScroll(GLFWwindow* window, double, double steps) { controlsOf(window).dolly *= std::pow(kDollyPerWheelStep, steps); }
 
-const char* colorName(int method) {
-  return method == glsl::kColorAverage ? "average" : method == glsl::kColorPixelExp ? "pixel-exp" : "thick-exact";
-}
-
 }  // namespace
 
 int runView(const std::vector<std::string>& args) {
@@ -172,11 +168,9 @@ int runView(const std::vector<std::string>& args) {
 
   const gpu::Rgba background{float(scene.background.r), float(scene.background.g), float(scene.background.b), 1.0f};
   std::unique_ptr<GpuRenderer> renderer;
-  int colorMethod = 0;
   auto makeRenderer = [&]() {
     renderer.reset();
     RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
-    colorMethod = setup.colorMethod;
     renderer = std::make_unique<GpuRenderer>(context, setup.renderMesh, setup.scalar, setup.transfer,
                                              scene.camera.width, scene.camera.height, setup.subdivide, setup.sort);
     renderer->setClearColor(background);
@@ -201,28 +195,20 @@ int runView(const std::vector<std::string>& args) {
     controls.azimuthDeg = controls.elevationDeg = 0;
     controls.dolly = 1.0;
     controls.reset = false;
-    if (controls.cycleColor) colorMethod = (colorMethod + 1) % 3;  // kColorAverage, kColorPixelExp, kColorThickExact
+    // Each key steps through its axis's implemented methods in table order
+    // (engine/core/methods.h).
+    if (controls.cycleColor) scene.color = nextMethod(scene.color);
     controls.cycleColor = false;
     if (controls.toggleTets || controls.cycleSort) {
-      // none -> problem -> faces -> tets -> none.
-      if (controls.toggleTets)
-        scene.subdivide = subdivideModeName(SubdivideMode((int(parseSubdivideMode(scene.subdivide)) + 1) % 4));
-      if (controls.cycleSort) {
-        const char* sorts[4] = {"centroid", "mpvo", "mpvonc", "sxmpvo"};
-        int next = 0;
-        for (int k = 0; k < 4; ++k)
-          if (scene.sort == sorts[k]) next = (k + 1) % 4;
-        scene.sort = sorts[next];
-      }
-      const int keep = colorMethod;
+      if (controls.toggleTets) scene.subdivide = nextMethod(scene.subdivide);
+      if (controls.cycleSort) scene.sort = nextMethod(scene.sort);
       makeRenderer();
-      colorMethod = keep;
     }
     controls.toggleTets = controls.cycleSort = false;
 
     GpuFrameTimings timings;
     GpuFrameStats stats;
-    renderer->render(camera, colorMethod, false, &stats, &timings);
+    renderer->render(camera, scene.color, false, &stats, &timings);
     frameMs.push_back(timings.total);
     glfwGetFramebufferSize(window.handle, &framebufferWidth, &framebufferHeight);
     if (swapchain.present(renderer->target(), uint32_t(framebufferWidth), uint32_t(framebufferHeight))) {
@@ -234,8 +220,8 @@ int runView(const std::vector<std::string>& args) {
       }
     }
     const std::string title =
-        concat("cellproj view - ", scene.subdivide, ", ", scene.sort, " (", stats.cycleBreaks, " cycles), ",
-               colorName(colorMethod), " - ", int(timings.total + 0.5), " ms");
+        concat("cellproj view - ", methodName(scene.subdivide), ", ", methodName(scene.sort), " (", stats.cycleBreaks,
+               " cycles), ", methodName(scene.color), " - ", int(timings.total + 0.5), " ms");
     glfwSetWindowTitle(window.handle, title.c_str());
   }
   std::fprintf(stderr, "%s: %ld frames presented at %ux%u, median frame %.1f ms\n", scene.file.c_str(), presented,

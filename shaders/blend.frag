@@ -1,5 +1,5 @@
-// Per-pixel colour (DESIGN.md §3), premultiplied for the blend
-// "src + (1 - src.a) dst" (back to front, the paper's equation (1)).
+// Per-pixel colour (DESIGN.md §3, fragment_color.h), premultiplied for the
+// blend "src + (1 - src.a) dst" (back to front, the paper's equation (1)).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
@@ -8,25 +8,27 @@
 #include "transfer_table.h"
 
 layout(push_constant) uniform Push { FrameConstants frame; };
+// Binding 0 is the vertex stage's (blend.vert).
+layout(std430, binding = 1) readonly buffer Transfer { TransferTable table; };
+
+int transferCount() { return table.count.x; }
+vec4 transferNode(int node) { return table.nodes[node]; }
+float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
+#include "transfer_eval.h"
+#include "fragment_color.h"
 
 layout(location = 0) noperspective in vec2 depths;
 layout(location = 1) noperspective in vec4 color;
 layout(location = 0) out vec4 result;
 
 void main() {
-  float alpha;
-  if (frame.colorMethod == kColorAverage) {
-    alpha = color.a;
-  } else {
-    ProjectionParams params;
-    params.tanHalfX = frame.tanHalfX;
-    params.tanHalfY = frame.tanHalfY;
-    params.halfX = frame.halfX;
-    params.halfY = frame.halfY;
-    params.ortho = frame.ortho;
-    // The pixel centre in ndc (row 0 at the top is ndc y = +1).
-    vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
-    alpha = 1.0 - exp(-color.a * pixelThickness(params, depths, ndc));
-  }
-  result = vec4(color.rgb * alpha, alpha);
+  ProjectionParams params;
+  params.tanHalfX = frame.tanHalfX;
+  params.tanHalfY = frame.tanHalfY;
+  params.halfX = frame.halfX;
+  params.halfY = frame.halfY;
+  params.ortho = frame.ortho;
+  // The pixel centre in ndc (row 0 at the top is ndc y = +1).
+  vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
+  result = fragmentColor(frame.colorMethod, params, depths, color, ndc);
 }

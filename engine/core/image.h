@@ -52,4 +52,17 @@ inline ImageErrors compareImages(const Image& a, const Image& b) {
   return e;
 }
 
+// Where two images differ: per pixel the largest absolute channel
+// difference times `scale` (so 1/255 shows as scale/255), in grey, opaque.
+inline Image differenceImage(const Image& a, const Image& b, double scale) {
+  Image out(a.width, a.height);
+  for (size_t k = 0; k < a.pixels.size(); ++k) {
+    double pixelMax = 0;
+    for (int c = 0; c < 4; ++c) pixelMax = std::max(pixelMax, std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c])));
+    const float grey = float(std::min(1.0, pixelMax * scale));
+    out.pixels[k] = {grey, grey, grey, 1.0f};
+  }
+  return out;
+}
+
 }  // namespace cellproj

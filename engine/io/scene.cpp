@@ -13,10 +13,6 @@ namespace cellproj {
 
 namespace {
 
-const std::set<std::string> kSubdivide{"none", "problem", "faces", "tets"};
-const std::set<std::string> kSort{"centroid", "mpvonc", "mpvo", "sxmpvo"};
-const std::set<std::string> kColor{"average", "pixel-exp", "thick-exact", "preintegrated", "pixel-exact"};
-
 std::string joined(const std::set<std::string>& values) {
   std::string out;
   for (const std::string& v : values) out += (out.empty() ? "" : ", ") + v;
@@ -56,6 +52,18 @@ class TableReader {
     const toml::node* node = get(key);
     string(key, out);
     if (node && !values.count(*out)) fail(key, node, concat("unknown value '", *out, "' (one of ", joined(values), ")"));
+  }
+  // A method axis (engine/core/methods.h): any name of its table.
+  template <class Mode>
+  void method(Mode* out) {
+    const std::string key(Methods<Mode>::key);
+    const toml::node* node = get(key);
+    std::string name;
+    string(key, &name);
+    if (!node) return;
+    const MethodEntry<Mode>* entry = findMethod<Mode>(name);
+    if (!entry) fail(key, node, concat("unknown value '", name, "' (one of ", methodNames<Mode>(false), ")"));
+    *out = entry->mode;
   }
   void number(const std::string& key, double* out) {
     if (const toml::node* node = get(key)) *out = asNumber(key, node);
@@ -338,9 +346,9 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
 
   if (const toml::table* render = subTable(top, "render")) {
     TableReader reader(path, *render, "render");
-    reader.choice("subdivide", kSubdivide, &scene.subdivide);
-    reader.choice("sort", kSort, &scene.sort);
-    reader.choice("color", kColor, &scene.color);
+    reader.method(&scene.subdivide);
+    reader.method(&scene.sort);
+    reader.method(&scene.color);
     reader.vec3("background", &scene.background);
     reader.rejectUnknown();
   }

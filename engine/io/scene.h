@@ -9,6 +9,7 @@
 
 #include "engine/core/camera.h"
 #include "engine/core/math.h"
+#include "engine/core/methods.h"
 #include "engine/geom/geom.h"
 #include "engine/io/generators.h"
 #include "engine/io/readers.h"
@@ -40,9 +41,11 @@ struct Scene {
   Camera camera;
 
   // [render]
-  std::string subdivide = "problem";
-  std::string sort = "mpvonc";
-  std::string color = "thick-exact";
+  // The scene's methods (engine/core/methods.h); the defaults are the
+  // paper's.
+  SubdivideMode subdivide = SubdivideMode::Problem;
+  SortMode sort = SortMode::Mpvonc;
+  ColorMethod color = ColorMethod::ThickExact;
   Vec3 background{0.0};
 
   std::string meshDescription() const;

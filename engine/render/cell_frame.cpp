@@ -6,6 +6,7 @@
 #include "engine/core/timer.h"
 #include "engine/mesh/zoo.h"
 #include "cell_overlay.h"
+#include "transfer_table.h"
 
 namespace cellproj {
 
@@ -411,7 +412,7 @@ void CellFrameBuilder::mergeGapEdges() {
   mergedOffsets_[nodes] = uint32_t(out);
 }
 
-void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* frame) {
+void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame* frame) {
   Timer timer;
   const CameraFrame axes = cameraFrame(camera);
   const Vec3 eye = camera.eye;
@@ -489,7 +490,11 @@ void CellFrameBuilder::build(const Camera& camera, int colorMethod, CellFrame* f
   c.halfX = float(camera.orthoHeight / 2 * aspect);
   c.halfY = float(camera.orthoHeight / 2);
   c.ortho = camera.ortho ? 1 : 0;
-  c.colorMethod = colorMethod;
+  static_assert(int(ColorMethod::Average) == glsl::kColorAverage && int(ColorMethod::PixelExp) == glsl::kColorPixelExp &&
+                int(ColorMethod::ThickExact) == glsl::kColorThickExact &&
+                int(ColorMethod::Preintegrated) == glsl::kColorPreintegrated &&
+                int(ColorMethod::PixelExact) == glsl::kColorPixelExact);
+  c.colorMethod = int(color);
   c.pass = 0;
   c.ndcPerPixelX = float(2.0 / camera.width);
   c.ndcPerPixelY = float(2.0 / camera.height);

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "engine/core/camera.h"
+#include "engine/core/methods.h"
 #include "engine/mesh/mesh.h"
 #include "engine/mesh/topology.h"
 #include "engine/sort/centroid_sort.h"
@@ -41,9 +42,6 @@ struct FrameViewStats {
   uint64_t exactArrows = 0, onPlaneArrows = 0;
   uint64_t poolAllocations = 0;  // since the start
 };
-
-// `sort` (DESIGN.md §3).
-enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc, Sxmpvo };
 
 struct CellFrame {
   std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
@@ -78,7 +76,7 @@ class CellFrameBuilder {
   CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode = SubdivideMode::None,
                    SortMode sort = SortMode::Centroid);
 
-  void build(const Camera& camera, int colorMethod, CellFrame* frame);
+  void build(const Camera& camera, ColorMethod color, CellFrame* frame);
 
   uint64_t cellCount() const { return mesh_.cellCount(); }
   const CellPool& pool() const { return pool_; }

@@ -52,17 +52,22 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
     const g::CellProjection projected = projectRecord(frame, frame.records[r]);
     for (int k = 0; k < 3 * std::min(projected.triangleCount, g::kMaxCellTriangles); ++k) {
       g::ProjectedVertex v = projected.vertices[k];
-      const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
-      v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+      if (frame.constants.colorMethod == g::kColorPixelExact) {
+        v.color = g::pixelExactCarrier(v.surfaces);
+      } else {
+        const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
+        v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+      }
       out.push_back(g::rasterVertex(v));
     }
   }
   return out;
 }
 
-Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::FrameConstants& constants, int width,
-                     int height) {
+Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::FrameConstants& constants,
+                     const g::TransferTable& table, int width, int height) {
   const g::ProjectionParams params = paramsOf(constants);
+  const g::TransferScope scope(table);
   Image image(width, height);
   // Pixel coordinates with y down (row 0 at the top), as the framebuffer.
   auto toPixel = [&](const g::vec4& geometry) {
@@ -100,13 +105,8 @@ Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::Fram
         const g::vec4 geometry = b0 * vertices[t].geometry + b1 * vertices[t + 1].geometry + b2 * vertices[t + 2].geometry;
         const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
-        float alpha;
-        if (constants.colorMethod == g::kColorAverage) {
-          alpha = color.a;
-        } else {
-          alpha = 1.0f - std::exp(-color.a * g::pixelThickness(params, g::vec2(geometry.z, geometry.w), ndc));
-        }
-        const g::vec4 src(g::vec3(color) * alpha, alpha);
+        const g::vec4 src =
+            g::fragmentColor(constants.colorMethod, params, g::vec2(geometry.z, geometry.w), color, ndc);
         glm::vec4& dst = image.at(x, y);
         dst = src + (1.0f - src.a) * dst;
       }

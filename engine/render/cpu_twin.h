@@ -10,6 +10,7 @@
 #include "cell_projection.h"
 #include "engine/core/image.h"
 #include "engine/render/cell_frame.h"
+#include "fragment_color.h"
 #include "transfer_eval.h"
 
 namespace cellproj {
@@ -25,6 +26,6 @@ std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame);
 // The raster pass over `vertices` (3 per triangle) into a width x height
 // image cleared to transparent black.
 Image rasterizeOnCpu(const std::vector<glsl::RasterVertex>& vertices, const glsl::FrameConstants& constants,
-                     int width, int height);
+                     const glsl::TransferTable& table, int width, int height);
 
 }  // namespace cellproj

@@ -37,6 +37,9 @@ struct Status {
 };
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
+// blend.vert/frag and floor.frag: 0 the raster vertices, 1 the transfer
+// table (pixel-exact integrates per fragment).
+constexpr uint32_t kBlendBindings = 2;
 
 }  // namespace
 
@@ -129,9 +132,9 @@ struct GpuRenderer::Impl {
         project(ctx, {spirv_project_cells_comp, 10, sizeof(g::FrameConstants), "project_cells"}),
         projectTetra(ctx, {spirv_project_tetra_comp, 10, sizeof(g::FrameConstants), "project_tetra"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
-        blend(ctx, {spirv_blend_vert, spirv_blend_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
+        blend(ctx, {spirv_blend_vert, spirv_blend_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "blend"}),
-        floor(ctx, {spirv_blend_vert, spirv_floor_frag, 1, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
+        floor(ctx, {spirv_blend_vert, spirv_floor_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "floor"}),
         pointTransfer(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                       "pointTransfer"),
@@ -155,8 +158,8 @@ struct GpuRenderer::Impl {
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices});
-    floorSet.bindStorageBuffers({&vertices});
+    blendSet.bindStorageBuffers({&vertices, &transfer});
+    floorSet.bindStorageBuffers({&vertices, &transfer});
   }
 
   ~Impl() {
@@ -217,8 +220,8 @@ struct GpuRenderer::Impl {
     capacityTriangles = uint32_t(std::min(indices.size() / (3 * sizeof(uint32_t)),
                                           vertices.size() / (3 * sizeof(g::RasterVertex))));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices});
-    floorSet.bindStorageBuffers({&vertices});
+    blendSet.bindStorageBuffers({&vertices, &transfer});
+    floorSet.bindStorageBuffers({&vertices, &transfer});
   }
 
   void recordFrame(FrameSlot& slot) {
@@ -303,11 +306,11 @@ struct GpuRenderer::Impl {
 
   // DESIGN.md §2 steps 1-3 on the CPU, then the upload into a free slot
   // and the submission; does not wait for the GPU.
-  void submitFrame(const Camera& camera, int colorMethod, bool readback) {
+  void submitFrame(const Camera& camera, ColorMethod color, bool readback) {
     FrameSlot& slot = *slots[nextSlot];
     // Built before waiting: this overlaps the other slot's frame on the GPU.
     Timer started;
-    builder.build(camera, colorMethod, &frame);
+    builder.build(camera, color, &frame);
     // At most two frames in flight: this slot's last frame must be done.
     if (slot.pending) finishSlot(slot, nullptr, nullptr);
     slot.started = started;
@@ -410,7 +413,7 @@ GpuRenderer::GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vec
 
 GpuRenderer::~GpuRenderer() = default;
 
-void GpuRenderer::submit(const Camera& camera, int colorMethod) { impl_->submitFrame(camera, colorMethod, false); }
+void GpuRenderer::submit(const Camera& camera, ColorMethod color) { impl_->submitFrame(camera, color, false); }
 
 bool GpuRenderer::finish(GpuFrameStats* stats, GpuFrameTimings* timings) {
   Impl& m = *impl_;
@@ -420,12 +423,12 @@ bool GpuRenderer::finish(GpuFrameStats* stats, GpuFrameTimings* timings) {
   return true;
 }
 
-Image GpuRenderer::render(const Camera& camera, int colorMethod, bool readback, GpuFrameStats* stats,
+Image GpuRenderer::render(const Camera& camera, ColorMethod color, bool readback, GpuFrameStats* stats,
                           GpuFrameTimings* timings) {
   Impl& m = *impl_;
   while (finish(nullptr, nullptr)) {
   }
-  m.submitFrame(camera, colorMethod, readback);
+  m.submitFrame(camera, color, readback);
   finish(stats, timings);
   return readback ? m.readImage() : Image();
 }

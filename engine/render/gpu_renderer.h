@@ -56,7 +56,7 @@ class GpuRenderer {
   // RGBA, row 0 at the top); without, an empty image (benchmarks).
   // floorShaders: the `bench --floor` variant: the triangles of the last
   // frame drawn again with trivial shaders and no compute.
-  Image render(const Camera& camera, int colorMethod, bool readback, GpuFrameStats* stats, GpuFrameTimings* timings);
+  Image render(const Camera& camera, ColorMethod color, bool readback, GpuFrameStats* stats, GpuFrameTimings* timings);
 
   // Pipelined frames (DESIGN.md §2: the CPU builds frame N+1 while the GPU
   // renders frame N). submit() builds a frame on the CPU (view, pool, sort)
@@ -65,7 +65,7 @@ class GpuRenderer {
   // finish() waits for the oldest pending frame and reports it; false when
   // none is pending. render() finishes whatever is pending first. Its
   // `total` runs from the start of the frame's CPU work to finish().
-  void submit(const Camera& camera, int colorMethod);
+  void submit(const Camera& camera, ColorMethod color);
   bool finish(GpuFrameStats* stats, GpuFrameTimings* timings);
   Image renderFloor(bool readback, GpuFrameTimings* timings);
 

@@ -14,37 +14,20 @@ namespace {
                    concat("'", value, "' is not implemented yet on the GPU path (implemented: ", which, ")"));
 }
 
+template <class Mode>
+void checkImplemented(const Scene& scene, Mode mode) {
+  const MethodEntry<Mode>& entry = methodEntry(mode);
+  if (entry.implemented) return;
+  const std::string key = concat("render.", Methods<Mode>::key);
+  notImplemented(scene, key.c_str(), std::string(entry.name), methodNames<Mode>(true).c_str());
+}
+
 }  // namespace
 
-SubdivideMode parseSubdivideMode(const std::string& value) {
-  if (value == "problem") return SubdivideMode::Problem;
-  if (value == "faces") return SubdivideMode::Faces;
-  if (value == "tets") return SubdivideMode::Tets;
-  return SubdivideMode::None;
-}
-
-const char* subdivideModeName(SubdivideMode mode) {
-  switch (mode) {
-    case SubdivideMode::Problem:
-      return "problem";
-    case SubdivideMode::Faces:
-      return "faces";
-    case SubdivideMode::Tets:
-      return "tets";
-    case SubdivideMode::None:
-      break;
-  }
-  return "none";
-}
-
 void checkRenderSettings(const Scene& scene) {
-  if (scene.subdivide != "none" && scene.subdivide != "problem" && scene.subdivide != "faces" &&
-      scene.subdivide != "tets")
-    notImplemented(scene, "render.subdivide", scene.subdivide, "none, problem, faces, tets");
-  if (scene.sort != "centroid" && scene.sort != "mpvo" && scene.sort != "mpvonc" && scene.sort != "sxmpvo")
-    notImplemented(scene, "render.sort", scene.sort, "centroid, mpvo, mpvonc, sxmpvo");
-  if (scene.color != "average" && scene.color != "pixel-exp" && scene.color != "thick-exact")
-    notImplemented(scene, "render.color", scene.color, "average, pixel-exp, thick-exact");
+  checkImplemented(scene, scene.subdivide);
+  checkImplemented(scene, scene.sort);
+  checkImplemented(scene, scene.color);
 }
 
 Mesh tetrahedralize(const Mesh& mesh) {
@@ -64,26 +47,21 @@ Mesh tetrahedralize(const Mesh& mesh) {
 }
 
 std::string sortWarning(const Scene& scene, const GpuRenderer& renderer) {
-  if (scene.sort != "mpvo" || renderer.exteriorConvex()) return "";
+  if (scene.sort != SortMode::Mpvo || renderer.exteriorConvex()) return "";
   return concat(scene.file, ": warning: the mesh's exterior is not convex; sort = mpvo may order some cells wrongly");
 }
 
 RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   checkRenderSettings(scene);
   RenderSetup setup;
-  setup.colorMethod = scene.color == "average"     ? glsl::kColorAverage
-                      : scene.color == "pixel-exp" ? glsl::kColorPixelExp
-                                                   : glsl::kColorThickExact;
+  setup.color = scene.color;
   std::vector<std::array<double, 5>> rows;
   for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
   setup.transfer = makeTransferTable(rows, scene.file);
   const std::vector<double> scalar = sceneScalar(scene, sceneMesh);
   setup.renderMesh = sceneMesh;
-  setup.subdivide = parseSubdivideMode(scene.subdivide);
-  setup.sort = scene.sort == "mpvo"     ? SortMode::Mpvo
-               : scene.sort == "mpvonc" ? SortMode::Mpvonc
-               : scene.sort == "sxmpvo" ? SortMode::Sxmpvo
-                                        : SortMode::Centroid;
+  setup.subdivide = scene.subdivide;
+  setup.sort = scene.sort;
   setup.scalar = scalar;
   return setup;
 }

@@ -19,21 +19,18 @@ struct RenderSetup {
   Mesh renderMesh;              // the scene mesh
   SubdivideMode subdivide = SubdivideMode::None;  // `render.subdivide`
   SortMode sort = SortMode::Centroid;              // `render.sort`
+  ColorMethod color = ColorMethod::ThickExact;     // `render.color`
   std::vector<double> scalar;   // per point of renderMesh
   glsl::TransferTable transfer;
-  int colorMethod = 0;          // glsl::kColor*
 };
 
 // Every cell of `mesh` as the tetrahedra of the one split table (the
 // `linear` truth's cells), sourceCells naming each tetrahedron's cell.
 Mesh tetrahedralize(const Mesh& mesh);
 
-// A checked `render.subdivide` value as the mode, and back.
-SubdivideMode parseSubdivideMode(const std::string& value);
-const char* subdivideModeName(SubdivideMode mode);
-
-// InputError for [render] settings this version does not implement
-// (cheap: call it before loading the mesh).
+// InputError for [render] settings this version does not implement on the
+// GPU path (the tables' `implemented`; cheap: call it before loading the
+// mesh).
 void checkRenderSettings(const Scene& scene);
 
 class GpuRenderer;

@@ -14,16 +14,16 @@
 #include <span>
 #include <vector>
 
+#include "engine/core/methods.h"
 #include "engine/mesh/mesh.h"
 #include "engine/mesh/zoo.h"
 
 namespace cellproj {
 
-// The `subdivide` modes of DESIGN.md §3, all on one pool: none (every cell
-// whole), problem (the problem cells and the cells reflex at their own
-// edges split, the paper's method), faces (as problem, and every other
-// quadrilateral taken as its two triangles), tets (every cell split).
-enum class SubdivideMode : uint8_t { None, Problem, Faces, Tets };
+// The `subdivide` modes (engine/core/methods.h) all work on one pool: none
+// (every cell whole), problem (the problem cells and the cells reflex at
+// their own edges split, the paper's method), faces (as problem, and every
+// other quadrilateral taken as its two triangles), tets (every cell split).
 
 struct PoolUpdate {
   uint64_t subdivided = 0;  // cells split this frame

@@ -46,11 +46,13 @@ struct ProjectedVertex {
 // position, the two depths the fragment stage needs for the thickness
 // (perspective (1/zf, 1/zb), orthographic (zf, zb): screen-linear, so
 // noperspective interpolation is exact on planar surfaces) and the colour.
-// The scalars of `surfaces` stay in the compute stage: the colour methods
-// of this version need them only at vertices.
+// With pixel-exact the colour slot carries the two scalars instead, in the
+// same screen-linear form (perspective (sf/zf, sb/zb), orthographic
+// (sf, sb); pixelExactCarrier), and each fragment integrates its own
+// segment (rasterSegment).
 struct RasterVertex {
   vec4 geometry;  // xy: ndc; zw: depths as above
-  vec4 color;     // as ProjectedVertex.color
+  vec4 color;     // as ProjectedVertex.color; pixel-exact: xy the scalars as above, zw 0
 };
 
 CELLPROJ_FN RasterVertex rasterVertex(ProjectedVertex v) {
@@ -206,6 +208,17 @@ CELLPROJ_FN PixelSegment pixelSegment(ProjectionParams params, vec4 surfaces, ve
     segment.sBack = surfaces.w / surfaces.z;
   }
   return segment;
+}
+
+// Pixel-exact: the colour slot of a RasterVertex (see there) for a vertex
+// with these surfaces.
+CELLPROJ_FN vec4 pixelExactCarrier(vec4 surfaces) { return vec4(surfaces.y, surfaces.w, 0.0f, 0.0f); }
+
+// Pixel-exact: the pixel's segment from the interpolated raster attributes
+// (geometry.zw and the carrier's xy). Exact on planar pieces: each is
+// screen-linear there, and so is its interpolation.
+CELLPROJ_FN PixelSegment rasterSegment(ProjectionParams params, vec2 depths, vec2 scalars, vec2 ndc) {
+  return pixelSegment(params, vec4(depths.x, scalars.x, depths.y, scalars.y), ndc);
 }
 
 // The screen-linear surface attributes of a camera-space point with scalar

@@ -15,7 +15,7 @@ struct FrameConstants {
   float halfX;
   float halfY;
   int ortho;
-  int colorMethod;  // kColorAverage, kColorPixelExp, kColorThickExact (transfer_table.h)
+  int colorMethod;  // kColor* (transfer_table.h); engine/core/methods.h ColorMethod
   uint cellCount;
   uint pass;  // project_cells.comp: 0 counts triangles per cell, 1 writes them
   float ndcPerPixelX;

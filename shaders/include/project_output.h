@@ -65,6 +65,10 @@ uint storeVertex(ProjectedVertex v) {
 
 // Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it.
 uint emitVertex(ProjectedVertex v) {
+  if (frame.colorMethod == kColorPixelExact) {
+    v.color = pixelExactCarrier(v.surfaces);
+    return storeVertex(v);
+  }
   PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
   v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
   return storeVertex(v);
@@ -73,6 +77,7 @@ uint emitVertex(ProjectedVertex v) {
 // vertexColor at zero thickness: the transfer function's colour, opacity 0
 // (average) or its tau.
 uint emitCornerVertex(ProjectedVertex v, int corner) {
+  if (frame.colorMethod == kColorPixelExact) return emitVertex(v);
   uint point = corner < 4 ? cellPointsLow[corner] : cellPointsHigh[corner - 4];
   vec4 transfer = pointTransfer[point];
   v.color = frame.colorMethod == kColorAverage ? vec4(transfer.rgb, 0.0) : transfer;

@@ -20,6 +20,8 @@ struct TransferTable {
 const int kColorAverage = 0;     // Shirley–Tuchman: mean colour, 1 - exp(-mean tau l) at the vertex
 const int kColorPixelExp = 1;    // mean colour at the vertex; opacity per pixel from mean tau and l
 const int kColorThickExact = 2;  // exact integral's colour / its opacity at the vertex; opacity as pixel-exp
+const int kColorPreintegrated = 3;  // per-pixel table lookup (not implemented yet)
+const int kColorPixelExact = 4;  // per pixel: the exact integral of the pixel's own segment (integrateTransfer)
 
 CELLPROJ_SHARED_END
 

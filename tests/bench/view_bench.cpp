@@ -71,9 +71,9 @@ void BM_FrameBuild(benchmark::State& state) {
   CellFrame frame;
   const Camera camera = shellCamera();
   // The first frame subdivides every problem cell and grows the buffers.
-  builder.build(camera, glsl::kColorThickExact, &frame);
+  builder.build(camera, ColorMethod::ThickExact, &frame);
   int n = 1;
-  for (auto _ : state) builder.build(orbitCamera(camera, 2.0 * n++), glsl::kColorThickExact, &frame);
+  for (auto _ : state) builder.build(orbitCamera(camera, 2.0 * n++), ColorMethod::ThickExact, &frame);
   state.counters["pool_cells"] = double(frame.view.poolCells);
 }
 BENCHMARK(BM_FrameBuild)->Arg(1)->Arg(7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
@@ -90,12 +90,12 @@ void BM_Sort(benchmark::State& state) {
   CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), mode, sort);
   CellFrame frame;
   const Camera camera = shellCamera();
-  builder.build(camera, glsl::kColorThickExact, &frame);
+  builder.build(camera, ColorMethod::ThickExact, &frame);
   int n = 1;
   std::vector<double> sortMs, graph, centroid, gapMs, order, gather;
   uint64_t cycles = 0, gaps = 0, fragments = 0;
   for (auto _ : state) {
-    builder.build(orbitCamera(camera, 2.0 * n++), glsl::kColorThickExact, &frame);
+    builder.build(orbitCamera(camera, 2.0 * n++), ColorMethod::ThickExact, &frame);
     sortMs.push_back(frame.sortMs);
     graph.push_back(frame.sortParts.graph);
     centroid.push_back(frame.sortParts.centroid);

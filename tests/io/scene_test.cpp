@@ -61,8 +61,8 @@ TEST(Scene, ReadsEverySection) {
   EXPECT_EQ(scene.transfer.size(), 2u);
   EXPECT_EQ(scene.transfer[1].tau, 4.0);
   EXPECT_EQ(scene.camera.width, 64);
-  EXPECT_EQ(scene.sort, "centroid");
-  EXPECT_EQ(scene.subdivide, "problem");
+  EXPECT_EQ(scene.sort, SortMode::Centroid);
+  EXPECT_EQ(scene.subdivide, SubdivideMode::Problem);
   LoadedMesh loaded = loadSceneMesh(scene);
   EXPECT_EQ(loaded.mesh.cellCount(), 24u);
 }
@@ -71,7 +71,7 @@ TEST(Scene, SetOverridesAnyKey) {
   Scene scene = loadScene(writeTempFile("ok.toml", kScene),
                           {"render.sort=sxmpvo", "camera.width=100", "mesh.params.tets=true", "camera.eye=[1, 2, 3]",
                            "render.background=[0.5, 0.5, 0.5]"});
-  EXPECT_EQ(scene.sort, "sxmpvo");
+  EXPECT_EQ(scene.sort, SortMode::Sxmpvo);
   EXPECT_EQ(scene.camera.width, 100);
   EXPECT_TRUE(scene.box.tets);
   EXPECT_EQ(scene.camera.eye, Vec3(1, 2, 3));

@@ -58,10 +58,10 @@ TEST(FrameAllocations, ASecondOrbitAllocatesNothing) {
       // The first orbit grows every buffer to what these views need (the
       // pool included); the second sees the same views again.
       const uint64_t start = allocations.load();
-      for (int step = 0; step < 12; ++step) builder.build(orbitCamera(camera, 30.0 * step), 0, &frame);
+      for (int step = 0; step < 12; ++step) builder.build(orbitCamera(camera, 30.0 * step), ColorMethod::Average, &frame);
       const uint64_t before = allocations.load();
       EXPECT_GT(before - start, 0u) << "the counter sees the first frames grow their buffers";
-      for (int step = 0; step < 12; ++step) builder.build(orbitCamera(camera, 30.0 * step), 0, &frame);
+      for (int step = 0; step < 12; ++step) builder.build(orbitCamera(camera, 30.0 * step), ColorMethod::Average, &frame);
       EXPECT_EQ(allocations.load() - before, 0u) << "mode " << int(mode) << " sort " << int(sort);
       EXPECT_GT(frame.drawn.size(), 0u);
     }

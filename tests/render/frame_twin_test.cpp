@@ -23,11 +23,11 @@ using testing::linearReferenceImage;
 
 
 Image twinImage(const Mesh& mesh, const std::vector<double>& scalar, const Camera& camera, const g::TransferTable& table,
-                int method) {
+                ColorMethod method) {
   CellFrameBuilder builder(mesh, scalar);
   CellFrame frame;
   builder.build(camera, method, &frame);
-  return rasterizeOnCpu(projectFrameOnCpu(frame, table), frame.constants, camera.width, camera.height);
+  return rasterizeOnCpu(projectFrameOnCpu(frame, table), frame.constants, table, camera.width, camera.height);
 }
 
 Camera obliqueCamera() { return testing::obliqueBoxCamera(48, 36); }
@@ -42,13 +42,13 @@ TEST(FrameTwin, ConstantCellsAreExactWithPixelExpAndThickExact) {
   const g::TransferTable table = makeTransferTable(rows, "test");
   const Camera camera = obliqueCamera();
   const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
-  for (int method : {g::kColorPixelExp, g::kColorThickExact}) {
+  for (ColorMethod method : {ColorMethod::PixelExp, ColorMethod::ThickExact}) {
     for (bool tets : {false, true}) {
       const Mesh mesh = tets ? tetrahedralize(box.mesh) : box.mesh;
       const ImageErrors e = compareImages(twinImage(mesh, scalar, camera, table, method), truth);
-      std::printf("method %d tets %d: mean %.2e max %.2e\n", method, int(tets), e.mean, e.max);
-      EXPECT_LT(e.mean, 1e-3) << method << " tets " << tets;
-      EXPECT_LT(e.max, 1.0 / 255.0) << method << " tets " << tets;
+      std::printf("method %s tets %d: mean %.2e max %.2e\n", methodName(method).data(), int(tets), e.mean, e.max);
+      EXPECT_LT(e.mean, 1e-3) << methodName(method) << " tets " << tets;
+      EXPECT_LT(e.max, 1.0 / 255.0) << methodName(method) << " tets " << tets;
     }
   }
 }
@@ -72,7 +72,7 @@ TEST(FrameTwin, AxisAlignedOrthoLinearFieldIsExact) {
   camera.up = {0, 1, 0};
   camera.width = camera.height = 16;
   const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
-  const ImageErrors e = compareImages(twinImage(box.mesh, scalar, camera, table, g::kColorThickExact), truth);
+  const ImageErrors e = compareImages(twinImage(box.mesh, scalar, camera, table, ColorMethod::ThickExact), truth);
   EXPECT_LT(e.mean, 1e-3);
   EXPECT_LT(e.max, 1.0 / 255.0);
 }
@@ -87,10 +87,10 @@ TEST(FrameTwin, LinearFieldPerspectiveErrorsAreSmall) {
   const g::TransferTable table = makeTransferTable(rows, "test");
   const Camera camera = obliqueCamera();
   const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
-  for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
+  for (ColorMethod method : {ColorMethod::Average, ColorMethod::PixelExp, ColorMethod::ThickExact}) {
     const ImageErrors e = compareImages(twinImage(tetrahedralize(box.mesh), scalar, camera, table, method), truth);
-    RecordProperty("method" + std::to_string(method) + "_mean", std::to_string(e.mean));
-    std::printf("method %d: mean %.2e max %.2e\n", method, e.mean, e.max);
+    RecordProperty("method" + std::string(methodName(method)) + "_mean", std::to_string(e.mean));
+    std::printf("method %s: mean %.2e max %.2e\n", methodName(method).data(), e.mean, e.max);
     EXPECT_LT(e.mean, 0.02) << method;
   }
 }

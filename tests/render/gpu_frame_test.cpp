@@ -48,7 +48,7 @@ TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {
     const Mesh mesh = tets ? tetrahedralize(box.mesh) : box.mesh;
     GpuRenderer renderer(context(), mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width,
                          camera.height);
-    for (int method : {g::kColorPixelExp, g::kColorThickExact}) {
+    for (ColorMethod method : {ColorMethod::PixelExp, ColorMethod::ThickExact}) {
       GpuFrameStats stats;
       const Image image = renderer.render(camera, method, true, &stats, nullptr);
       const ImageErrors e = compareImages(image, truth);
@@ -74,7 +74,8 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
       camera.ortho = ortho;
       camera.orthoHeight = 2.5;
       GpuRenderer renderer(context(), *mesh, scalar, table, camera.width, camera.height);
-      for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
+      for (ColorMethod method :
+           {ColorMethod::Average, ColorMethod::PixelExp, ColorMethod::ThickExact, ColorMethod::PixelExact}) {
         GpuFrameStats stats;
         const Image gpuImage = renderer.render(camera, method, true, &stats, nullptr);
         CellFrameBuilder builder(*mesh, scalar);
@@ -82,7 +83,7 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
         builder.build(camera, method, &frame);
         const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table);
         EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
-        const Image twin = rasterizeOnCpu(vertices, frame.constants, camera.width, camera.height);
+        const Image twin = rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height);
         const ImageErrors e = compareImages(gpuImage, twin);
         // Same float math; the raster's own interpolation differs from the
         // twin's double barycentrics by rounding only.
@@ -106,11 +107,11 @@ TEST_F(GpuFrame, PipelinedFramesReportInOrderAndMatchSynchronousOnes) {
   GpuRenderer renderer(context(), box.mesh, scalar, makeTransferTable(rampRows(), "test"), near.width, near.height,
                        SubdivideMode::Problem);
   GpuFrameStats nearSync, farSync, first, second, third;
-  renderer.render(near, g::kColorThickExact, false, &nearSync, nullptr);
-  renderer.render(far, g::kColorThickExact, false, &farSync, nullptr);
-  renderer.submit(near, g::kColorThickExact);
-  renderer.submit(far, g::kColorThickExact);
-  renderer.submit(near, g::kColorThickExact);  // waits for the first
+  renderer.render(near, ColorMethod::ThickExact, false, &nearSync, nullptr);
+  renderer.render(far, ColorMethod::ThickExact, false, &farSync, nullptr);
+  renderer.submit(near, ColorMethod::ThickExact);
+  renderer.submit(far, ColorMethod::ThickExact);
+  renderer.submit(near, ColorMethod::ThickExact);  // waits for the first
   ASSERT_TRUE(renderer.finish(&second, nullptr));
   ASSERT_TRUE(renderer.finish(&third, nullptr));
   EXPECT_FALSE(renderer.finish(&first, nullptr));
@@ -133,10 +134,66 @@ TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
   // Stated per method (measured on this scene: average 7e-3, pixel-exp
   // 7e-4, thick-exact 4e-4 mean absolute error).
   const double meanBound[3] = {1.5e-2, 1.5e-3, 1e-3};
-  for (int method : {g::kColorAverage, g::kColorPixelExp, g::kColorThickExact}) {
+  for (ColorMethod method : {ColorMethod::Average, ColorMethod::PixelExp, ColorMethod::ThickExact}) {
     const ImageErrors e = compareImages(renderer.render(camera, method, true, nullptr, nullptr), truth);
-    std::printf("method %d: mean %.2e max %.2e\n", method, e.mean, e.max);
-    EXPECT_LT(e.mean, meanBound[method]) << method;
+    std::printf("method %s: mean %.2e max %.2e\n", methodName(method).data(), e.mean, e.max);
+    EXPECT_LT(e.mean, meanBound[int(method)]) << method;
+  }
+}
+
+// Breakpoints inside the field's range, extinction from 0.5 to 8 per unit:
+// colour and opacity vary non-linearly along every ray.
+std::vector<std::array<double, 5>> breakpointRows() {
+  return {{-0.2, 0.1, 0.2, 0.9, 0.5},
+          {0.25, 0.2, 0.9, 0.3, 4.0},
+          {0.5, 0.95, 0.95, 0.2, 1.0},
+          {0.7, 0.9, 0.3, 0.1, 8.0},
+          {1.2, 0.6, 0.1, 0.5, 2.0}};
+}
+
+TEST_F(GpuFrame, PixelExactIsExactOnEveryZooTypeWithBreakpoints) {
+  // pixel-exact integrates each pixel's own segment (DESIGN.md §3): on
+  // planar pieces with a linear field it is the `linear` truth to float
+  // rounding, whatever the cell's size or the transfer function. One cell
+  // of each zoo type, and a 3x3x3 box of hexahedra, in perspective, whole
+  // and as tetrahedra.
+  struct Case {
+    std::string name;
+    LoadedMesh loaded;
+  };
+  std::vector<Case> cases;
+  for (const char* type : {"tetra", "pyramid", "wedge", "hexahedron"}) {
+    CellParams params;
+    params.type = type;
+    params.gradient = {0.6, -0.5, 0.9};
+    params.offset = 0.1;
+    cases.push_back({type, makeCells(params)});
+  }
+  BoxParams boxParams;
+  boxParams.cells = {3, 3, 3};
+  boxParams.gradient = {0.3, -0.4, 0.8};
+  cases.push_back({"box", makeBox(boxParams)});
+  const Camera camera = testing::obliqueBoxCamera(80, 60);
+  const std::vector<std::array<double, 5>> rows = breakpointRows();
+  for (const Case& c : cases) {
+    const std::vector<double> scalar = c.loaded.mesh.findPointField("s")->values;
+    const Image truth = linearReferenceImage(c.loaded.mesh, scalar, camera, rows);
+    // Every mode on the box; a single cell's quads are planar, so there
+    // none, problem and faces draw the same whole cell.
+    std::vector<SubdivideMode> modes = {SubdivideMode::None, SubdivideMode::Tets};
+    if (c.name == "box") modes = {SubdivideMode::None, SubdivideMode::Problem, SubdivideMode::Faces, SubdivideMode::Tets};
+    for (SubdivideMode mode : modes) {
+      GpuRenderer renderer(context(), c.loaded.mesh, scalar, makeTransferTable(rows, "test"), camera.width,
+                           camera.height, mode, SortMode::Mpvo);
+      const ImageErrors exact = compareImages(renderer.render(camera, ColorMethod::PixelExact, true, nullptr, nullptr), truth);
+      const ImageErrors paper = compareImages(renderer.render(camera, ColorMethod::ThickExact, true, nullptr, nullptr), truth);
+      std::printf("%s %s: pixel-exact mean %.2e max %.2e; thick-exact mean %.2e max %.2e\n", c.name.c_str(),
+                  methodName(mode).data(), exact.mean, exact.max, paper.mean, paper.max);
+      EXPECT_LE(exact.mean, 1e-4) << c.name << " " << mode;
+      EXPECT_LE(exact.max, 1.0 / 255.0) << c.name << " " << mode;
+      // The case is hard enough that the paper's interpolated colour is off.
+      if (c.name == "box") EXPECT_GT(paper.max, 4.0 * exact.max) << mode;
+    }
   }
 }
 
@@ -157,7 +214,7 @@ TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
       GpuRenderer renderer(context(), setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width,
                            scene.camera.height, setup.subdivide, sort);
       GpuFrameStats stats;
-      const Image image = renderer.render(scene.camera, setup.colorMethod, true, &stats, nullptr);
+      const Image image = renderer.render(scene.camera, setup.color, true, &stats, nullptr);
       float alpha = 0;
       for (const glm::vec4& p : image.pixels) alpha = std::max(alpha, p.a);
       EXPECT_GT(alpha, 0.05f) << path << " sort " << int(sort);
@@ -186,7 +243,7 @@ TEST_F(GpuFrame, SortsAgainstTheReferenceOnNonConvexMeshes) {
     for (int k = 0; k < 4; ++k) {
       GpuRenderer renderer(context(), c.mesh, scalar, makeTransferTable(rows, "test"), c.camera.width,
                            c.camera.height, SubdivideMode::Tets, sorts[k]);
-      errors[k] = compareImages(renderer.render(c.camera, g::kColorThickExact, true, nullptr, nullptr), truth);
+      errors[k] = compareImages(renderer.render(c.camera, ColorMethod::ThickExact, true, nullptr, nullptr), truth);
     }
     std::printf("%s: mean / max error centroid %.2e / %.3f, mpvo %.2e / %.3f, mpvonc %.2e / %.3f, sxmpvo %.2e / %.3f\n",
                 c.name, errors[0].mean, errors[0].max, errors[1].mean, errors[1].max, errors[2].mean, errors[2].max,

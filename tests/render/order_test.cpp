@@ -41,7 +41,7 @@ struct OrderResult {
 OrderResult checkOrder(const Mesh& mesh, const Camera& camera, SortMode sort, SubdivideMode mode) {
   CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), mode, sort);
   CellFrame frame;
-  builder.build(camera, 0, &frame);
+  builder.build(camera, ColorMethod::Average, &frame);
   OrderResult result;
   result.cycles = frame.cycleBreaks;
   result.gapEdges = frame.gapEdges;
@@ -122,7 +122,7 @@ TEST(OrderChecker, InDegreesFromTheArrowsMatchTheEdges) {
       CellFrameBuilder builder(mesh, std::vector<double>(mesh.pointCount(), 0.0), mode, sort);
       CellFrame frame;
       for (int step = 0; step < 3; ++step) {
-        builder.build(orbitCamera(camera, 25.0 * step, 10.0 * step), 0, &frame);
+        builder.build(orbitCamera(camera, 25.0 * step, 10.0 * step), ColorMethod::Average, &frame);
         EXPECT_TRUE(builder.inDegreesMatchEdges()) << "mode " << int(mode) << " sort " << int(sort) << " step " << step;
         if (mode == SubdivideMode::Problem && step == 0) {
           EXPECT_GT(frame.view.subdividedCells, 0u);

@@ -65,18 +65,18 @@ TEST_F(Subdivision, FacesAndTetsAreWatertightOnATwistedBox) {
       GpuRenderer renderer(context(), box.mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width,
                            camera.height, mode);
       GpuFrameStats stats;
-      const Image image = renderer.render(camera, g::kColorPixelExp, true, &stats, nullptr);
+      const Image image = renderer.render(camera, ColorMethod::PixelExp, true, &stats, nullptr);
       const AlphaErrors e = alphaErrors(image, truth);
       std::printf("%s %s: alpha mean %.2e max %.2e over 1e-3 %.4f (problem cells %llu)\n", ortho ? "ortho" : "persp",
-                  subdivideModeName(mode), e.mean, e.max, e.fractionOver, (unsigned long long)stats.view.problemCells);
-      RecordProperty(std::string(ortho ? "ortho_" : "persp_") + subdivideModeName(mode) + "_alpha_max",
+                  std::string(methodName(mode)), e.mean, e.max, e.fractionOver, (unsigned long long)stats.view.problemCells);
+      RecordProperty(std::string(ortho ? "ortho_" : "persp_") + std::string(methodName(mode)) + "_alpha_max",
                      std::to_string(e.max));
       meanOf[int(mode)] = e.mean;
       if (mode == SubdivideMode::Faces || mode == SubdivideMode::Tets) {
         // The same planar triangles as the reference: float rounding only
         // (measured: mean 1e-7, max 3e-5).
-        EXPECT_LT(e.mean, 1e-6) << subdivideModeName(mode) << " ortho " << ortho;
-        EXPECT_LT(e.max, 1e-4) << subdivideModeName(mode) << " ortho " << ortho;
+        EXPECT_LT(e.mean, 1e-6) << std::string(methodName(mode)) << " ortho " << ortho;
+        EXPECT_LT(e.max, 1e-4) << std::string(methodName(mode)) << " ortho " << ortho;
       }
     }
     // `problem` splits the cells a ray can cross twice; what is left is the
@@ -111,13 +111,13 @@ TEST_F(Subdivision, EyeOnAndAcrossFacePlanesIsStable) {
         camera.width = 64;
         camera.height = 48;
         GpuFrameStats stats;
-        const Image image = renderer.render(camera, g::kColorPixelExp, true, &stats, nullptr);
+        const Image image = renderer.render(camera, ColorMethod::PixelExp, true, &stats, nullptr);
         if (dx == 0.0 && twist == 0.0) {
           EXPECT_EQ(stats.view.onPlaneArrows, 8u);  // the interior quads at x = 1
         }
         const Image truth = testing::linearReferenceImage(box.mesh, scalar, camera, constantRows());
         const testing::ImageErrors e = testing::compareImages(image, truth);
-        const std::string what = concat("twist ", twist, " ", subdivideModeName(mode), " dx ", dx);
+        const std::string what = concat("twist ", twist, " ", std::string(methodName(mode)), " dx ", dx);
         std::printf("%s: mean %.2e max %.2e\n", what.c_str(), e.mean, e.max);
         if (mode == SubdivideMode::Problem) {
           // Planar: exact. Twisted 40 degrees over two cells and seen at a
@@ -157,13 +157,13 @@ TEST_F(Subdivision, ExtremeTwistStaysWatertightInFacesAndTets) {
     GpuRenderer renderer(context(), box.mesh, scalar, makeTransferTable(constantRows(), "test"), camera.width,
                          camera.height, mode);
     GpuFrameStats stats;
-    const AlphaErrors e = alphaErrors(renderer.render(camera, g::kColorPixelExp, true, &stats, nullptr), truth);
-    std::printf("%s: alpha mean %.2e max %.2e; problem %llu, always %llu\n", subdivideModeName(mode), e.mean, e.max,
+    const AlphaErrors e = alphaErrors(renderer.render(camera, ColorMethod::PixelExp, true, &stats, nullptr), truth);
+    std::printf("%s: alpha mean %.2e max %.2e; problem %llu, always %llu\n", std::string(methodName(mode)), e.mean, e.max,
                 (unsigned long long)stats.view.problemCells, (unsigned long long)stats.view.alwaysSubdivided);
     EXPECT_GT(stats.view.alwaysSubdivided, 0u);
     if (mode != SubdivideMode::Problem) {
-      EXPECT_LT(e.mean, 1e-6) << subdivideModeName(mode);
-      EXPECT_LT(e.max, 1e-4) << subdivideModeName(mode);
+      EXPECT_LT(e.mean, 1e-6) << std::string(methodName(mode));
+      EXPECT_LT(e.max, 1e-4) << std::string(methodName(mode));
     }
   }
 }
