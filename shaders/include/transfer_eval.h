@@ -46,34 +46,67 @@ CELLPROJ_FN vec4 evaluateTransfer(float s) {
   return transferNode(count - 1);
 }
 
+// The transfer function at s, from the node interval that holds it: above
+// = the number of nodes whose scalar is <= s (0 .. count), as
+// evaluateTransfer finds it.
+CELLPROJ_FN vec4 transferInInterval(float s, int above, int count) {
+  if (above <= 0) return transferNode(0);
+  if (above >= count) return transferNode(count - 1);
+  float s0 = transferScalar(above - 1);
+  float s1 = transferScalar(above);
+  float w = s1 > s0 ? (s - s0) / (s1 - s0) : 1.0f;
+  return mix(transferNode(above - 1), transferNode(above), w);
+}
+
 // The segment of `segmentLength` world units along which s runs linearly
-// from sFront to sBack: split at every breakpoint strictly between them.
+// from sFront to sBack: split at every breakpoint strictly between them,
+// each piece integrated in closed form (optics_piece.h) and composited
+// front to back. One pass over the nodes finds the breakpoints between the
+// ends (the scalars are sorted), so a segment costs O(nodes) compares plus
+// one closed form per piece; the pixel-exact fragment stage runs this per
+// pixel. At a repeated scalar (a jump in the transfer function) the piece
+// arriving takes the value on its own side and the next one starts from
+// the other.
 CELLPROJ_FN SegmentOptics integrateTransfer(float sFront, float sBack, float segmentLength) {
   SegmentOptics total = transparentSegment();
   if (!(segmentLength > 0.0f)) return total;
   int count = transferCount();
+  float low = min(sFront, sBack);
+  float high = max(sFront, sBack);
+  int atOrBelowLow = 0;   // nodes with scalar <= low: the first node strictly above low
+  int belowHigh = 0;      // nodes with scalar < high: one past the last strictly below high
+  int atOrBelowHigh = 0;  // nodes with scalar <= high
+  for (int node = 0; node < kMaxTransferNodes; ++node) {
+    if (node >= count) break;
+    float b = transferScalar(node);
+    atOrBelowLow += b <= low ? 1 : 0;
+    belowHigh += b < high ? 1 : 0;
+    atOrBelowHigh += b <= high ? 1 : 0;
+  }
   bool rising = sBack >= sFront;
+  vec4 atLow = transferInInterval(low, atOrBelowLow, count);
+  vec4 atHigh = transferInInterval(high, atOrBelowHigh, count);
   float span = sBack - sFront;
   float previousS = sFront;
-  vec4 previous = evaluateTransfer(sFront);
+  vec4 previous = rising ? atLow : atHigh;
+  int between = belowHigh - atOrBelowLow;  // breakpoints strictly inside (low, high)
   for (int step = 0; step <= kMaxTransferNodes; ++step) {
-    if (step > count) break;
-    // The next breakpoint along the segment, or its end.
+    if (step > between) break;
     float nextS = sBack;
-    if (step < count) {
-      int node = rising ? step : count - 1 - step;
-      float b = transferScalar(node);
-      bool between = rising ? (b > previousS && b < sBack) : (b < previousS && b > sBack);
-      if (!between) continue;
-      nextS = b;
+    vec4 next = rising ? atHigh : atLow;
+    if (step < between) {
+      int node = rising ? atOrBelowLow + step : belowHigh - 1 - step;
+      nextS = transferScalar(node);
+      next = transferNode(node);
     }
-    vec4 next = evaluateTransfer(nextS);
     float fraction = abs(span) > 0.0f ? (nextS - previousS) / span : 1.0f;
-    SegmentOptics piece = integrateLinearPiece(previous.w, next.w, vec3(previous), vec3(next), fraction * segmentLength);
-    total = compositeFrontToBack(total, piece);
+    if (fraction > 0.0f) {
+      SegmentOptics piece =
+          integrateLinearPiece(previous.w, next.w, vec3(previous), vec3(next), fraction * segmentLength);
+      total = compositeFrontToBack(total, piece);
+    }
     previousS = nextS;
     previous = next;
-    if (step >= count) break;
   }
   return total;
 }
