@@ -148,7 +148,7 @@ int runBench(const std::vector<std::string>& args) {
                 "\"pool_cells\": %llu, \"subdivided_per_frame\": %.1f, \"restored_per_frame\": %.1f, "
                 "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, \"sort_edges\": %llu, "
                 "\"cycles_broken\": %llu, \"gap_edges\": %llu, \"exterior_fragments\": %llu, "
-                "\"drawn_cells\": %llu, \"triangles\": %llu, \"skipped_near_plane\": %llu, "
+                "\"drawn_cells\": %llu, \"triangles\": %llu, \"clipped_near_plane\": %llu, \"culled_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
                 name(scene.subdivide), name(scene.sort), name(scene.color), median(view), median(sort),
@@ -162,7 +162,8 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)home.exactArrows, (unsigned long long)stats.sortEdges,
                 (unsigned long long)stats.cycleBreaks, (unsigned long long)stats.gapEdges,
                 (unsigned long long)stats.exteriorFragments, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
-                (unsigned long long)stats.skippedNearPlane, (unsigned long long)stats.overflowCells);
+                (unsigned long long)stats.clippedNearPlane, (unsigned long long)stats.culledNearPlane,
+                (unsigned long long)stats.overflowCells);
     bool first = true;
     for (auto& [name, counts] : perType) {
       std::printf("%s\"%s\": {\"cells\": %llu, \"triangles_per_cell\": %.3f}", first ? "" : ", ", name.c_str(),
@@ -182,9 +183,10 @@ int runBench(const std::vector<std::string>& args) {
     std::printf("scene camera: %llu problem faces, %llu problem cells, %llu pool cells\n",
                 (unsigned long long)home.problemFaces, (unsigned long long)home.problemCells,
                 (unsigned long long)home.poolCells);
-    std::printf("cells %llu, drawn %llu, triangles %llu, behind near plane %llu\n", (unsigned long long)stats.cells,
-                (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
-                (unsigned long long)stats.skippedNearPlane);
+    std::printf("cells %llu, drawn %llu, triangles %llu, clipped at the near plane %llu, behind it %llu\n",
+                (unsigned long long)stats.cells, (unsigned long long)stats.drawnCells,
+                (unsigned long long)stats.triangles, (unsigned long long)stats.clippedNearPlane,
+                (unsigned long long)stats.culledNearPlane);
   }
   return 0;
 }

@@ -66,9 +66,9 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
                output.c_str(), image.width, image.height, (unsigned long long)stats.cells,
                (unsigned long long)stats.view.problemCells, (unsigned long long)stats.drawnCells,
                (unsigned long long)stats.triangles, timings.total, timer.elapsedMs());
-  if (stats.skippedNearPlane)
-    std::fprintf(stderr, "%s: %llu cells reach behind the near plane and are not drawn\n", output.c_str(),
-                 (unsigned long long)stats.skippedNearPlane);
+  if (stats.clippedNearPlane)
+    std::fprintf(stderr, "%s: %llu tetrahedra clipped at the near plane (camera.near = %g)\n", output.c_str(),
+                 (unsigned long long)stats.clippedNearPlane, scene.camera.nearDepth);
   for (const std::string& message : context.validationMessages()) std::fprintf(stderr, "validation: %s\n", message.c_str());
   return context.validationMessages().empty() ? 0 : 1;
 }

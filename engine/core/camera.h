@@ -24,11 +24,15 @@ struct Camera {
   double fovYDeg = 30.0;     // full vertical angle, perspective
   double orthoHeight = 2.0;  // world units, ortho
   int width = 641, height = 465;
+  // Depth (world units along forward) where rays start, for both truths
+  // and the GPU path, which clips cells there (DESIGN.md §5 camera.near).
+  double nearDepth = 1e-3;
 };
 
 struct Ray {
   Vec3 origin;
   Vec3 direction;  // unit length
+  double tMin = 0;  // where the ray starts: the near plane (camera.near)
 };
 
 struct CameraFrame {
@@ -75,10 +79,12 @@ inline Ray cameraRay(const Camera& camera, const CameraFrame& frame, double pixe
   const double aspect = double(camera.width) / double(camera.height);
   if (camera.ortho) {
     const double half = camera.orthoHeight / 2.0;
-    return {camera.eye + u * half * aspect * frame.right + v * half * frame.trueUp, frame.forward};
+    return {camera.eye + u * half * aspect * frame.right + v * half * frame.trueUp, frame.forward, camera.nearDepth};
   }
   const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
-  return {camera.eye, glm::normalize(frame.forward + u * tanHalf * aspect * frame.right + v * tanHalf * frame.trueUp)};
+  const Vec3 direction = glm::normalize(frame.forward + u * tanHalf * aspect * frame.right + v * tanHalf * frame.trueUp);
+  // The near plane is at depth nearDepth: t = depth / cos(angle to forward).
+  return {camera.eye, direction, camera.nearDepth / glm::dot(direction, frame.forward)};
 }
 
 }  // namespace cellproj

@@ -326,6 +326,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     reader.vec3("up", &c.up);
     reader.number("fov_y", &c.fovYDeg);
     reader.number("ortho_height", &c.orthoHeight);
+    reader.number("near", &c.nearDepth);
     std::string projection = "perspective";
     reader.choice("projection", {"perspective", "ortho"}, &projection);
     c.ortho = projection == "ortho";
@@ -336,6 +337,8 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     c.height = int(height);
     if (!(c.fovYDeg > 0 && c.fovYDeg < 180)) reader.fail("fov_y", reader.get("fov_y"), "fov_y must be in (0, 180) degrees");
     if (!(c.orthoHeight > 0)) reader.fail("ortho_height", reader.get("ortho_height"), "ortho_height must be positive");
+    if (!(c.nearDepth > 0) || !std::isfinite(c.nearDepth))
+      reader.fail("near", reader.get("near"), "near must be a positive depth (world units)");
     const Vec3 forward = c.lookAt - c.eye;
     if (glm::length(forward) == 0) reader.fail("look_at", reader.get("look_at"), "look_at equals eye");
     const Vec3 side = glm::cross(glm::normalize(forward), c.up);

@@ -179,7 +179,7 @@ struct LinearReference::Impl {
     return tIn;
   }
 
-  // All segments with t >= 0 along the ray, in order.
+  // All segments with t >= ray.tMin (the near plane) along the ray, in order.
   template <typename Emit>
   void trace(const Ray& ray, std::vector<ExteriorHit>* hits, ReferenceStats* stats, Emit&& emit) const {
     collectHits(ray, hits);
@@ -187,16 +187,16 @@ struct LinearReference::Impl {
     for (size_t h = 0; h < hits->size(); ++h) {
       const ExteriorHit& hit = (*hits)[h];
       if (!hit.entering || hit.t < cursor) continue;
-      if (hit.t < 0) {
-        // The interval may lie wholly behind the eye: then skip its walk.
+      if (hit.t < ray.tMin) {
+        // The interval may lie wholly before the near plane: then skip its walk.
         bool reachesFront = false;
         for (size_t k = h + 1; k < hits->size() && !reachesFront; ++k)
-          reachesFront = !(*hits)[k].entering ? (*hits)[k].t > 0 : false;
+          reachesFront = !(*hits)[k].entering ? (*hits)[k].t > ray.tMin : false;
         if (!reachesFront) continue;
       }
       cursor = walk(ray, hit.exteriorIndex, hit.t, stats, [&](uint32_t tet, double tIn, double tOut) {
-        if (tOut <= 0.0 || tOut <= tIn) return;
-        emit(tet, std::max(tIn, 0.0), tOut);
+        if (tOut <= ray.tMin || tOut <= tIn) return;
+        emit(tet, std::max(tIn, ray.tMin), tOut);
       });
     }
   }

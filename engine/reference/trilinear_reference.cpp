@@ -84,7 +84,8 @@ double sq(double x) { return x * x; }
 struct RayContext {
   Vec3 o, d;  // origin, unit direction
   Vec3 u, w;  // unit vectors perpendicular to d: projection axes and the perturbation directions
-  explicit RayContext(const Ray& ray) : o(ray.origin), d(ray.direction) {
+  double tMin;  // where the ray starts (the near plane)
+  explicit RayContext(const Ray& ray) : o(ray.origin), d(ray.direction), tMin(ray.tMin) {
     const Vec3 axis = std::abs(d.x) < 0.5 ? Vec3{1, 0, 0} : (std::abs(d.y) < 0.5 ? Vec3{0, 1, 0} : Vec3{0, 0, 1});
     u = glm::normalize(glm::cross(d, axis));
     w = glm::cross(d, u);
@@ -766,13 +767,13 @@ struct TrilinearReference::Impl {
     return tIn;
   }
 
-  // All cell pieces with t >= 0, in order: emit(cell, tIn, tOut, xiIn, xiOut,
+  // All cell pieces with t >= ray.tMin (the near plane), in order: emit(cell, tIn, tOut, xiIn, xiOut,
   // clip) with the piece to be integrated from max(tIn, clip) on. A walk
   // starts at every entering boundary hit; one that starts inside the part
   // already walked (only where cells overlap: across a quad shared with a
   // split neighbour, or at non-manifold faces) is clipped to what lies
   // beyond, so every stretch of the ray is counted once. Walks from entries
-  // behind the eye are clipped to t >= 0.
+  // before the near plane are clipped to t >= ray.tMin.
   template <typename Emit>
   void trace(const RayContext& ray, std::vector<BoundaryHit>* hits, ReferenceStats* stats, Emit&& emit) const {
     collectBoundaryHits(ray, hits);
@@ -780,13 +781,13 @@ struct TrilinearReference::Impl {
     for (size_t h = 0; h < hits->size(); ++h) {
       const BoundaryHit& hit = (*hits)[h];
       if (!hit.entering) continue;
-      if (hit.hit.t < 0) {
+      if (hit.hit.t < ray.tMin) {
         bool reachesFront = false;
         for (size_t k = h + 1; k < hits->size() && !reachesFront; ++k)
-          reachesFront = !(*hits)[k].entering && (*hits)[k].hit.t > 0;
+          reachesFront = !(*hits)[k].entering && (*hits)[k].hit.t > ray.tMin;
         if (!reachesFront) continue;
       }
-      const double clip = std::max(cursor, 0.0);
+      const double clip = std::max(cursor, ray.tMin);
       const double end = walk(ray, hit.slot, hit.hit, stats,
                               [&](uint32_t cell, double tIn, double tOut, const Vec3& xiIn, const Vec3& xiOut) {
                                 if (tOut <= clip || tOut <= tIn) return;

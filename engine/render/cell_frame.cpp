@@ -1,6 +1,7 @@
 #include "engine/render/cell_frame.h"
 
 #include <cmath>
+#include <limits>
 
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
@@ -14,8 +15,6 @@ static_assert(sizeof(glsl::FrameConstants) == 40, "FrameConstants is 40 bytes in
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 
 namespace {
-// Near plane of perspective views: 1e-3 world units in front of the eye.
-constexpr float kNearZ = 1e-3f;
 
 size_t initialBlocks(const Mesh& mesh, SubdivideMode mode) {
   // `tets` splits every cell; the others a few (the paper's shell: 2,589 of
@@ -73,7 +72,7 @@ void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool 
   auto ids = mesh_.cellVertices(cell);
   bool behind = false;
   glsl::vec3 centroid(0.0f);
-  const float nearZ = ortho ? 0.0f : kNearZ;
+  const float nearZ = frame.nearZ;
   for (int k = 0; k < zt.vertexCount; ++k) {
     const glsl::vec4& p = frame.points[ids[k]];
     behind |= !(p.z > nearZ);
@@ -412,16 +411,127 @@ void CellFrameBuilder::mergeGapEdges() {
   mergedOffsets_[nodes] = uint32_t(out);
 }
 
+namespace {
+
+// Where the edge from camera-space point a (behind the near plane) to b (in
+// front) crosses z = nearZ; the scalar (w) linear along it, as the linear
+// truth has it inside a tetrahedron.
+glsl::vec4 nearPlanePoint(const glsl::vec4& a, const glsl::vec4& b, float nearZ) {
+  const float t = (nearZ - a.z) / (b.z - a.z);
+  glsl::vec4 p = a + t * (b - a);
+  p.z = nearZ;
+  return p;
+}
+
+}  // namespace
+
+// DESIGN.md §5: the part of a tetrahedron in front of the near plane, drawn
+// with the near plane as a face. One vertex in front: the tetrahedron
+// scaled about it (each vertex behind replaced by its edge's crossing, in
+// place, so faces and arrows keep their slots; the face opposite it becomes
+// the cap). Two or three in front: a wedge whose triangles and quadrilaterals
+// lie in the tetrahedron's faces (planar, convex), and the cap. The cap's
+// outward side faces the eye (the piece lies beyond the plane), so it is a
+// front face; every other face keeps its tetrahedron face's arrow.
+void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
+  glsl::CellRecord& record = unsorted_[r];
+  const float nearZ = frame->nearZ;
+  const uint32_t ids[4] = {record.pointsLow.x, record.pointsLow.y, record.pointsLow.z, record.pointsLow.w};
+  const uint32_t frontBits = record.info.w;
+  bool inFront[4];
+  int frontCount = 0;
+  for (int k = 0; k < 4; ++k) frontCount += inFront[k] = frame->points[ids[k]].z > nearZ;
+  auto crossing = [&](int behind, int front) {
+    frame->points.push_back(nearPlanePoint(frame->points[ids[behind]], frame->points[ids[front]], nearZ));
+    return uint32_t(frame->points.size() - 1);
+  };
+  // Tetrahedron faces (zoo.h, VTK order): f0 (0,1,3), f1 (1,2,3), f2 (2,0,3),
+  // f3 (0,2,1); the face without vertex v is kFaceWithout[v].
+  static constexpr int kFaceWithout[4] = {1, 2, 0, 3};
+  static constexpr int kFaces[4][3] = {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}, {0, 2, 1}};
+  auto front = [&](int face) { return (frontBits >> face) & 1u; };
+  if (frontCount == 1) {
+    int apex = 0;
+    while (!inFront[apex]) ++apex;
+    uint32_t local[4];
+    for (int k = 0; k < 4; ++k) local[k] = k == apex ? ids[k] : crossing(k, apex);
+    const uint32_t bits = (frontBits & ~(1u << kFaceWithout[apex])) | (1u << kFaceWithout[apex]);
+    record.pointsLow = glsl::uvec4(local[0], local[1], local[2], local[3]);
+    record.info.w = bits;
+    tetTriangles_[r] = uint8_t(glsl::tetraTriangleCount(bits));
+    return;
+  }
+  // The wedge (zoo wedge: f0 (0,1,2), f1 (3,5,4), f2 (0,3,4,1), f3 (1,4,5,2),
+  // f4 (2,5,3,0), outward).
+  uint32_t wedge[6];
+  uint32_t bits = 0;
+  if (frontCount == 2) {
+    // a, b in front; (a, c, d) in the outward order of the face without b,
+    // so that (a, ac, ad) is the wedge's outward f0 and (b, bd, bc) its f1.
+    int a = 0;
+    while (!inFront[a]) ++a;
+    int b = a + 1;
+    while (!inFront[b]) ++b;
+    const int* face = kFaces[kFaceWithout[b]];
+    int at = 0;
+    while (face[at] != a) ++at;
+    const int c = face[(at + 1) % 3], d = face[(at + 2) % 3];
+    wedge[0] = ids[a], wedge[1] = crossing(c, a), wedge[2] = crossing(d, a);
+    wedge[3] = ids[b], wedge[4] = crossing(c, b), wedge[5] = crossing(d, b);
+    // f0 in the face without b, f1 without a, f2 (a, b, bc, ac) without d,
+    // f3 the cap, f4 (ad, bd, b, a) without c.
+    bits = front(kFaceWithout[b]) | front(kFaceWithout[a]) << 1 | front(kFaceWithout[d]) << 2 | 1u << 3 |
+           front(kFaceWithout[c]) << 4;
+  } else {
+    // d behind; (a, b, c) the face without d in its outward order: the
+    // wedge's f0, the cap (ad, cd, bd) its f1.
+    int d = 0;
+    while (inFront[d]) ++d;
+    const int* face = kFaces[kFaceWithout[d]];
+    const int a = face[0], b = face[1], c = face[2];
+    wedge[0] = ids[a], wedge[1] = ids[b], wedge[2] = ids[c];
+    wedge[3] = crossing(d, a), wedge[4] = crossing(d, b), wedge[5] = crossing(d, c);
+    // f2 (a, ad, bd, b) without c, f3 (b, bd, cd, c) without a, f4
+    // (c, cd, ad, a) without b.
+    bits = front(kFaceWithout[d]) | 1u << 1 | front(kFaceWithout[c]) << 2 | front(kFaceWithout[a]) << 3 |
+           front(kFaceWithout[b]) << 4;
+  }
+  record.pointsLow = glsl::uvec4(wedge[0], wedge[1], wedge[2], wedge[3]);
+  record.pointsHigh = glsl::uvec4(wedge[4], wedge[5], 0u, 0u);
+  record.info = glsl::uvec4(6u, 0u, 0u, bits);
+  tetTriangles_[r] = 0;
+  ++otherDrawn_;
+}
+
 void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame* frame) {
   Timer timer;
   const CameraFrame axes = cameraFrame(camera);
   const Vec3 eye = camera.eye;
   frame->points.resize(mesh_.pointCount());
+  // DESIGN.md §5: rays start at the near plane, depth camera.near; cells
+  // that cross it are clipped there (as tetrahedra), those wholly behind it
+  // are culled.
+  frame->nearZ = float(camera.nearDepth);
+  float nearestZ = std::numeric_limits<float>::infinity();
   for (size_t pointIndex = 0; pointIndex < mesh_.pointCount(); ++pointIndex) {
     const Vec3 d = mesh_.points[pointIndex] - eye;
     frame->points[pointIndex] = glsl::vec4(float(glm::dot(d, axes.right)), float(glm::dot(d, axes.trueUp)),
                                            float(glm::dot(d, axes.forward)), float(scalar_[pointIndex]));
+    nearestZ = std::min(nearestZ, frame->points[pointIndex].z);
   }
+  // A mesh point on the plane (to float rounding) would make clipped parts
+  // with coincident corners, which the overlay draws wrongly (measured: 0.12
+  // off at the box's centre vertex); the plane is then moved a few parts in
+  // a million further, an error of that order in each ray's start.
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const float band = 4e-6f * frame->nearZ;
+    bool onPlane = false;
+    if (!(nearestZ > frame->nearZ + band))
+      for (const glsl::vec4& p : frame->points) onPlane |= std::abs(p.z - frame->nearZ) <= band;
+    if (!onPlane) break;
+    frame->nearZ += 2.0f * band;
+  }
+  const bool anyBehind = !(nearestZ > frame->nearZ);
   // DESIGN.md §2 steps 1-2: arrows and problem cells, then the pool.
   view_.update(camera);
   const size_t cellCount = mesh_.cellCount();
@@ -431,6 +541,20 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     wanted_[cell] = mode_ == SubdivideMode::Tets   ? 1
                     : mode_ == SubdivideMode::None ? 0
                                                    : uint8_t(problems[cell] | always[cell]);
+  }
+  if (anyBehind) {
+    // A cell across the near plane is drawn as the clipped parts of its
+    // tetrahedra (clipTetra), whatever the mode.
+    for (size_t cell = 0; cell < cellCount; ++cell) {
+      if (wanted_[cell]) continue;
+      bool front = false, behind = false;
+      for (uint32_t pointIndex : mesh_.cellVertices(uint32_t(cell))) {
+        const bool isFront = frame->points[pointIndex].z > frame->nearZ;
+        front |= isFront;
+        behind |= !isFront;
+      }
+      wanted_[cell] = front && behind;
+    }
   }
   const PoolUpdate update = pool_.update(wanted_);
 
@@ -454,21 +578,22 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     if (block.cell == UINT32_MAX) continue;
     for (int t = 0; t < block.tetCount; ++t) addTetra(block.tets[t], camera, &exact);
   }
-  // Near plane: 1e-3 world units in front of the eye (perspective); the eye
-  // plane itself in orthographic, where rays start there.
-  const float nearZ = camera.ortho ? 0.0f : kNearZ;
+  const float nearZ = frame->nearZ;
+  clipped_.clear();
   for (size_t r = wholeCells; r < unsorted_.size(); ++r) {
     const glsl::uvec4& ids = unsorted_[r].pointsLow;
     glsl::vec3 centroid(0.0f);
-    bool behind = false;
+    int inFront = 0;
     for (int k = 0; k < 4; ++k) {
       const glsl::vec4& p = frame->points[ids[k]];
-      behind |= !(p.z > nearZ);
+      inFront += p.z > nearZ;
       centroid += glsl::vec3(p);
     }
     centroid *= 0.25f;
-    depths_[r] = behind ? std::nanf("") : camera.ortho ? centroid.z : glm::dot(centroid, centroid);
+    depths_[r] = inFront == 0 ? std::nanf("") : camera.ortho ? centroid.z : glm::dot(centroid, centroid);
+    if (inFront > 0 && inFront < 4) clipped_.push_back(uint32_t(r));
   }
+  frame->clippedNearPlane = clipped_.size();
   const ViewStats& viewStats = view_.stats();
   FrameViewStats& stats = frame->view;
   stats.problemFaces = viewStats.problemFaces;
@@ -571,6 +696,11 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     sorter_.sortBackToFront(depths_, &order_);
     lap(&parts.centroid);
   }
+  // The sort has read the tetrahedra's own faces and arrows (the graph,
+  // sxmpvo's exterior faces); only now do the clipped ones become their
+  // parts beyond the near plane. A part of a convex cell keeps the cell's
+  // place in a visibility order.
+  for (uint32_t r : clipped_) clipTetra(r, frame);
   // The drawn cells back to front, as indices into the records; cells
   // behind the near plane (NaN) are left out.
   if (sort_ == SortMode::Centroid) {
@@ -585,7 +715,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     for (uint32_t r : order_)
       if (!std::isnan(depths_[r])) frame->drawn.push_back(r);
   }
-  frame->skippedNearPlane = depths_.size() - frame->drawn.size();
+  frame->culledNearPlane = depths_.size() - frame->drawn.size();
   frame->otherCells = otherDrawn_;
   frame->constants.cellCount = uint32_t(frame->drawn.size());
   std::swap(frame->records, unsorted_);

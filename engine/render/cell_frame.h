@@ -53,7 +53,11 @@ struct CellFrame {
   std::vector<uint8_t> tetTriangles;    // per record: a tetrahedron's triangle count (3 or 4), else 0
   const glsl::CellRecord& cell(size_t k) const { return records[drawn[k]]; }
   glsl::FrameConstants constants{};
-  uint64_t skippedNearPlane = 0;         // cells reaching behind the near plane (not drawn)
+  // The near plane (camera.near, DESIGN.md §5): its depth, the tetrahedra
+  // clipped there (drawn as their part in front, with new points appended
+  // to `points`), and the renderables wholly behind it (not drawn).
+  float nearZ = 0;
+  uint64_t clippedNearPlane = 0, culledNearPlane = 0;
   uint64_t otherCells = 0;               // drawn records that are not tetrahedra
   // Graph sorts: the visibility graph's edges; cycles broken (mpvo, sxmpvo:
   // cells emitted on a cycle; mpvonc: back edges not followed).
@@ -88,6 +92,9 @@ class CellFrameBuilder {
  private:
   void addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho);
   void addTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint64_t* exact);
+  // Renderable r, a tetrahedron across the near plane: its record becomes
+  // its part in front of the plane (a tetrahedron or a wedge).
+  void clipTetra(size_t r, CellFrame* frame);
   // The visibility graph over this frame's renderables (edgeOffsets_,
   // edges_): from each renderable to its neighbours across the faces whose
   // arrow is `toward`: Positive, the neighbours in front of it (MPVO's
@@ -125,6 +132,7 @@ class CellFrameBuilder {
   std::vector<uint8_t> tetTriangles_;  // per renderable: CellFrame::tetTriangles, swapped in at the end
   uint64_t otherDrawn_ = 0;            // whole cells not tetrahedra, not behind the near plane
   std::vector<uint32_t> order_;
+  std::vector<uint32_t> clipped_;  // renderables across the near plane (clipTetra after the sort)
   CentroidSorter sorter_;
   // mpvo: renderable of each whole cell (UINT32_MAX when subdivided), of
   // each block's first tetrahedron; the graph.

@@ -71,7 +71,7 @@ struct FrameSlot {
   uint32_t cellCount = 0, cpuTotal = 0;
   g::FrameConstants constants{};
   FrameViewStats view;
-  uint64_t skippedNearPlane = 0, sortEdges = 0, cycleBreaks = 0, gapEdges = 0, exteriorFragments = 0;
+  uint64_t clippedNearPlane = 0, culledNearPlane = 0, sortEdges = 0, cycleBreaks = 0, gapEdges = 0, exteriorFragments = 0;
   double viewMs = 0, sortMs = 0, uploadMs = 0;
   CellFrame::SortParts sortParts;
   Timer started;    // build start
@@ -187,8 +187,9 @@ struct GpuRenderer::Impl {
   // tetrahedra), which subdivision may make larger than the mesh: all
   // records, and per drawn cell its index, count and offset. The slot is
   // not pending.
-  void fitRecords(FrameSlot& slot, size_t records, size_t drawnCells) {
-    bool grown = slot.cells.ensureSize(std::max<size_t>(1, records) * sizeof(g::CellRecord));
+  void fitRecords(FrameSlot& slot, size_t points, size_t records, size_t drawnCells) {
+    bool grown = slot.points.ensureSize(std::max<size_t>(16, points * sizeof(g::vec4)));
+    grown |= slot.cells.ensureSize(std::max<size_t>(1, records) * sizeof(g::CellRecord));
     grown |= slot.drawn.ensureSize(std::max<size_t>(1, drawnCells) * 4);
     grown |= slot.counts.ensureSize(std::max<size_t>(1, drawnCells) * 4);
     grown |= slot.offsets.ensureSize(std::max<size_t>(1, drawnCells) * 4);
@@ -322,7 +323,8 @@ struct GpuRenderer::Impl {
     slot.tetraOnly = !slot.hasOther;
     slot.constants = frame.constants;
     slot.view = frame.view;
-    slot.skippedNearPlane = frame.skippedNearPlane;
+    slot.clippedNearPlane = frame.clippedNearPlane;
+    slot.culledNearPlane = frame.culledNearPlane;
     slot.sortEdges = frame.sortEdges;
     slot.cycleBreaks = frame.cycleBreaks;
     slot.gapEdges = frame.gapEdges;
@@ -330,7 +332,7 @@ struct GpuRenderer::Impl {
     slot.viewMs = frame.viewMs;
     slot.sortMs = frame.sortMs;
     slot.sortParts = frame.sortParts;
-    fitRecords(slot, frame.records.size(), slot.cellCount);
+    fitRecords(slot, frame.points.size(), frame.records.size(), slot.cellCount);
     slot.cpuTotal = layoutTetra(slot.tetraOnly);
     if (slot.tetraOnly) growTo(slot.cpuTotal);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
@@ -370,7 +372,8 @@ struct GpuRenderer::Impl {
       stats->view = slot.view;
       stats->cells = builder.cellCount();
       stats->drawnCells = slot.cellCount;
-      stats->skippedNearPlane = slot.skippedNearPlane;
+      stats->clippedNearPlane = slot.clippedNearPlane;
+      stats->culledNearPlane = slot.culledNearPlane;
       stats->sortEdges = slot.sortEdges;
       stats->cycleBreaks = slot.cycleBreaks;
       stats->gapEdges = slot.gapEdges;

@@ -26,7 +26,8 @@ struct GpuFrameStats {
   FrameViewStats view;            // arrows, problem cells, pool (engine/view)
   uint64_t cells = 0;             // cells of the render mesh
   uint64_t drawnCells = 0;        // cells projected this frame
-  uint64_t skippedNearPlane = 0;  // cells reaching behind the near plane (not drawn yet)
+  uint64_t clippedNearPlane = 0;  // tetrahedra clipped at the near plane (drawn: their part in front)
+  uint64_t culledNearPlane = 0;   // renderables wholly behind the near plane (not drawn)
   uint64_t triangles = 0;         // triangles drawn
   uint64_t overflowCells = 0;     // cells whose pieces needed more than kMaxCellTriangles
   uint64_t regrownFrames = 0;     // frames drawn twice because the vertex buffer grew

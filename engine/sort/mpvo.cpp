@@ -60,9 +60,13 @@ MpvoStats MpvoSorter::sortBackToFront(uint32_t nodes, std::span<const uint32_t> 
       uint32_t node = fallback[cursor];
       while (walked_[node] != walk) {
         walked_[node] = walk;
-        // A waiting cell has a cell behind it not yet emitted.
+        // A waiting cell has a cell behind it not yet emitted; where its
+        // count says so but none is left (an edge counted twice), it waits
+        // on nothing and is emitted.
         uint32_t e = behindOffsets_[node];
-        while (indegree_[behind_[e]] == 0) ++e;
+        const uint32_t end = behindOffsets_[node + 1];
+        while (e < end && indegree_[behind_[e]] == 0) ++e;
+        if (e == end) break;
         node = behind_[e];
       }
       indegree_[node] = 0;

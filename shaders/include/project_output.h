@@ -21,6 +21,8 @@ layout(std430, binding = 6) buffer Status { uint overflowCells; uint capacityTri
 layout(std430, binding = 7) writeonly buffer Indices { uint indices[]; };
 // Per mesh point: the transfer function at its scalar (r, g, b, tau), made
 // once per mesh on the CPU (glsl::evaluateTransfer, the same float code).
+// Points past its end are the frame's near-plane crossings (cell_frame.h),
+// evaluated here.
 layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]; };
 // The drawn cells back to front: the k-th is cells[drawn[k]] (the records
 // stay in the CPU's build order; only these indices are sorted).
@@ -79,7 +81,7 @@ uint emitVertex(ProjectedVertex v) {
 uint emitCornerVertex(ProjectedVertex v, int corner) {
   if (frame.colorMethod == kColorPixelExact) return emitVertex(v);
   uint point = corner < 4 ? cellPointsLow[corner] : cellPointsHigh[corner - 4];
-  vec4 transfer = pointTransfer[point];
+  vec4 transfer = point < uint(pointTransfer.length()) ? pointTransfer[point] : evaluateTransfer(points[point].w);
   v.color = frame.colorMethod == kColorAverage ? vec4(transfer.rgb, 0.0) : transfer;
   return storeVertex(v);
 }

@@ -90,6 +90,8 @@ TEST(Scene, WrongTypeAndValue) {
   expectSceneError(replaced(kScene, "sort = \"centroid\"", "sort = \"bubble\""), {}, "key render.sort",
                    "unknown value 'bubble'");
   expectSceneError(kScene, {"render.color=fancy"}, "key render.color", "unknown value 'fancy'");
+  expectSceneError(kScene, {"camera.near=0"}, "key camera.near", "near must be a positive depth");
+  expectSceneError(kScene, {"camera.near=-1.5"}, "key camera.near", "near must be a positive depth");
   expectSceneError(replaced(kScene, "up = [0.0, 0.0, 1.0]", "up = [4.0, -6.0, 3.0]"), {}, "key camera.up",
                    "parallel to the view direction");
   expectSceneError(replaced(kScene, "points = [[0, 0, 0, 1, 0], [1, 1, 0, 0, 4]]", "points = [[0, 0, 0, 1, 0], [1, 1, 0, 0]]"),

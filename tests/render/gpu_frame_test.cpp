@@ -197,6 +197,59 @@ TEST_F(GpuFrame, PixelExactIsExactOnEveryZooTypeWithBreakpoints) {
   }
 }
 
+TEST_F(GpuFrame, CellsAcrossTheNearPlaneAreClippedThere) {
+  // camera.near well inside the box: the cells across the plane are drawn
+  // as their parts beyond it (tetrahedra and wedges with the plane as a
+  // face), the rays of the reference start there too, and pixel-exact is
+  // exact again. Before, such cells were dropped.
+  BoxParams params;
+  params.cells = {4, 4, 4};
+  params.gradient = {0.3, -0.4, 0.8};
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const std::vector<std::array<double, 5>> rows = breakpointRows();
+  Camera camera = testing::obliqueBoxCamera(80, 60);
+  // Through the box's centre: its middle vertex lies on the plane.
+  camera.nearDepth = glm::length(camera.lookAt - camera.eye);
+  const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
+  for (SubdivideMode mode : {SubdivideMode::None, SubdivideMode::Tets})
+    for (SortMode sort : {SortMode::Centroid, SortMode::Mpvo}) {
+      GpuRenderer renderer(context(), box.mesh, scalar, makeTransferTable(rows, "test"), camera.width, camera.height,
+                           mode, sort);
+      GpuFrameStats stats;
+      const ImageErrors e = compareImages(renderer.render(camera, ColorMethod::PixelExact, true, &stats, nullptr), truth);
+      std::printf("%s %s: %llu clipped, %llu culled; mean %.2e max %.2e\n", methodName(mode).data(),
+                  methodName(sort).data(), (unsigned long long)stats.clippedNearPlane,
+                  (unsigned long long)stats.culledNearPlane, e.mean, e.max);
+      EXPECT_GT(stats.clippedNearPlane, 20u);
+      EXPECT_GT(stats.culledNearPlane, 0u);
+      EXPECT_LE(e.mean, 1e-4) << mode << " " << sort;
+      // The centroid order of tetrahedra is not exact (measured 6e-3 max).
+      if (sort == SortMode::Mpvo) EXPECT_LE(e.max, 1.0 / 255.0) << mode;
+    }
+}
+
+TEST_F(GpuFrame, EyeInsideTheShellDrawsWithEverySort) {
+  // The eye inside the twisted shell: every sort runs (sxmpvo once crashed
+  // in its cycle walk here) and the frame is drawn, clipped at the near
+  // plane.
+  const Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml",
+                                {"camera.width=64", "camera.height=48", "camera.eye=[0.0, 1.3, 1.5]",
+                                 "camera.look_at=[-1.0, -1.0, 1.5]", "mesh.params.cells=[19, 13, 10]"});
+  const SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  for (SortMode sort : {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo}) {
+    GpuRenderer renderer(context(), setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width,
+                         scene.camera.height, SubdivideMode::Tets, sort);
+    GpuFrameStats stats;
+    const Image image = renderer.render(scene.camera, ColorMethod::PixelExact, true, &stats, nullptr);
+    double alpha = 0;
+    for (const glm::vec4& p : image.pixels) alpha += p.a;
+    EXPECT_GT(stats.clippedNearPlane, 0u) << sort;
+    EXPECT_GT(alpha / double(image.pixels.size()), 0.3) << sort;
+  }
+}
+
 TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
   // Every scene of scenes/ (each with its own subdivide mode), small, with
   // each sort: it draws, and the exact sort reports no cycle except where
