@@ -470,4 +470,31 @@ Image GpuRenderer::renderFloor(bool readback, GpuFrameTimings* timings) {
   return readback ? m.readImage() : Image();
 }
 
+std::vector<glsl::RasterVertex> GpuRenderer::readTriangles() {
+  Impl& m = *impl_;
+  while (finish(nullptr, nullptr)) {
+  }
+  const VkDeviceSize indexBytes = VkDeviceSize(m.lastIndexCount) * sizeof(uint32_t);
+  if (indexBytes == 0) return {};
+  gpu::Buffer indices(m.context, gpu::BufferIntent::Readback, indexBytes, "readIndices");
+  gpu::Buffer vertices(m.context, gpu::BufferIntent::Readback, m.vertices.size(), "readVertices");
+  gpu::CommandBuffer commands(m.context, "readTriangles");
+  commands.begin();
+  // The frame's writes are complete (its fence); the copies only need the
+  // host to see theirs.
+  commands.copyBuffer(m.indices, indices, indexBytes);
+  commands.copyBuffer(m.vertices, vertices, m.vertices.size());
+  commands.barrier(gpu::kTransferWriteToHostRead);
+  commands.end();
+  gpu::submitAndWait(m.context, commands);
+  std::vector<uint32_t> index(m.lastIndexCount);
+  indices.read(std::as_writable_bytes(std::span<uint32_t>(index)));
+  std::vector<glsl::RasterVertex> vertex(m.vertices.size() / sizeof(glsl::RasterVertex));
+  vertices.read(std::as_writable_bytes(std::span<glsl::RasterVertex>(vertex)));
+  std::vector<glsl::RasterVertex> soup;
+  soup.reserve(index.size());
+  for (uint32_t k : index) soup.push_back(k < vertex.size() ? vertex[k] : glsl::RasterVertex{});
+  return soup;
+}
+
 }  // namespace cellproj

@@ -69,6 +69,10 @@ class GpuRenderer {
   void submit(const Camera& camera, ColorMethod color);
   bool finish(GpuFrameStats* stats, GpuFrameTimings* timings);
   Image renderFloor(bool readback, GpuFrameTimings* timings);
+  // Tests: the last finished frame's triangles as the raster pass reads
+  // them (3 vertices each, the indices resolved), copied back from the
+  // device; the CPU twin's projectFrameOnCpu makes the same list.
+  std::vector<glsl::RasterVertex> readTriangles();
 
   // What the target is cleared to before the cells are blended (linear,
   // premultiplied; transparent black unless set). A window sets its

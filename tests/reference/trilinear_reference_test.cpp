@@ -643,7 +643,11 @@ TEST(TrilinearReference, EyeInsideTheMesh) {
   camera.lookAt = {0.4, 0.45, 1.0};
   camera.up = {0, 1, 0};
   camera.width = camera.height = 1;
-  EXPECT_NEAR(ref.render(camera, constantOptics(2.0), {}, nullptr).at(0, 0).a, 1 - std::exp(-1.4), 1e-7);
+  // Rays start at the near plane (camera.near): 0.7 - near of the box.
+  EXPECT_NEAR(ref.render(camera, constantOptics(2.0), {}, nullptr).at(0, 0).a,
+              1 - std::exp(-2.0 * (0.7 - camera.nearDepth)), 1e-7);
+  camera.nearDepth = 0.5;
+  EXPECT_NEAR(ref.render(camera, constantOptics(2.0), {}, nullptr).at(0, 0).a, 1 - std::exp(-2.0 * 0.2), 1e-7);
   // Inside a twisted block: the chord from the eye matches the bilinear boundary.
   LoadedMesh twisted = box({3, 3, 4}, {0, 0, 1}, 75);
   TrilinearReference twistedRef(twisted.mesh, field(twisted));

@@ -97,3 +97,39 @@ TEST(FrameTwin, LinearFieldPerspectiveErrorsAreSmall) {
 
 }  // namespace
 }  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
+  // The eye inside a cell of the box, the near plane through the cells
+  // around it: the twin's clipped frame against the reference whose rays
+  // start at the same plane.
+  BoxParams params;
+  params.cells = {4, 4, 4};
+  params.gradient = {0.3, -0.4, 0.8};
+  LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const std::vector<std::array<double, 5>> rows = {{-0.4, 0.1, 0.2, 0.9, 0.5}, {0.3, 0.9, 0.9, 0.9, 2.5}, {1.2, 0.9, 0.1, 0.1, 6.0}};
+  const g::TransferTable table = makeTransferTable(rows, "test");
+  Camera camera = obliqueCamera();
+  camera.eye = {0.3, 0.4, 0.45};
+  camera.lookAt = {1.0, 1.0, 0.6};
+  camera.nearDepth = 0.02;
+  const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
+  for (SubdivideMode mode : {SubdivideMode::None, SubdivideMode::Tets}) {
+    CellFrameBuilder builder(box.mesh, scalar, mode);
+    CellFrame frame;
+    builder.build(camera, ColorMethod::PixelExact, &frame);
+    const Image image = rasterizeOnCpu(projectFrameOnCpu(frame, table), frame.constants, table, camera.width, camera.height);
+    const ImageErrors e = compareImages(image, truth);
+    std::printf("eye inside, %s: %llu clipped; mean %.2e max %.2e at (%d, %d)\n", methodName(mode).data(),
+                (unsigned long long)frame.clippedNearPlane, e.mean, e.max, e.maxX, e.maxY);
+    EXPECT_GT(frame.clippedNearPlane, 0u);
+    EXPECT_LE(e.mean, 1e-4) << mode;
+    EXPECT_LE(e.max, 1.0 / 255.0) << mode;
+  }
+}
+
+}  // namespace
+}  // namespace cellproj

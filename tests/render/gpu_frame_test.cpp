@@ -316,3 +316,50 @@ TEST_F(GpuFrame, SortsAgainstTheReferenceOnNonConvexMeshes) {
 
 }  // namespace
 }  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
+  // The eye inside the box, the near plane through the cells around it:
+  // the device's triangles (read back) equal the twin's, vertex for vertex.
+  // The twin's raster is exact against the reference there
+  // (FrameTwin.EyeInsideTheBoxMatchesTheReference); lavapipe's raster of
+  // the same triangles is not (measured: 4.9e-3 mean, 0.026 max): near the
+  // eye the pieces are long slivers whose depths vary steeply, and the
+  // rasterizer's float attribute setup loses them.
+  BoxParams params;
+  params.cells = {4, 4, 4};
+  params.gradient = {0.3, -0.4, 0.8};
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const g::TransferTable table = makeTransferTable(rampRows(), "test");
+  Camera camera = testing::obliqueBoxCamera(48, 36);
+  camera.eye = {0.3, 0.4, 0.45};
+  camera.lookAt = {1.0, 1.0, 0.6};
+  camera.nearDepth = 0.02;
+  GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height, SubdivideMode::Tets);
+  GpuFrameStats stats;
+  const Image gpuImage = renderer.render(camera, ColorMethod::PixelExact, true, &stats, nullptr);
+  CellFrameBuilder builder(box.mesh, scalar, SubdivideMode::Tets);
+  CellFrame frame;
+  builder.build(camera, ColorMethod::PixelExact, &frame);
+  ASSERT_GT(frame.clippedNearPlane, 0u);
+  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table);
+  const std::vector<g::RasterVertex> gpuVertices = renderer.readTriangles();
+  ASSERT_EQ(gpuVertices.size(), vertices.size());
+  size_t differing = 0;
+  for (size_t k = 0; k < vertices.size(); ++k) {
+    const g::vec4 d = glm::abs(gpuVertices[k].geometry - vertices[k].geometry) + glm::abs(gpuVertices[k].color - vertices[k].color);
+    const float scale = 1e-4f * (1.0f + glm::length(vertices[k].geometry) + glm::length(vertices[k].color));
+    differing += d.x + d.y + d.z + d.w > scale;
+  }
+  EXPECT_EQ(differing, 0u);
+  const ImageErrors e =
+      compareImages(gpuImage, rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height));
+  std::printf("eye inside: %zu triangles; device raster against the twin's: mean %.2e max %.2e\n",
+              vertices.size() / 3, e.mean, e.max);
+}
+
+}  // namespace
+}  // namespace cellproj
