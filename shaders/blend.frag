@@ -10,6 +10,8 @@
 layout(push_constant) uniform Push { FrameConstants frame; };
 // Binding 0 is the vertex stage's (blend.vert).
 layout(std430, binding = 1) readonly buffer Transfer { TransferTable table; };
+// Pixel-exact: per triangle, its piece's planes (project_output.h).
+layout(std430, binding = 2) readonly buffer Planes { PiecePlanes planes[]; };
 
 int transferCount() { return table.count.x; }
 vec4 transferNode(int node) { return table.nodes[node]; }
@@ -30,5 +32,14 @@ void main() {
   params.ortho = frame.ortho;
   // The pixel centre in ndc (row 0 at the top is ndc y = +1).
   vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
-  result = fragmentColor(frame.colorMethod, params, depths, color, ndc);
+  PiecePlanes piece;
+  if (frame.colorMethod == kColorPixelExact) {
+    piece = planes[gl_PrimitiveID];
+  } else {
+    piece.frontPlane = vec4(0.0);
+    piece.frontScalar = vec4(0.0);
+    piece.backPlane = vec4(0.0);
+    piece.backScalar = vec4(0.0);
+  }
+  result = fragmentColor(frame.colorMethod, params, depths, color, ndc, piece);
 }

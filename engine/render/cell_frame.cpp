@@ -13,6 +13,7 @@ namespace cellproj {
 
 static_assert(sizeof(glsl::FrameConstants) == 40, "FrameConstants is 40 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
+static_assert(sizeof(glsl::PiecePlanes) == 64, "PiecePlanes is 64 bytes in std430");
 
 namespace {
 
@@ -498,7 +499,13 @@ void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
   }
   record.pointsLow = glsl::uvec4(wedge[0], wedge[1], wedge[2], wedge[3]);
   record.pointsHigh = glsl::uvec4(wedge[4], wedge[5], 0u, 0u);
-  record.info = glsl::uvec4(6u, 0u, 0u, bits);
+  // Its quadrilaterals are planar (parts of the tetrahedron's faces and of
+  // the cap) but taken split: each half is then a face with a plane of its
+  // own, which pixel-exact's fragments intersect (a whole quadrilateral
+  // has none, cell_overlay.h facePlane). Two front bits per split quad.
+  auto twice = [](uint32_t bit) { return bit | bit << 1; };
+  const uint32_t halves = twice(bits >> 2 & 1u) << 2 | twice(bits >> 3 & 1u) << 4 | twice(bits >> 4 & 1u) << 6;
+  record.info = glsl::uvec4(6u, 0b11100u, 0u, (bits & 3u) | halves);
   tetTriangles_[r] = 0;
   ++otherDrawn_;
 }

@@ -45,12 +45,16 @@ std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame) {
   return counts;
 }
 
-std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table) {
+std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table,
+                                               std::vector<g::PiecePlanes>* planes) {
   const g::ProjectionParams params = paramsOf(frame.constants);
   std::vector<g::RasterVertex> out;
+  if (planes) planes->clear();
   for (uint32_t r : frame.drawn) {
     const g::CellProjection projected = projectRecord(frame, frame.records[r]);
-    for (int k = 0; k < 3 * std::min(projected.triangleCount, g::kMaxCellTriangles); ++k) {
+    const int triangles = std::min(projected.triangleCount, g::kMaxCellTriangles);
+    if (planes) planes->insert(planes->end(), projected.planes.begin(), projected.planes.begin() + triangles);
+    for (int k = 0; k < 3 * triangles; ++k) {
       g::ProjectedVertex v = projected.vertices[k];
       if (frame.constants.colorMethod == g::kColorPixelExact) {
         v.color = g::pixelExactCarrier(v.surfaces);
@@ -65,7 +69,7 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
 }
 
 Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::FrameConstants& constants,
-                     const g::TransferTable& table, int width, int height) {
+                     const g::TransferTable& table, int width, int height, const std::vector<g::PiecePlanes>& planes) {
   const g::ProjectionParams params = paramsOf(constants);
   const g::TransferScope scope(table);
   Image image(width, height);
@@ -105,8 +109,9 @@ Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::Fram
         const g::vec4 geometry = b0 * vertices[t].geometry + b1 * vertices[t + 1].geometry + b2 * vertices[t + 2].geometry;
         const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
+        const g::PiecePlanes piece = t / 3 < planes.size() ? planes[t / 3] : g::PiecePlanes{};
         const g::vec4 src =
-            g::fragmentColor(constants.colorMethod, params, g::vec2(geometry.z, geometry.w), color, ndc);
+            g::fragmentColor(constants.colorMethod, params, g::vec2(geometry.z, geometry.w), color, ndc, piece);
         glm::vec4& dst = image.at(x, y);
         dst = src + (1.0f - src.a) * dst;
       }

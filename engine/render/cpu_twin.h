@@ -18,14 +18,19 @@ namespace cellproj {
 // The compute stage: all triangles of the frame in sorted order, coloured,
 // as the raster pass reads them (3 vertices per triangle, the indices
 // resolved).
-std::vector<glsl::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table);
+// planes, where given: per triangle, its piece's planes (pixel-exact reads
+// them).
+std::vector<glsl::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table,
+                                                  std::vector<glsl::PiecePlanes>* planes = nullptr);
 
 // Triangles per sorted cell of the frame (the count pass).
 std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame);
 
 // The raster pass over `vertices` (3 per triangle) into a width x height
-// image cleared to transparent black.
+// image cleared to transparent black; planes: per triangle, or empty (the
+// fragments then use the interpolated surfaces).
 Image rasterizeOnCpu(const std::vector<glsl::RasterVertex>& vertices, const glsl::FrameConstants& constants,
-                     const glsl::TransferTable& table, int width, int height);
+                     const glsl::TransferTable& table, int width, int height,
+                     const std::vector<glsl::PiecePlanes>& planes = {});
 
 }  // namespace cellproj

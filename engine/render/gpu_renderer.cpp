@@ -38,8 +38,10 @@ struct Status {
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
 // blend.vert/frag and floor.frag: 0 the raster vertices, 1 the transfer
-// table (pixel-exact integrates per fragment).
-constexpr uint32_t kBlendBindings = 2;
+// table, 2 the triangles' piece planes (pixel-exact integrates per
+// fragment). The projection shaders: project_output.h's 11 bindings.
+constexpr uint32_t kBlendBindings = 3;
+constexpr uint32_t kProjectBindings = 11;
 
 }  // namespace
 
@@ -105,7 +107,7 @@ struct GpuRenderer::Impl {
   // Shared by the slots: the GPU's own output (frames run one after the
   // other on the queue: each begins with a barrier on everything before),
   // and what never changes.
-  gpu::Buffer pointTransfer, vertices, indices, transfer, indirect, image;
+  gpu::Buffer pointTransfer, vertices, indices, planes, transfer, indirect, image;
   gpu::RenderTarget target;
   gpu::DescriptorSet blendSet, floorSet;
   gpu::CommandBuffer floorCommands;
@@ -129,8 +131,8 @@ struct GpuRenderer::Impl {
         builder(mesh, scalar, mode, sort),
         width(w),
         height(h),
-        project(ctx, {spirv_project_cells_comp, 10, sizeof(g::FrameConstants), "project_cells"}),
-        projectTetra(ctx, {spirv_project_tetra_comp, 10, sizeof(g::FrameConstants), "project_tetra"}),
+        project(ctx, {spirv_project_cells_comp, kProjectBindings, sizeof(g::FrameConstants), "project_cells"}),
+        projectTetra(ctx, {spirv_project_tetra_comp, kProjectBindings, sizeof(g::FrameConstants), "project_tetra"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
         blend(ctx, {spirv_blend_vert, spirv_blend_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     "blend"}),
@@ -144,6 +146,8 @@ struct GpuRenderer::Impl {
                  std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::RasterVertex), "vertices"),
         indices(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(uint32_t),
                 "indices"),
+        planes(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * sizeof(g::PiecePlanes),
+               "planes"),
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
         indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
@@ -158,8 +162,8 @@ struct GpuRenderer::Impl {
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices, &transfer});
-    floorSet.bindStorageBuffers({&vertices, &transfer});
+    blendSet.bindStorageBuffers({&vertices, &transfer, &planes});
+    floorSet.bindStorageBuffers({&vertices, &transfer, &planes});
   }
 
   ~Impl() {
@@ -170,9 +174,9 @@ struct GpuRenderer::Impl {
 
   void bindSets(FrameSlot& slot) {
     slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
-                                        &slot.status, &indices, &pointTransfer, &slot.drawn});
+                                        &slot.status, &indices, &pointTransfer, &slot.drawn, &planes});
     slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
-                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn});
+                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn, &planes});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
   }
 
@@ -218,11 +222,13 @@ struct GpuRenderer::Impl {
     const VkDeviceSize count = VkDeviceSize(triangles) * 3 * 3 / 2;
     vertices.ensureSize(count * sizeof(g::RasterVertex));
     indices.ensureSize(count * sizeof(uint32_t));
-    capacityTriangles = uint32_t(std::min(indices.size() / (3 * sizeof(uint32_t)),
-                                          vertices.size() / (3 * sizeof(g::RasterVertex))));
+    planes.ensureSize(count / 3 * sizeof(g::PiecePlanes));
+    capacityTriangles = uint32_t(std::min({indices.size() / (3 * sizeof(uint32_t)),
+                                           vertices.size() / (3 * sizeof(g::RasterVertex)),
+                                           planes.size() / sizeof(g::PiecePlanes)}));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices, &transfer});
-    floorSet.bindStorageBuffers({&vertices, &transfer});
+    blendSet.bindStorageBuffers({&vertices, &transfer, &planes});
+    floorSet.bindStorageBuffers({&vertices, &transfer, &planes});
   }
 
   void recordFrame(FrameSlot& slot) {

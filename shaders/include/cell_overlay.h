@@ -14,7 +14,11 @@
 //     function at that mesh point (the shaders read it per point instead of
 //     evaluating it);
 //   void emitTriangle(uint a, uint b, uint c): the cell's next triangle, by
-//     those indices.
+//     those indices;
+//   bool wantPiecePlanes() and void setPiecePlanes(PiecePlanes planes):
+//     where the colour method needs them (pixel-exact), the overlay gives
+//     the planes of the piece whose triangles follow (cell_projection.h),
+//     and each triangle carries them.
 // A cell emits at most 3 vertices per triangle (a piece of k vertices has
 // k - 2 triangles), so a cell's vertex slots are 3 times its triangle slots.
 // GLSL: the shader defines both after including cell_projection.h and
@@ -32,8 +36,14 @@ namespace cellproj::glsl {
 struct OverlaySink {
   std::vector<ProjectedVertex> vertices;
   std::vector<uint> indices;  // 3 per triangle, into vertices
+  std::vector<PiecePlanes> planes;  // per triangle
+  PiecePlanes current{};
 };
 inline thread_local OverlaySink* overlaySink = nullptr;
+inline bool wantPiecePlanes() { return overlaySink != nullptr; }
+inline void setPiecePlanes(PiecePlanes planes) {
+  if (overlaySink) overlaySink->current = planes;
+}
 inline uint emitVertex(ProjectedVertex v) {
   if (!overlaySink) return 0u;
   overlaySink->vertices.push_back(v);
@@ -45,11 +55,40 @@ inline void emitTriangle(uint a, uint b, uint c) {
   overlaySink->indices.push_back(a);
   overlaySink->indices.push_back(b);
   overlaySink->indices.push_back(c);
+  overlaySink->planes.push_back(overlaySink->current);
 }
 }  // namespace cellproj::glsl
 #endif
 
 CELLPROJ_SHARED_BEGIN
+
+// The plane of a face: a triangle's own. A quadrilateral taken whole has
+// none (noPlane): a piece may span both halves of its diagonal, which the
+// interpolated surfaces follow vertex by vertex (the paper's §4) and one
+// plane would not.
+CELLPROJ_FN SurfacePlane facePlane(CellGeometry cell, ivec4 face) {
+  if (face.w >= 0) return noPlane();
+  return planeThrough(cell.points[face.x], cell.scalars[face.x], cell.points[face.y], cell.scalars[face.y],
+                      cell.points[face.z], cell.scalars[face.z]);
+}
+
+CELLPROJ_FN PiecePlanes twoPlanes(SurfacePlane front, SurfacePlane back) {
+  PiecePlanes planes;
+  planes.frontPlane = front.plane;
+  planes.frontScalar = front.scalar;
+  planes.backPlane = back.plane;
+  planes.backScalar = back.scalar;
+  return planes;
+}
+
+CELLPROJ_FN PiecePlanes piecePlanes(CellGeometry cell, ivec4 front, ivec4 back) {
+  return twoPlanes(facePlane(cell, front), facePlane(cell, back));
+}
+
+// A tetrahedron's face through its local vertices i, j, k.
+CELLPROJ_FN SurfacePlane tetraPlane(CellGeometry cell, int i, int j, int k) {
+  return planeThrough(cell.points[i], cell.scalars[i], cell.points[j], cell.scalars[j], cell.points[k], cell.scalars[k]);
+}
 
 // Triangle slots a cell may use (the count pass caps its count there).
 const int kMaxCellTriangles = 48;
@@ -91,6 +130,7 @@ CELLPROJ_FN ivec2 overlayCell(ProjectionParams params, CellGeometry cell, CellFa
         triangles += piece.count - 2;
         continue;
       }
+      if (wantPiecePlanes()) setPiecePlanes(piecePlanes(cell, faces.corners[f], faces.corners[b]));
       uint first = emitVertex(genericPieceVertex(screen, params, piece.points[0], faces.corners[f], faces.corners[b]));
       uint previous = emitVertex(genericPieceVertex(screen, params, piece.points[1], faces.corners[f], faces.corners[b]));
       for (int k = 2; k < kMaxPolygon; ++k) {
@@ -169,8 +209,25 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
     uint x = emitProfileVertex(params, X, aX, cX);
     uint y = emitProfileVertex(params, Y, aY, cY);
     uint z = emitProfileVertex(params, Z, aZ, cZ);
+    // Each triangle lies between the lone face and the face through its
+    // outline edge and the apex.
+    bool planes = wantPiecePlanes();
+    int apex = tetraFaceLacks(lone);
+    SurfacePlane loneFace = planes ? tetraPlane(cell, cX, cY, cZ) : noPlane();
+    if (planes) {
+      SurfacePlane side = tetraPlane(cell, apex, cX, cY);
+      setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
+    }
     emitTriangle(thick, x, y);
+    if (planes) {
+      SurfacePlane side = tetraPlane(cell, apex, cY, cZ);
+      setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
+    }
     emitTriangle(thick, y, z);
+    if (planes) {
+      SurfacePlane side = tetraPlane(cell, apex, cZ, cX);
+      setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
+    }
     emitTriangle(thick, z, x);
     return;
   }
@@ -206,10 +263,21 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   uint vq = emitProfileVertex(params, Q, aQ, q);
   uint vr = emitProfileVertex(params, R, aR, r);
   uint vs = emitProfileVertex(params, S, aS, s);
-  // Outline (p, r, q, s): each edge lies in one front and one back face.
+  // Outline (p, r, q, s): each edge lies in one front and one back face:
+  // the front faces are (p, q, r) and (p, q, s), the back ones (p, r, s)
+  // and (q, r, s).
+  bool planes = wantPiecePlanes();
+  SurfacePlane frontR = planes ? tetraPlane(cell, p, q, r) : noPlane();
+  SurfacePlane frontS = planes ? tetraPlane(cell, p, q, s) : frontR;
+  SurfacePlane backP = planes ? tetraPlane(cell, p, r, s) : frontR;
+  SurfacePlane backQ = planes ? tetraPlane(cell, q, r, s) : frontR;
+  if (planes) setPiecePlanes(twoPlanes(frontR, backP));
   emitTriangle(thick, vp, vr);
+  if (planes) setPiecePlanes(twoPlanes(frontR, backQ));
   emitTriangle(thick, vr, vq);
+  if (planes) setPiecePlanes(twoPlanes(frontS, backQ));
   emitTriangle(thick, vq, vs);
+  if (planes) setPiecePlanes(twoPlanes(frontS, backP));
   emitTriangle(thick, vs, vp);
 }
 
@@ -220,6 +288,7 @@ namespace cellproj::glsl {
 // The twin's convenience: a cell's triangles (3 vertices each) and counts.
 struct CellProjection {
   std::vector<ProjectedVertex> vertices;
+  std::vector<PiecePlanes> planes;  // per triangle
   int triangleCount = 0;
   int pieceCount = 0;
 };
@@ -237,6 +306,7 @@ inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cel
   overlaySink = nullptr;
   CellProjection result;
   result.vertices = triangleSoup(sink);
+  result.planes = sink.planes;
   result.triangleCount = counts.x;
   result.pieceCount = counts.y;
   return result;
@@ -248,6 +318,7 @@ inline CellProjection projectTetraOnCpu(ProjectionParams params, CellGeometry ce
   overlaySink = nullptr;
   CellProjection result;
   result.vertices = triangleSoup(sink);
+  result.planes = sink.planes;
   result.triangleCount = int(result.vertices.size() / 3);
   result.pieceCount = result.triangleCount;
   return result;

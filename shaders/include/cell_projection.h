@@ -48,8 +48,8 @@ struct ProjectedVertex {
 // noperspective interpolation is exact on planar surfaces) and the colour.
 // With pixel-exact the colour slot carries the two scalars instead, in the
 // same screen-linear form (perspective (sf/zf, sb/zb), orthographic
-// (sf, sb); pixelExactCarrier), and each fragment integrates its own
-// segment (rasterSegment).
+// (sf, sb); pixelExactCarrier): the fallback of planeSegment, where each
+// fragment finds its own segment from its piece's planes.
 struct RasterVertex {
   vec4 geometry;  // xy: ndc; zw: depths as above
   vec4 color;     // as ProjectedVertex.color; pixel-exact: xy the scalars as above, zw 0
@@ -210,16 +210,99 @@ CELLPROJ_FN PixelSegment pixelSegment(ProjectionParams params, vec4 surfaces, ve
   return segment;
 }
 
+// Pixel-exact: the two surfaces a piece lies between, as camera-space
+// planes, per triangle (std430, 64 bytes). The fragment stage intersects
+// its own ray with them (Weiler, Kraus and Ertl's per-fragment exit, used
+// here for the entry too), so depth, scalar and thickness at the pixel do
+// not depend on how the rasterizer interpolates attributes: lavapipe's
+// clipping of triangles that reach far outside the view (the eye inside
+// the mesh: pieces at the near plane) and snapped slivers both change
+// interpolated attributes, not these planes.
+struct PiecePlanes {
+  vec4 frontPlane;   // xyz: normal n, w: d; the plane is n . p = d (camera space)
+  vec4 frontScalar;  // xyz: g, w: h; the scalar on the plane is g . p + h
+  vec4 backPlane;
+  vec4 backScalar;
+};
+
+// The plane and the scalar's affine form through three camera-space points
+// (a triangle face or half of one): g lies in the plane, so g . p + h takes
+// the corner values exactly.
+struct SurfacePlane {
+  vec4 plane;
+  vec4 scalar;
+};
+
+CELLPROJ_FN SurfacePlane planeThrough(vec3 a, float sa, vec3 b, float sb, vec3 c, float sc) {
+  vec3 e1 = b - a;
+  vec3 e2 = c - a;
+  vec3 n = cross(e1, e2);
+  float nn = dot(n, n);
+  SurfacePlane surface;
+  surface.plane = vec4(n, dot(n, a));
+  vec3 g = nn > 0.0f ? ((sb - sa) * cross(e2, n) + (sc - sa) * cross(n, e1)) / nn : vec3(0.0f);
+  surface.scalar = vec4(g, sa - dot(g, a));
+  return surface;
+}
+
+CELLPROJ_FN SurfacePlane noPlane() {
+  SurfacePlane surface;
+  surface.plane = vec4(0.0f);
+  surface.scalar = vec4(0.0f);
+  return surface;
+}
+
+// Where the pixel's ray meets a surface: the depth z (camera space, the
+// ray is origin + z * direction) and the scalar there. ok false where the
+// ray runs in the plane, or the surface has no plane (noPlane): then the
+// caller keeps its interpolated values.
+struct SurfaceHit {
+  float depth;
+  float scalar;
+  bool ok;
+};
+
+CELLPROJ_FN SurfaceHit hitSurface(vec4 plane, vec4 scalar, vec3 origin, vec3 direction) {
+  SurfaceHit hit;
+  float along = dot(vec3(plane), direction);
+  hit.depth = along != 0.0f ? (plane.w - dot(vec3(plane), origin)) / along : 0.0f;
+  hit.scalar = dot(vec3(scalar), origin + hit.depth * direction) + scalar.w;
+  hit.ok = along != 0.0f && !isnan(hit.depth) && !isinf(hit.depth);
+  return hit;
+}
+
+// A surface at the pixel from its interpolated screen-linear attributes
+// (perspective (1/z, s/z), orthographic (z, s)).
+CELLPROJ_FN SurfaceHit interpolatedSurface(ProjectionParams params, vec2 attributes) {
+  SurfaceHit hit;
+  hit.depth = params.ortho != 0 ? attributes.x : 1.0f / attributes.x;
+  hit.scalar = params.ortho != 0 ? attributes.y : attributes.y / attributes.x;
+  hit.ok = true;
+  return hit;
+}
+
+// Pixel-exact: the pixel's segment through the piece, each surface from
+// its plane, or from its interpolated attributes (`surfaces`, as
+// pixelSegment reads them) where it has none or is seen exactly edge-on.
+// The back is kept no nearer than the front.
+CELLPROJ_FN PixelSegment planeSegment(ProjectionParams params, PiecePlanes planes, vec4 surfaces, vec2 ndc) {
+  vec3 origin = rayOrigin(params, ndc);
+  vec3 direction = rayDirection(params, ndc);
+  SurfaceHit front = hitSurface(planes.frontPlane, planes.frontScalar, origin, direction);
+  SurfaceHit back = hitSurface(planes.backPlane, planes.backScalar, origin, direction);
+  if (!front.ok && !back.ok) return pixelSegment(params, surfaces, ndc);
+  if (!front.ok) front = interpolatedSurface(params, vec2(surfaces.x, surfaces.y));
+  if (!back.ok) back = interpolatedSurface(params, vec2(surfaces.z, surfaces.w));
+  PixelSegment segment;
+  segment.sFront = front.scalar;
+  segment.sBack = back.scalar;
+  segment.thickness = max(back.depth - front.depth, 0.0f) * length(direction);
+  return segment;
+}
+
 // Pixel-exact: the colour slot of a RasterVertex (see there) for a vertex
 // with these surfaces.
 CELLPROJ_FN vec4 pixelExactCarrier(vec4 surfaces) { return vec4(surfaces.y, surfaces.w, 0.0f, 0.0f); }
-
-// Pixel-exact: the pixel's segment from the interpolated raster attributes
-// (geometry.zw and the carrier's xy). Exact on planar pieces: each is
-// screen-linear there, and so is its interpolation.
-CELLPROJ_FN PixelSegment rasterSegment(ProjectionParams params, vec2 depths, vec2 scalars, vec2 ndc) {
-  return pixelSegment(params, vec4(depths.x, scalars.x, depths.y, scalars.y), ndc);
-}
 
 // The screen-linear surface attributes of a camera-space point with scalar
 // s: perspective (1/z, s/z), orthographic (z, s). Across a planar face, and

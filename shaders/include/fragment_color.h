@@ -12,13 +12,15 @@
 CELLPROJ_SHARED_BEGIN
 
 // depths and color: the interpolated RasterVertex attributes (geometry.zw,
-// color); ndc: the pixel centre.
-CELLPROJ_FN vec4 fragmentColor(int method, ProjectionParams params, vec2 depths, vec4 color, vec2 ndc) {
+// color); ndc: the pixel centre; planes: the triangle's piece planes
+// (pixel-exact only).
+CELLPROJ_FN vec4 fragmentColor(int method, ProjectionParams params, vec2 depths, vec4 color, vec2 ndc,
+                               PiecePlanes planes) {
   if (method == kColorAverage) return vec4(vec3(color) * color.w, color.w);
   if (method == kColorPixelExact) {
-    // The pixel's own segment, integrated through every breakpoint it
-    // crosses; rgb comes out premultiplied.
-    PixelSegment segment = rasterSegment(params, depths, vec2(color.x, color.y), ndc);
+    // The pixel's own segment, from the planes of its piece, integrated
+    // through every breakpoint it crosses; rgb comes out premultiplied.
+    PixelSegment segment = planeSegment(params, planes, vec4(depths.x, color.x, depths.y, color.y), ndc);
     SegmentOptics optics = integrateTransfer(segment.sFront, segment.sBack, segment.thickness);
     return vec4(optics.rgb, optics.alpha);
   }

@@ -27,6 +27,9 @@ layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]
 // The drawn cells back to front: the k-th is cells[drawn[k]] (the records
 // stay in the CPU's build order; only these indices are sorted).
 layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
+// Pixel-exact: per triangle slot, the planes of its piece (cell_projection.h
+// PiecePlanes), which the fragment stage reads by gl_PrimitiveID.
+layout(std430, binding = 10) writeonly buffer Planes { PiecePlanes planes[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 
@@ -86,6 +89,10 @@ uint emitCornerVertex(ProjectedVertex v, int corner) {
   return storeVertex(v);
 }
 
+PiecePlanes currentPlanes;
+bool wantPiecePlanes() { return frame.colorMethod == kColorPixelExact; }
+void setPiecePlanes(PiecePlanes p) { currentPlanes = p; }
+
 void emitTriangle(uint a, uint b, uint c) {
   uint slot = outputBase + outputTriangles;
   outputTriangles += 1u;
@@ -93,6 +100,7 @@ void emitTriangle(uint a, uint b, uint c) {
     atomicAdd(droppedTriangles, 1u);
     return;
   }
+  if (wantPiecePlanes()) planes[slot] = currentPlanes;
   uint base = 3u * outputBase;
   indices[3u * slot] = base + a;
   indices[3u * slot + 1u] = base + b;

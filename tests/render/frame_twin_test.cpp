@@ -27,7 +27,9 @@ Image twinImage(const Mesh& mesh, const std::vector<double>& scalar, const Camer
   CellFrameBuilder builder(mesh, scalar);
   CellFrame frame;
   builder.build(camera, method, &frame);
-  return rasterizeOnCpu(projectFrameOnCpu(frame, table), frame.constants, table, camera.width, camera.height);
+  std::vector<g::PiecePlanes> planes;
+  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
+  return rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes);
 }
 
 Camera obliqueCamera() { return testing::obliqueBoxCamera(48, 36); }
@@ -121,7 +123,9 @@ TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
     CellFrameBuilder builder(box.mesh, scalar, mode);
     CellFrame frame;
     builder.build(camera, ColorMethod::PixelExact, &frame);
-    const Image image = rasterizeOnCpu(projectFrameOnCpu(frame, table), frame.constants, table, camera.width, camera.height);
+    std::vector<g::PiecePlanes> planes;
+    const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
+    const Image image = rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes);
     const ImageErrors e = compareImages(image, truth);
     std::printf("eye inside, %s: %llu clipped; mean %.2e max %.2e at (%d, %d)\n", methodName(mode).data(),
                 (unsigned long long)frame.clippedNearPlane, e.mean, e.max, e.maxX, e.maxY);

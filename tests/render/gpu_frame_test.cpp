@@ -81,9 +81,10 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
         CellFrameBuilder builder(*mesh, scalar);
         CellFrame frame;
         builder.build(camera, method, &frame);
-        const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table);
+        std::vector<g::PiecePlanes> planes;
+        const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
         EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
-        const Image twin = rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height);
+        const Image twin = rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes);
         const ImageErrors e = compareImages(gpuImage, twin);
         // Same float math; the raster's own interpolation differs from the
         // twin's double barycentrics by rounding only.
@@ -345,7 +346,8 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   CellFrame frame;
   builder.build(camera, ColorMethod::PixelExact, &frame);
   ASSERT_GT(frame.clippedNearPlane, 0u);
-  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table);
+  std::vector<g::PiecePlanes> planes;
+  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
   const std::vector<g::RasterVertex> gpuVertices = renderer.readTriangles();
   ASSERT_EQ(gpuVertices.size(), vertices.size());
   size_t differing = 0;
@@ -356,7 +358,7 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   }
   EXPECT_EQ(differing, 0u);
   const ImageErrors e =
-      compareImages(gpuImage, rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height));
+      compareImages(gpuImage, rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes));
   std::printf("eye inside: %zu triangles; device raster against the twin's: mean %.2e max %.2e\n",
               vertices.size() / 3, e.mean, e.max);
 }
