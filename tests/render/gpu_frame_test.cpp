@@ -365,3 +365,54 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
 
 }  // namespace
 }  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+TEST_F(GpuFrame, FlyThroughTheShell) {
+  // 30 frames along a path that enters the default twisted shell, passes
+  // through it and leaves: every frame against the reference, whose
+  // rays start at the same near plane.
+  const Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml",
+                                {"camera.width=64", "camera.height=48"});
+  const SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  const LinearReference reference(setup.renderMesh, setup.scalar);
+  std::vector<std::array<double, 5>> rows;
+  for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
+  const TransferFunction transfer = TransferFunction::fromRows(rows);
+  const SegmentIntegral integral = transferIntegral(transfer);  // holds a reference to transfer
+  GpuRenderer tets(context(), setup.renderMesh, setup.scalar, setup.transfer, 64, 48, SubdivideMode::Tets,
+                   SortMode::Sxmpvo);
+  GpuRenderer problem(context(), setup.renderMesh, setup.scalar, setup.transfer, 64, 48, SubdivideMode::Problem,
+                      SortMode::Sxmpvo);
+  // From outside on one side, into the shell's wall, through its hollow and
+  // out, looking along the way (the last third sees nothing).
+  const Vec3 start{4.0, 2.5, 1.4}, end{-4.0, -2.5, 1.6};
+  double worstTetsMean = 0, worstTetsMax = 0, worstProblemMean = 0;
+  uint64_t clippedFrames = 0;
+  for (int frame = 0; frame < 30; ++frame) {
+    Camera camera = scene.camera;
+    camera.eye = start + (end - start) * (frame / 29.0);
+    camera.lookAt = camera.eye + (end - start);
+    const Image truth = reference.render(camera, integral, {}, nullptr);
+    GpuFrameStats stats;
+    const ImageErrors t = compareImages(tets.render(camera, ColorMethod::PixelExact, true, &stats, nullptr), truth);
+    clippedFrames += stats.clippedNearPlane > 0;
+    const ImageErrors p = compareImages(problem.render(camera, ColorMethod::PixelExact, true, nullptr, nullptr), truth);
+    worstTetsMean = std::max(worstTetsMean, t.mean);
+    worstTetsMax = std::max(worstTetsMax, t.max);
+    worstProblemMean = std::max(worstProblemMean, p.mean);
+    // The bound for tets. Not asserted, and reported: tets' max
+    // (single pixels covered twice, measured up to 0.22 on the frame that
+    // enters the wall) and problem's mean (whole cells' scalar is linear
+    // between their faces, the truth's per tetrahedron: 2e-3 to 1.1e-2).
+    EXPECT_LE(t.mean, 2e-4) << "frame " << frame;
+  }
+  std::printf("fly-through, worst frame: tets mean %.2e max %.2e; problem mean %.2e; %llu frames clipped\n",
+              worstTetsMean, worstTetsMax, worstProblemMean, (unsigned long long)clippedFrames);
+  EXPECT_GE(clippedFrames, 5u);
+}
+
+}  // namespace
+}  // namespace cellproj
