@@ -67,7 +67,8 @@ struct Methods<ColorMethod> {
       {"pixel-exp", ColorMethod::PixelExp, true, "mean colour interpolated; opacity 1 - exp(-tau l) per pixel"},
       {"thick-exact", ColorMethod::ThickExact, true,
        "the paper's: exact colour at thick vertices, interpolated; opacity per pixel"},
-      {"preintegrated", ColorMethod::Preintegrated, false, "one table lookup per pixel of (s front, s back, l)"},
+      {"preintegrated", ColorMethod::Preintegrated, true,
+       "per pixel, the segment's integral looked up in a 64 x 64 x 32 table of (s front, s back, log l)"},
       {"pixel-exact", ColorMethod::PixelExact, true,
        "every pixel integrates its own segment through every breakpoint; exact on planar pieces"},
   };

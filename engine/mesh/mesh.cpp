@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <unordered_map>
 
 #include "engine/core/error.h"
@@ -21,6 +22,19 @@ const FieldArray* Mesh::findPointField(std::string_view name) const {
   for (const FieldArray& field : pointFields)
     if (field.name == name) return &field;
   return nullptr;
+}
+
+double Mesh::longestCellDiagonal() const {
+  double longest = 0;
+  for (size_t cellIndex = 0; cellIndex < cellCount(); ++cellIndex) {
+    Vec3 low(std::numeric_limits<double>::infinity()), high(-std::numeric_limits<double>::infinity());
+    for (uint32_t pointIndex : cellVertices(cellIndex)) {
+      low = glm::min(low, points[pointIndex]);
+      high = glm::max(high, points[pointIndex]);
+    }
+    longest = std::max(longest, glm::length(high - low));
+  }
+  return longest;
 }
 
 size_t Mesh::countCells(CellType type) const { return size_t(std::count(cellTypes.begin(), cellTypes.end(), type)); }

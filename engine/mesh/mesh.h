@@ -43,6 +43,9 @@ class Mesh {
   void addCell(CellType type, std::span<const uint32_t> vertexIds, uint32_t sourceCell);
   const FieldArray* findPointField(std::string_view name) const;
   size_t countCells(CellType type) const;
+  // The largest cell's bounding-box diagonal (world units): no straight
+  // segment inside one cell is longer. 0 for a mesh without cells.
+  double longestCellDiagonal() const;
 };
 
 // One scalar per point from a field: component -1 is the magnitude of a

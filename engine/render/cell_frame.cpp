@@ -7,6 +7,7 @@
 #include "engine/core/timer.h"
 #include "engine/mesh/zoo.h"
 #include "cell_overlay.h"
+#include "preintegration.h"
 #include "transfer_table.h"
 
 namespace cellproj {
@@ -14,6 +15,7 @@ namespace cellproj {
 static_assert(sizeof(glsl::FrameConstants) == 40, "FrameConstants is 40 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 static_assert(sizeof(glsl::PiecePlanes) == 64, "PiecePlanes is 64 bytes in std430");
+static_assert(sizeof(glsl::PreintegrationAxes) == 16, "PreintegrationAxes is 16 bytes (a push constant, a vec4)");
 
 namespace {
 

@@ -56,7 +56,7 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
     if (planes) planes->insert(planes->end(), projected.planes.begin(), projected.planes.begin() + triangles);
     for (int k = 0; k < 3 * triangles; ++k) {
       g::ProjectedVertex v = projected.vertices[k];
-      if (frame.constants.colorMethod == g::kColorPixelExact) {
+      if (g::colorPerPixel(frame.constants.colorMethod)) {
         v.color = g::pixelExactCarrier(v.surfaces);
       } else {
         const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
@@ -69,9 +69,13 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
 }
 
 Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::FrameConstants& constants,
-                     const g::TransferTable& table, int width, int height, const std::vector<g::PiecePlanes>& planes) {
+                     const g::TransferTable& table, int width, int height, const std::vector<g::PiecePlanes>& planes,
+                     const PreintegrationTwin* preintegration) {
   const g::ProjectionParams params = paramsOf(constants);
   const g::TransferScope scope(table);
+  static const std::vector<g::vec4> kNoTable(size_t(g::kPreintegratedEntries), g::vec4(0.0f));
+  const g::PreintegrationScope tableScope(preintegration ? preintegration->entries : kNoTable);
+  const g::PreintegrationAxes axes = preintegration ? preintegration->axes : g::preintegrationAxes(0.0f, 1.0f, 1.0f);
   Image image(width, height);
   // Pixel coordinates with y down (row 0 at the top), as the framebuffer.
   auto toPixel = [&](const g::vec4& geometry) {
@@ -111,7 +115,7 @@ Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::Fram
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
         const g::PiecePlanes piece = t / 3 < planes.size() ? planes[t / 3] : g::PiecePlanes{};
         const g::vec4 src =
-            g::fragmentColor(constants.colorMethod, params, g::vec2(geometry.z, geometry.w), color, ndc, piece);
+            g::fragmentColor(constants.colorMethod, params, g::vec2(geometry.z, geometry.w), color, ndc, piece, axes);
         glm::vec4& dst = image.at(x, y);
         dst = src + (1.0f - src.a) * dst;
       }

@@ -11,6 +11,7 @@
 #include "engine/core/image.h"
 #include "engine/render/cell_frame.h"
 #include "fragment_color.h"
+#include "preintegration.h"
 #include "transfer_eval.h"
 
 namespace cellproj {
@@ -28,9 +29,15 @@ std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame);
 
 // The raster pass over `vertices` (3 per triangle) into a width x height
 // image cleared to transparent black; planes: per triangle, or empty (the
-// fragments then use the interpolated surfaces).
+// fragments then use the interpolated surfaces); preintegration: the
+// table (glsl::preintegrationTable) where the method is preintegrated.
+struct PreintegrationTwin {
+  glsl::PreintegrationAxes axes{};
+  std::vector<glsl::vec4> entries;
+};
 Image rasterizeOnCpu(const std::vector<glsl::RasterVertex>& vertices, const glsl::FrameConstants& constants,
                      const glsl::TransferTable& table, int width, int height,
-                     const std::vector<glsl::PiecePlanes>& planes = {});
+                     const std::vector<glsl::PiecePlanes>& planes = {},
+                     const PreintegrationTwin* preintegration = nullptr);
 
 }  // namespace cellproj

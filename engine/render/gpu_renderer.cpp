@@ -14,10 +14,12 @@
 #include "engine/gpu/render_target.h"
 #include "engine/gpu/timestamps.h"
 #include "cell_overlay.h"
+#include "preintegration.h"
 #include "transfer_eval.h"
 #include "spirv/blend.frag.h"
 #include "spirv/blend.vert.h"
 #include "spirv/floor.frag.h"
+#include "spirv/preintegrate.comp.h"
 #include "spirv/project_cells.comp.h"
 #include "spirv/project_tetra.comp.h"
 #include "spirv/scan.comp.h"
@@ -38,9 +40,24 @@ struct Status {
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
 // blend.vert/frag and floor.frag: 0 the raster vertices, 1 the transfer
-// table, 2 the triangles' piece planes (pixel-exact integrates per
-// fragment). The projection shaders: project_output.h's 11 bindings.
-constexpr uint32_t kBlendBindings = 3;
+// table, 2 the triangles' piece planes (the per-pixel colour methods), 3
+// the preintegration table. The projection shaders: project_output.h's 11
+// bindings; preintegrate.comp: the transfer table and its output.
+constexpr uint32_t kBlendBindings = 4;
+constexpr uint32_t kPreintegrateBindings = 2;
+constexpr uint32_t kPreintegrateGroup = 64;  // local_size_x of preintegrate.comp
+
+// The preintegration table's axes for this data: its scalar range, and the
+// longest segment one cell can hold.
+g::PreintegrationAxes preintegrationAxesFor(const std::vector<double>& scalar, const Mesh& mesh) {
+  double low = 0, high = 1;
+  if (!scalar.empty()) {
+    const auto [lowest, highest] = std::minmax_element(scalar.begin(), scalar.end());
+    low = *lowest;
+    high = *highest;
+  }
+  return g::preintegrationAxes(float(low), float(high), float(mesh.longestCellDiagonal()));
+}
 constexpr uint32_t kProjectBindings = 11;
 
 }  // namespace
@@ -108,6 +125,12 @@ struct GpuRenderer::Impl {
   // other on the queue: each begins with a barrier on everything before),
   // and what never changes.
   gpu::Buffer pointTransfer, vertices, indices, planes, transfer, indirect, image;
+  // color = preintegrated: the table (its axes, then its entries), built on
+  // the device by preintegrate.comp before the first frame that reads it.
+  gpu::ComputePipeline preintegrate;
+  gpu::Buffer preintegration;
+  g::PreintegrationAxes preintegrationAxes;
+  bool preintegrationBuilt = false;
   gpu::RenderTarget target;
   gpu::DescriptorSet blendSet, floorSet;
   gpu::CommandBuffer floorCommands;
@@ -151,6 +174,10 @@ struct GpuRenderer::Impl {
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
         indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
+        preintegrate(ctx, {spirv_preintegrate_comp, kPreintegrateBindings, sizeof(g::PreintegrationAxes), "preintegrate"}),
+        preintegration(ctx, gpu::BufferIntent::DeviceLocal, sizeof(g::vec4) * (1 + size_t(g::kPreintegratedEntries)),
+                       "preintegration"),
+        preintegrationAxes(preintegrationAxesFor(scalar, mesh)),
         target(ctx, uint32_t(w), uint32_t(h), "target"),
         blendSet(ctx, blend.descriptorSetLayout()),
         floorSet(ctx, floor.descriptorSetLayout()),
@@ -162,8 +189,8 @@ struct GpuRenderer::Impl {
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices, &transfer, &planes});
-    floorSet.bindStorageBuffers({&vertices, &transfer, &planes});
+    blendSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
+    floorSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
   }
 
   ~Impl() {
@@ -227,8 +254,8 @@ struct GpuRenderer::Impl {
                                            vertices.size() / (3 * sizeof(g::RasterVertex)),
                                            planes.size() / sizeof(g::PiecePlanes)}));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices, &transfer, &planes});
-    floorSet.bindStorageBuffers({&vertices, &transfer, &planes});
+    blendSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
+    floorSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
   }
 
   void recordFrame(FrameSlot& slot) {
@@ -313,7 +340,27 @@ struct GpuRenderer::Impl {
 
   // DESIGN.md §2 steps 1-3 on the CPU, then the upload into a free slot
   // and the submission; does not wait for the GPU.
+  // The preintegration table, once (the transfer function never changes
+  // for this renderer).
+  void buildPreintegration() {
+    if (preintegrationBuilt) return;
+    gpu::DescriptorSet set(context, preintegrate.descriptorSetLayout());
+    set.bindStorageBuffers({&transfer, &preintegration});
+    gpu::CommandBuffer commands(context, "preintegrate");
+    commands.begin();
+    commands.bindPipeline(preintegrate);
+    commands.bindDescriptorSet(preintegrate, set);
+    commands.pushConstants(preintegrate, preintegrationAxes);
+    commands.dispatch((uint32_t(g::kPreintegratedEntries) + kPreintegrateGroup - 1) / kPreintegrateGroup);
+    // Read by the raster pass of every later frame (later submissions).
+    commands.barrier(gpu::kComputeWriteToShaderRead);
+    commands.end();
+    gpu::submitAndWait(context, commands);
+    preintegrationBuilt = true;
+  }
+
   void submitFrame(const Camera& camera, ColorMethod color, bool readback) {
+    if (color == ColorMethod::Preintegrated) buildPreintegration();
     FrameSlot& slot = *slots[nextSlot];
     // Built before waiting: this overlaps the other slot's frame on the GPU.
     Timer started;

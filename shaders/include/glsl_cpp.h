@@ -45,6 +45,7 @@ using glm::floor;
 using glm::isinf;
 using glm::isnan;
 using glm::length;
+using glm::log;
 using glm::max;
 using glm::min;
 using glm::mix;

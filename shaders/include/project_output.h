@@ -70,7 +70,7 @@ uint storeVertex(ProjectedVertex v) {
 
 // Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it.
 uint emitVertex(ProjectedVertex v) {
-  if (frame.colorMethod == kColorPixelExact) {
+  if (colorPerPixel(frame.colorMethod)) {
     v.color = pixelExactCarrier(v.surfaces);
     return storeVertex(v);
   }
@@ -82,7 +82,7 @@ uint emitVertex(ProjectedVertex v) {
 // vertexColor at zero thickness: the transfer function's colour, opacity 0
 // (average) or its tau.
 uint emitCornerVertex(ProjectedVertex v, int corner) {
-  if (frame.colorMethod == kColorPixelExact) return emitVertex(v);
+  if (colorPerPixel(frame.colorMethod)) return emitVertex(v);
   uint point = corner < 4 ? cellPointsLow[corner] : cellPointsHigh[corner - 4];
   vec4 transfer = point < uint(pointTransfer.length()) ? pointTransfer[point] : evaluateTransfer(points[point].w);
   v.color = frame.colorMethod == kColorAverage ? vec4(transfer.rgb, 0.0) : transfer;
@@ -90,7 +90,7 @@ uint emitCornerVertex(ProjectedVertex v, int corner) {
 }
 
 PiecePlanes currentPlanes;
-bool wantPiecePlanes() { return frame.colorMethod == kColorPixelExact; }
+bool wantPiecePlanes() { return colorPerPixel(frame.colorMethod); }
 void setPiecePlanes(PiecePlanes p) { currentPlanes = p; }
 
 void emitTriangle(uint a, uint b, uint c) {

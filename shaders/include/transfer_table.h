@@ -20,8 +20,12 @@ struct TransferTable {
 const int kColorAverage = 0;     // Shirley–Tuchman: mean colour, 1 - exp(-mean tau l) at the vertex
 const int kColorPixelExp = 1;    // mean colour at the vertex; opacity per pixel from mean tau and l
 const int kColorThickExact = 2;  // exact integral's colour / its opacity at the vertex; opacity as pixel-exp
-const int kColorPreintegrated = 3;  // per-pixel table lookup (not implemented yet)
+const int kColorPreintegrated = 3;  // per pixel: the segment's integral from a table (preintegration.h)
 const int kColorPixelExact = 4;  // per pixel: the exact integral of the pixel's own segment (integrateTransfer)
+
+// The methods whose fragments find their own segment (the raster vertex
+// carries the scalars, each triangle its piece's planes).
+CELLPROJ_FN bool colorPerPixel(int method) { return method == kColorPixelExact || method == kColorPreintegrated; }
 
 CELLPROJ_SHARED_END
 

@@ -170,8 +170,6 @@ TEST(CellprojRender, BadCommandLines) {
   const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml";
   expectBadInput("render " + scene, "render needs -o OUT.png or OUT.exr");
   expectBadInput("render " + scene + " --reference cubic -o /tmp/x.png", "unknown truth (linear or trilinear)");
-  expectBadInput("render " + scene + " --set render.color=preintegrated -o /tmp/x.png",
-                 "key render.color: 'preintegrated' is not implemented yet on the GPU path");
   expectBadInput("render " + scene + " --reference linear -o /tmp/x.jpg", "output must end in .exr or .png");
   expectBadInput("render " + scene + " --set render.sort=bogus --reference -o /tmp/x.png", "unknown value 'bogus'");
   expectBadInput("render " + scene + " --device no-such-device -o /tmp/x.png",

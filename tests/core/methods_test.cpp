@@ -37,13 +37,9 @@ TEST(Methods, EveryValueHasOneEntry) {
 TEST(Methods, CyclingVisitsEachImplementedMethodOnceInTableOrder) {
   std::vector<ColorMethod> visited;
   ColorMethod color = ColorMethod::Average;
-  for (int step = 0; step < 4; ++step) visited.push_back(color = nextMethod(color));
-  const bool preintegrated = methodEntry(ColorMethod::Preintegrated).implemented;
-  const std::vector<ColorMethod> expected =
-      preintegrated ? std::vector{ColorMethod::PixelExp, ColorMethod::ThickExact, ColorMethod::Preintegrated,
-                                  ColorMethod::PixelExact}
-                    : std::vector{ColorMethod::PixelExp, ColorMethod::ThickExact, ColorMethod::PixelExact,
-                                  ColorMethod::Average};
+  for (int step = 0; step < 5; ++step) visited.push_back(color = nextMethod(color));
+  const std::vector<ColorMethod> expected = {ColorMethod::PixelExp, ColorMethod::ThickExact, ColorMethod::Preintegrated,
+                                             ColorMethod::PixelExact, ColorMethod::Average};
   EXPECT_EQ(visited, expected);
   EXPECT_EQ(nextMethod(SubdivideMode::Tets), SubdivideMode::None);
   EXPECT_EQ(nextMethod(SortMode::Mpvonc), SortMode::Sxmpvo);

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "engine/optics/segment_integral.h"
+#include "preintegration.h"
 #include "transfer_eval.h"
 
 namespace cellproj {
@@ -81,6 +82,37 @@ TEST(TransferTable, VertexColorMethods) {
   const g::vec4 exact = g::vertexColor(pair.gpu, g::kColorThickExact, sf, sb, l);
   const SegmentOptics cpu = integrateSegment(pair.cpu, sf, sb, l);
   EXPECT_NEAR(exact.r, cpu.rgb.r / cpu.alpha, 1e-4);
+}
+
+TEST(Preintegration, TableLookupAgainstTheClosedForm) {
+  // The 64 x 64 x 32 table's own error (preintegration.h) on random
+  // segments of random transfer functions with breakpoints and steep
+  // extinction, lengths up to the longest cell: the lookup against the
+  // exact closed form it was built from.
+  std::mt19937 rng(11);
+  double worst = 0, sum = 0;
+  int samples = 0;
+  for (int trial = 0; trial < 4; ++trial) {
+    const Pair pair = randomTransfer(rng, 5);
+    const float sLow = pair.gpu.scalars[0][0], sHigh = pair.gpu.scalars[1][0];
+    // The table spans the data's scalars, which may run past the breakpoints.
+    const g::PreintegrationAxes axes = g::preintegrationAxes(sLow - 0.1f, sHigh + 0.1f, 1.0f);
+    const std::vector<g::vec4> table = g::preintegrationTable(pair.gpu, axes);
+    const g::PreintegrationScope scope(table);
+    std::uniform_real_distribution<float> scalar(sLow - 0.1f, sHigh + 0.1f), length(0.0f, 1.0f);
+    for (int k = 0; k < 4000; ++k) {
+      const float sf = scalar(rng), sb = scalar(rng), l = length(rng) * length(rng);
+      const g::SegmentOptics exact = g::integrateTransfer(pair.gpu, sf, sb, l);
+      const g::vec4 looked = g::lookupPreintegrated(axes, sf, sb, l);
+      const double error = std::max({std::abs(looked.r - exact.rgb.r), std::abs(looked.g - exact.rgb.g),
+                                     std::abs(looked.b - exact.rgb.b), std::abs(looked.a - exact.alpha)});
+      worst = std::max(worst, error);
+      sum += error;
+      ++samples;
+    }
+  }
+  std::printf("preintegration table: mean %.2e max %.2e over %d segments\n", sum / samples, worst, samples);
+  EXPECT_LT(sum / samples, 1e-3);
 }
 
 }  // namespace

@@ -74,8 +74,12 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
       camera.ortho = ortho;
       camera.orthoHeight = 2.5;
       GpuRenderer renderer(context(), *mesh, scalar, table, camera.width, camera.height);
-      for (ColorMethod method :
-           {ColorMethod::Average, ColorMethod::PixelExp, ColorMethod::ThickExact, ColorMethod::PixelExact}) {
+      PreintegrationTwin preintegration;
+      const auto [low, high] = std::minmax_element(scalar.begin(), scalar.end());
+      preintegration.axes = g::preintegrationAxes(float(*low), float(*high), float(mesh->longestCellDiagonal()));
+      preintegration.entries = g::preintegrationTable(table, preintegration.axes);
+      for (ColorMethod method : {ColorMethod::Average, ColorMethod::PixelExp, ColorMethod::ThickExact,
+                                 ColorMethod::PixelExact, ColorMethod::Preintegrated}) {
         GpuFrameStats stats;
         const Image gpuImage = renderer.render(camera, method, true, &stats, nullptr);
         CellFrameBuilder builder(*mesh, scalar);
@@ -84,7 +88,8 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
         std::vector<g::PiecePlanes> planes;
         const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
         EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
-        const Image twin = rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes);
+        const Image twin =
+            rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes, &preintegration);
         const ImageErrors e = compareImages(gpuImage, twin);
         // Same float math; the raster's own interpolation differs from the
         // twin's double barycentrics by rounding only.
@@ -188,10 +193,17 @@ TEST_F(GpuFrame, PixelExactIsExactOnEveryZooTypeWithBreakpoints) {
                            camera.height, mode, SortMode::Mpvo);
       const ImageErrors exact = compareImages(renderer.render(camera, ColorMethod::PixelExact, true, nullptr, nullptr), truth);
       const ImageErrors paper = compareImages(renderer.render(camera, ColorMethod::ThickExact, true, nullptr, nullptr), truth);
-      std::printf("%s %s: pixel-exact mean %.2e max %.2e; thick-exact mean %.2e max %.2e\n", c.name.c_str(),
-                  methodName(mode).data(), exact.mean, exact.max, paper.mean, paper.max);
+      const ImageErrors table =
+          compareImages(renderer.render(camera, ColorMethod::Preintegrated, true, nullptr, nullptr), truth);
+      std::printf("%s %s: pixel-exact mean %.2e max %.2e; preintegrated mean %.2e max %.2e; thick-exact mean %.2e "
+                  "max %.2e\n",
+                  c.name.c_str(), methodName(mode).data(), exact.mean, exact.max, table.mean, table.max, paper.mean,
+                  paper.max);
       EXPECT_LE(exact.mean, 1e-4) << c.name << " " << mode;
       EXPECT_LE(exact.max, 1.0 / 255.0) << c.name << " " << mode;
+      // The 64 x 64 x 32 table's own error (the bounds).
+      EXPECT_LE(table.mean, 1e-3) << c.name << " " << mode;
+      EXPECT_LE(table.max, 2e-2) << c.name << " " << mode;
       // The case is hard enough that the paper's interpolated colour is off.
       if (c.name == "box") EXPECT_GT(paper.max, 4.0 * exact.max) << mode;
     }
