@@ -72,14 +72,14 @@ int runBench(const std::vector<std::string>& args) {
   RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
-                       setup.subdivide, setup.sort);
+                       setup.subdivide, setup.sort, setup.warpTolerance);
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
 
   // Triangles per cell type, from the CPU twin of the compute stage on the
   // first frame's view (the GPU computes the same counts).
   std::map<std::string, std::pair<uint64_t, uint64_t>> perType;  // type -> (cells, triangles)
   {
-    CellFrameBuilder builder(setup.renderMesh, setup.scalar, setup.subdivide, setup.sort);
+    CellFrameBuilder builder(setup.renderMesh, setup.scalar, setup.subdivide, setup.sort, setup.warpTolerance);
     CellFrame frame;
     builder.build(scene.camera, setup.color, &frame);
     const std::vector<uint32_t> triangles = countTrianglesOnCpu(frame);
@@ -149,7 +149,7 @@ int runBench(const std::vector<std::string>& args) {
                 "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, \"sort_edges\": %llu, "
                 "\"cycles_broken\": %llu, \"gap_edges\": %llu, \"exterior_fragments\": %llu, "
                 "\"drawn_cells\": %llu, \"triangles\": %llu, \"clipped_near_plane\": %llu, \"culled_near_plane\": %llu, "
-                "\"overflow_cells\": %llu, \"cells_by_type\": {",
+                "\"overflow_cells\": %llu, \"warped_quads_split\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
                 name(scene.subdivide), name(scene.sort), name(scene.color), median(view), median(sort),
                 median(upload), median(gpuMs), totalMedian, median(periods), median(sortGraph), median(sortCentroid),
@@ -163,7 +163,7 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)stats.cycleBreaks, (unsigned long long)stats.gapEdges,
                 (unsigned long long)stats.exteriorFragments, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.clippedNearPlane, (unsigned long long)stats.culledNearPlane,
-                (unsigned long long)stats.overflowCells);
+                (unsigned long long)stats.overflowCells, (unsigned long long)renderer.warpedQuadSlots());
     bool first = true;
     for (auto& [name, counts] : perType) {
       std::printf("%s\"%s\": {\"cells\": %llu, \"triangles_per_cell\": %.3f}", first ? "" : ", ", name.c_str(),

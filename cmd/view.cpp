@@ -172,7 +172,7 @@ int runView(const std::vector<std::string>& args) {
     renderer.reset();
     RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
     renderer = std::make_unique<GpuRenderer>(context, setup.renderMesh, setup.scalar, setup.transfer,
-                                             scene.camera.width, scene.camera.height, setup.subdivide, setup.sort);
+                                             scene.camera.width, scene.camera.height, setup.subdivide, setup.sort, setup.warpTolerance);
     renderer->setClearColor(background);
   };
   makeRenderer();

@@ -4,6 +4,7 @@
 // applied before validation.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,11 @@ struct Scene {
   SubdivideMode subdivide = SubdivideMode::Problem;
   SortMode sort = SortMode::Mpvonc;
   ColorMethod color = ColorMethod::ThickExact;
+  // Quadrilaterals of whole cells warped past this (engine/geom quadWarp,
+  // the measure `cellproj check` reports) are taken as their two triangles;
+  // infinity (the key absent) keeps the paper's choice, every non-problem
+  // quad whole.
+  double warpTolerance = std::numeric_limits<double>::infinity();
   Vec3 background{0.0};
 
   std::string meshDescription() const;

@@ -5,6 +5,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
+#include "engine/geom/geom.h"
 #include "engine/mesh/zoo.h"
 #include "cell_overlay.h"
 #include "preintegration.h"
@@ -27,7 +28,25 @@ size_t initialBlocks(const Mesh& mesh, SubdivideMode mode) {
 
 }  // namespace
 
-CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode, SortMode sort)
+namespace {
+
+// The quad's warp (engine/geom quadWarp) with its corners in a canonical
+// order (from its lowest id, towards the lower of that vertex's
+// neighbours), so that both cells of the face get the same number.
+double canonicalQuadWarp(const Mesh& mesh, std::array<uint32_t, 4> ids) {
+  int start = 0;
+  for (int k = 1; k < 4; ++k)
+    if (ids[k] < ids[start]) start = k;
+  const bool forward = ids[(start + 1) % 4] < ids[(start + 3) % 4];
+  Vec3 p[4];
+  for (int k = 0; k < 4; ++k) p[k] = mesh.points[ids[forward ? (start + k) % 4 : (start + 4 - k) % 4]];
+  return quadWarp(p[0], p[1], p[2], p[3]);
+}
+
+}  // namespace
+
+CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode, SortMode sort,
+                                   double warpTolerance)
     : mesh_(mesh),
       topology_(buildFaceTopology(mesh_)),
       scalar_(std::move(scalar)),
@@ -39,6 +58,26 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
   masks_.resize(mesh_.cellCount());
   for (size_t cell = 0; cell < masks_.size(); ++cell)
     masks_[cell] = uint8_t(diagonalMask(mesh_.cellTypes[cell], mesh_.cellVertices(cell)));
+  // Quads warped past the tolerance are never taken whole (below): the
+  // paper's §4 depth, from the half under each piece vertex, is wrong
+  // across the diagonal by about the warp.
+  warpedQuads_.assign(mesh_.cellCount(), 0);
+  if (std::isfinite(warpTolerance)) {
+    for (size_t cell = 0; cell < mesh_.cellCount(); ++cell) {
+      const ZooType& zt = zoo(mesh_.cellTypes[cell]);
+      const auto ids = mesh_.cellVertices(cell);
+      for (int f = 0; f < zt.faceCount; ++f) {
+        const ZooFace& face = zt.faces[f];
+        if (face.vertexCount != 4) continue;
+        const std::array<uint32_t, 4> quad{ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]],
+                                           ids[face.vertices[3]]};
+        if (canonicalQuadWarp(mesh_, quad) > warpTolerance) {
+          warpedQuads_[cell] |= uint8_t(1u << f);
+          ++warpedQuadSlots_;
+        }
+      }
+    }
+  }
 }
 
 namespace {
@@ -99,7 +138,7 @@ void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool 
     if ((mask >> quad++) & 1u) diagonalBits |= 1u << f;
     const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
     const uint32_t neighbour = topology_.neighbour(cell, f);
-    const bool whole = mode_ != SubdivideMode::Faces && first == second &&
+    const bool whole = mode_ != SubdivideMode::Faces && first == second && !((warpedQuads_[cell] >> f) & 1u) &&
                        (neighbour == kNoCell || !pool_.subdivided()[neighbour]) &&
                        projectedQuadConvex(frame.points, ortho,
                                            {ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]],

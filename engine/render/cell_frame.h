@@ -17,6 +17,7 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "engine/core/camera.h"
@@ -77,12 +78,18 @@ struct CellFrame {
 class CellFrameBuilder {
  public:
   // scalar: per point of mesh (both copied).
+  // warpTolerance: quadrilaterals whose warp (engine/geom quadWarp) is
+  // larger are always taken as their two triangles (`render.warp_tolerance`;
+  // infinity: never).
   CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar, SubdivideMode mode = SubdivideMode::None,
-                   SortMode sort = SortMode::Centroid);
+                   SortMode sort = SortMode::Centroid,
+                   double warpTolerance = std::numeric_limits<double>::infinity());
 
   void build(const Camera& camera, ColorMethod color, CellFrame* frame);
 
   uint64_t cellCount() const { return mesh_.cellCount(); }
+  // Cell faces (a quad counted once per cell) split for their warp.
+  uint64_t warpedQuadSlots() const { return warpedQuadSlots_; }
   const CellPool& pool() const { return pool_; }
   const ViewState& viewState() const { return view_; }
   // Tests: after a build with mpvo or sxmpvo, the in-degrees counted from
@@ -123,6 +130,8 @@ class CellFrameBuilder {
   CellPool pool_;
   std::vector<uint8_t> wanted_;
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
+  std::vector<uint8_t> warpedQuads_;  // per cell: bit f, quad face f warped past the tolerance
+  uint64_t warpedQuadSlots_ = 0;
   // Per renderable of this frame, before sorting: the record and the depth.
   // The records are swapped into the frame at the end (the frame's old
   // vector comes back, with its capacity).

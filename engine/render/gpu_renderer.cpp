@@ -149,9 +149,9 @@ struct GpuRenderer::Impl {
   g::FrameConstants lastConstants{};
 
   Impl(gpu::Context& ctx, const Mesh& mesh, std::vector<double> scalar, const g::TransferTable& table, int w, int h,
-       SubdivideMode mode, SortMode sort)
+       SubdivideMode mode, SortMode sort, double warpTolerance)
       : context(ctx),
-        builder(mesh, scalar, mode, sort),
+        builder(mesh, scalar, mode, sort, warpTolerance),
         width(w),
         height(h),
         project(ctx, {spirv_project_cells_comp, kProjectBindings, sizeof(g::FrameConstants), "project_cells"}),
@@ -464,8 +464,9 @@ struct GpuRenderer::Impl {
 
 GpuRenderer::GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
                          const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode,
-                         SortMode sort)
-    : impl_(std::make_unique<Impl>(context, renderMesh, std::move(scalar), transfer, width, height, mode, sort)) {}
+                         SortMode sort, double warpTolerance)
+    : impl_(std::make_unique<Impl>(context, renderMesh, std::move(scalar), transfer, width, height, mode, sort,
+                                   warpTolerance)) {}
 
 GpuRenderer::~GpuRenderer() = default;
 
@@ -494,6 +495,8 @@ void GpuRenderer::setClearColor(const std::array<float, 4>& rgba) { impl_->clear
 const gpu::RenderTarget& GpuRenderer::target() const { return impl_->target; }
 
 bool GpuRenderer::exteriorConvex() const { return impl_->builder.viewState().exteriorConvex(); }
+
+uint64_t GpuRenderer::warpedQuadSlots() const { return impl_->builder.warpedQuadSlots(); }
 
 Image GpuRenderer::renderFloor(bool readback, GpuFrameTimings* timings) {
   Impl& m = *impl_;

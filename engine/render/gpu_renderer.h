@@ -6,6 +6,7 @@
 #pragma once
 
 #include <array>
+#include <limits>
 #include <memory>
 #include <vector>
 
@@ -50,7 +51,7 @@ class GpuRenderer {
   // (engine/view); scalar: per point.
   GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vector<double> scalar,
               const glsl::TransferTable& transfer, int width, int height, SubdivideMode mode = SubdivideMode::None,
-              SortMode sort = SortMode::Centroid);
+              SortMode sort = SortMode::Centroid, double warpTolerance = std::numeric_limits<double>::infinity());
   ~GpuRenderer();
 
   // Renders one frame. With readback, returns the image (premultiplied
@@ -85,6 +86,8 @@ class GpuRenderer {
   // Whether the mesh's exterior is convex (engine/view): `sort = mpvo` is
   // exact only then; callers warn once otherwise.
   bool exteriorConvex() const;
+  // Cell faces split for their warp (CellFrameBuilder::warpedQuadSlots).
+  uint64_t warpedQuadSlots() const;
 
  private:
   struct Impl;

@@ -55,6 +55,7 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   checkRenderSettings(scene);
   RenderSetup setup;
   setup.color = scene.color;
+  setup.warpTolerance = scene.warpTolerance;
   std::vector<std::array<double, 5>> rows;
   for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
   setup.transfer = makeTransferTable(rows, scene.file);

@@ -91,6 +91,7 @@ TEST(Scene, WrongTypeAndValue) {
                    "unknown value 'bubble'");
   expectSceneError(kScene, {"render.color=fancy"}, "key render.color", "unknown value 'fancy'");
   expectSceneError(kScene, {"camera.near=0"}, "key camera.near", "near must be a positive depth");
+  expectSceneError(kScene, {"render.warp_tolerance=-0.1"}, "key render.warp_tolerance", "non-negative");
   expectSceneError(kScene, {"camera.near=-1.5"}, "key camera.near", "near must be a positive depth");
   expectSceneError(replaced(kScene, "up = [0.0, 0.0, 1.0]", "up = [4.0, -6.0, 3.0]"), {}, "key camera.up",
                    "parallel to the view direction");

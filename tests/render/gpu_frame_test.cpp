@@ -263,6 +263,44 @@ TEST_F(GpuFrame, EyeInsideTheShellDrawsWithEverySort) {
   }
 }
 
+TEST_F(GpuFrame, WarpedQuadsPastTheToleranceAreSplit) {
+  // render.warp_tolerance: a whole cell's quadrilateral warped past it
+  // takes part as its two triangles. With tolerance 0 every warped quad of
+  // a twisted box is split, so `problem` draws what `faces` draws; with none
+  // it keeps the paper's whole quads, whose depth is off across the
+  // diagonal.
+  BoxParams params;
+  params.cells = {3, 3, 3};
+  params.gradient = {0.3, -0.4, 0.8};
+  params.twistDeg = 40;
+  const LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const std::vector<std::array<double, 5>> rows = breakpointRows();
+  const Camera camera = testing::obliqueBoxCamera(80, 60);
+  const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
+  const g::TransferTable table = makeTransferTable(rows, "test");
+  auto render = [&](SubdivideMode mode, double tolerance, uint64_t* split) {
+    GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height, mode, SortMode::Mpvo,
+                         tolerance);
+    if (split) *split = renderer.warpedQuadSlots();
+    return renderer.render(camera, ColorMethod::PixelExact, true, nullptr, nullptr);
+  };
+  uint64_t splitAll = 0, splitNone = 0;
+  const Image faces = render(SubdivideMode::Faces, std::numeric_limits<double>::infinity(), nullptr);
+  const Image all = render(SubdivideMode::Problem, 0.0, &splitAll);
+  const Image paper = render(SubdivideMode::Problem, std::numeric_limits<double>::infinity(), &splitNone);
+  EXPECT_EQ(splitNone, 0u);
+  EXPECT_GT(splitAll, 100u);
+  // Planar quads (warp 0) stay whole at tolerance 0: the same picture as
+  // faces to float rounding.
+  EXPECT_LT(compareImages(all, faces).max, 1e-5);
+  const ImageErrors e = compareImages(all, truth), p = compareImages(paper, truth);
+  std::printf("twisted box, problem: %llu quad slots split: mean %.2e max %.2e; none split: mean %.2e max %.2e\n",
+              (unsigned long long)splitAll, e.mean, e.max, p.mean, p.max);
+  EXPECT_LT(e.mean, p.mean);
+  EXPECT_LT(e.max, p.max);
+}
+
 TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
   // Every scene of scenes/ (each with its own subdivide mode), small, with
   // each sort: it draws, and the exact sort reports no cycle except where
