@@ -97,12 +97,6 @@ TEST(FrameTwin, LinearFieldPerspectiveErrorsAreSmall) {
   }
 }
 
-}  // namespace
-}  // namespace cellproj
-
-namespace cellproj {
-namespace {
-
 TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
   // The eye inside a cell of the box, the near plane through the cells
   // around it: the twin's clipped frame against the reference whose rays
@@ -114,10 +108,7 @@ TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const std::vector<std::array<double, 5>> rows = {{-0.4, 0.1, 0.2, 0.9, 0.5}, {0.3, 0.9, 0.9, 0.9, 2.5}, {1.2, 0.9, 0.1, 0.1, 6.0}};
   const g::TransferTable table = makeTransferTable(rows, "test");
-  Camera camera = obliqueCamera();
-  camera.eye = {0.3, 0.4, 0.45};
-  camera.lookAt = {1.0, 1.0, 0.6};
-  camera.nearDepth = 0.02;
+  const Camera camera = testing::eyeInsideBoxCamera(48, 36);
   const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
   for (SubdivideMode mode : {SubdivideMode::None, SubdivideMode::Tets}) {
     CellFrameBuilder builder(box.mesh, scalar, mode);

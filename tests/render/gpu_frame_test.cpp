@@ -365,30 +365,21 @@ TEST_F(GpuFrame, SortsAgainstTheReferenceOnNonConvexMeshes) {
   }
 }
 
-}  // namespace
-}  // namespace cellproj
-
-namespace cellproj {
-namespace {
-
 TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   // The eye inside the box, the near plane through the cells around it:
-  // the device's triangles (read back) equal the twin's, vertex for vertex.
-  // The twin's raster is exact against the reference there
-  // (FrameTwin.EyeInsideTheBoxMatchesTheReference); lavapipe's raster of
-  // the same triangles is not (measured: 4.9e-3 mean, 0.026 max): near the
-  // eye the pieces are long slivers whose depths vary steeply, and the
-  // rasterizer's float attribute setup loses them.
+  // the device's triangles (read back) equal the twin's, vertex for vertex,
+  // and so does its image. The twin's raster is exact against the
+  // reference there (FrameTwin.EyeInsideTheBoxMatchesTheReference). The
+  // image matched only once pixel-exact read its piece's planes: lavapipe's
+  // clipping of the triangles that reach far outside the view changed
+  // their interpolated attributes (4.9e-3 mean, 0.026 max).
   BoxParams params;
   params.cells = {4, 4, 4};
   params.gradient = {0.3, -0.4, 0.8};
   const LoadedMesh box = makeBox(params);
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const g::TransferTable table = makeTransferTable(rampRows(), "test");
-  Camera camera = testing::obliqueBoxCamera(48, 36);
-  camera.eye = {0.3, 0.4, 0.45};
-  camera.lookAt = {1.0, 1.0, 0.6};
-  camera.nearDepth = 0.02;
+  const Camera camera = testing::eyeInsideBoxCamera(48, 36);
   GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height, SubdivideMode::Tets);
   GpuFrameStats stats;
   const Image gpuImage = renderer.render(camera, ColorMethod::PixelExact, true, &stats, nullptr);
@@ -411,13 +402,8 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
       compareImages(gpuImage, rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes));
   std::printf("eye inside: %zu triangles; device raster against the twin's: mean %.2e max %.2e\n",
               vertices.size() / 3, e.mean, e.max);
+  EXPECT_LT(e.mean, 1e-6);
 }
-
-}  // namespace
-}  // namespace cellproj
-
-namespace cellproj {
-namespace {
 
 TEST_F(GpuFrame, FlyThroughTheShell) {
   // 30 frames along a path that enters the default twisted shell, passes

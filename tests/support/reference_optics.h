@@ -47,6 +47,16 @@ inline Camera obliqueBoxCamera(int width, int height) {
   return camera;
 }
 
+// The eye inside a cell of the unit box (4^3 cells), looking across it;
+// the near plane at 0.02 cuts the cells around the eye.
+inline Camera eyeInsideBoxCamera(int width, int height) {
+  Camera camera = obliqueBoxCamera(width, height);
+  camera.eye = {0.3, 0.4, 0.45};
+  camera.lookAt = {1.0, 1.0, 0.6};
+  camera.nearDepth = 0.02;
+  return camera;
+}
+
 // A 160 x 120 view of meshes.h's smallTwistedShell() from outside.
 inline Camera smallShellCamera() {
   Camera camera = obliqueBoxCamera(160, 120);
