@@ -34,6 +34,7 @@ void main() {
   params.halfX = frame.halfX;
   params.halfY = frame.halfY;
   params.ortho = frame.ortho;
+  params.pixelNdc = vec2(0.0);  // the fragment stage snaps nothing
   // The pixel centre in ndc (row 0 at the top is ndc y = +1).
   vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
   PiecePlanes piece;

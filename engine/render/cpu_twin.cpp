@@ -19,6 +19,8 @@ g::ProjectionParams paramsOf(const g::FrameConstants& c) {
   params.halfX = c.halfX;
   params.halfY = c.halfY;
   params.ortho = c.ortho;
+  // As project_output.h: snapped for the per-pixel methods only.
+  params.pixelNdc = g::colorPerPixel(c.colorMethod) ? g::vec2(c.ndcPerPixelX, c.ndcPerPixelY) : g::vec2(0.0f);
   return params;
 }
 

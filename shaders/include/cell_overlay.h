@@ -62,14 +62,25 @@ inline void emitTriangle(uint a, uint b, uint c) {
 
 CELLPROJ_SHARED_BEGIN
 
-// The plane of a face: a triangle's own. A quadrilateral taken whole has
-// none (noPlane): a piece may span both halves of its diagonal, which the
-// interpolated surfaces follow vertex by vertex (the paper's §4) and one
-// plane would not.
+// The plane of a face: a triangle's own, a planar quadrilateral's (its
+// fourth corner within float rounding of the plane of the other three, and
+// its scalar on the plane's affine form). A warped quadrilateral taken
+// whole has none (noPlane): a piece may span both halves of its diagonal,
+// which the interpolated surfaces follow vertex by vertex (the paper's §4)
+// and one plane would not.
+const float kPlanarQuad = 1e-5f;
+
 CELLPROJ_FN SurfacePlane facePlane(CellGeometry cell, ivec4 face) {
-  if (face.w >= 0) return noPlane();
-  return planeThrough(cell.points[face.x], cell.scalars[face.x], cell.points[face.y], cell.scalars[face.y],
-                      cell.points[face.z], cell.scalars[face.z]);
+  SurfacePlane surface = planeThrough(cell.points[face.x], cell.scalars[face.x], cell.points[face.y],
+                                      cell.scalars[face.y], cell.points[face.z], cell.scalars[face.z]);
+  if (face.w < 0) return surface;
+  vec3 n = vec3(surface.plane);
+  vec3 offset = cell.points[face.w] - cell.points[face.x];
+  float scalarThere = dot(vec3(surface.scalar), cell.points[face.w]) + surface.scalar.w;
+  float scalarRange = abs(cell.scalars[face.x]) + abs(cell.scalars[face.y]) + abs(cell.scalars[face.z]) + 1e-30f;
+  bool planar = abs(dot(n, offset)) <= kPlanarQuad * length(n) * length(offset) &&
+                abs(scalarThere - cell.scalars[face.w]) <= kPlanarQuad * scalarRange;
+  return planar ? surface : noPlane();
 }
 
 CELLPROJ_FN PiecePlanes twoPlanes(SurfacePlane front, SurfacePlane back) {
@@ -205,12 +216,21 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
     float wy = area != 0.0f ? cross2(A - X, Z - X) / area : 1.0f / 3.0f;
     float wz = area != 0.0f ? cross2(Y - X, A - X) / area : 1.0f / 3.0f;
     vec2 onFace = aX + wy * (aY - aX) + wz * (aZ - aX);
-    uint thick = emitVertex(screenPieceVertex(params, A, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
-    uint x = emitProfileVertex(params, X, aX, cX);
-    uint y = emitProfileVertex(params, Y, aY, cY);
-    uint z = emitProfileVertex(params, Z, aZ, cZ);
     // Each triangle lies between the lone face and the face through its
-    // outline edge and the apex.
+    // outline edge and the apex. On the snapped grid (snapToPixelGrid) a
+    // triangle that turns against the outline (the apex a step across one
+    // of its edges) is drawn empty: the other two then cover the outline
+    // once, where three would cover a sliver twice.
+    vec2 sA = snapToPixelGrid(params, A), sX = snapToPixelGrid(params, X);
+    vec2 sY = snapToPixelGrid(params, Y), sZ = snapToPixelGrid(params, Z);
+    uint thick = emitVertex(screenPieceVertex(params, sA, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
+    uint x = emitProfileVertex(params, sX, aX, cX);
+    uint y = emitProfileVertex(params, sY, aY, cY);
+    uint z = emitProfileVertex(params, sZ, aZ, cZ);
+    float turn = cross2(sY - sX, sZ - sX);
+    bool keepXY = cross2(sX - sA, sY - sA) * turn > 0.0f;
+    bool keepYZ = cross2(sY - sA, sZ - sA) * turn > 0.0f;
+    bool keepZX = cross2(sZ - sA, sX - sA) * turn > 0.0f;
     bool planes = wantPiecePlanes();
     int apex = tetraFaceLacks(lone);
     SurfacePlane loneFace = planes ? tetraPlane(cell, cX, cY, cZ) : noPlane();
@@ -218,17 +238,17 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
       SurfacePlane side = tetraPlane(cell, apex, cX, cY);
       setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
     }
-    emitTriangle(thick, x, y);
+    emitTriangle(thick, keepXY ? x : thick, keepXY ? y : thick);
     if (planes) {
       SurfacePlane side = tetraPlane(cell, apex, cY, cZ);
       setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
     }
-    emitTriangle(thick, y, z);
+    emitTriangle(thick, keepYZ ? y : thick, keepYZ ? z : thick);
     if (planes) {
       SurfacePlane side = tetraPlane(cell, apex, cZ, cX);
       setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
     }
-    emitTriangle(thick, z, x);
+    emitTriangle(thick, keepZX ? z : thick, keepZX ? x : thick);
     return;
   }
   // Class 2: the front faces share the edge (p, q), the back faces (r, s):
@@ -258,27 +278,35 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   float denominator = cross2(pq, rs);
   float t = denominator != 0.0f ? clamp(cross2(R - P, rs) / denominator, 0.0f, 1.0f) : 0.5f;
   float u = denominator != 0.0f ? clamp(cross2(R - P, pq) / denominator, 0.0f, 1.0f) : 0.5f;
-  uint thick = emitVertex(screenPieceVertex(params, P + t * pq, aP + t * (aQ - aP), aR + u * (aS - aR)));
-  uint vp = emitProfileVertex(params, P, aP, p);
-  uint vq = emitProfileVertex(params, Q, aQ, q);
-  uint vr = emitProfileVertex(params, R, aR, r);
-  uint vs = emitProfileVertex(params, S, aS, s);
+  vec2 sI = snapToPixelGrid(params, P + t * pq), sP = snapToPixelGrid(params, P), sQ = snapToPixelGrid(params, Q);
+  vec2 sR = snapToPixelGrid(params, R), sS = snapToPixelGrid(params, S);
+  uint thick = emitVertex(screenPieceVertex(params, sI, aP + t * (aQ - aP), aR + u * (aS - aR)));
+  uint vp = emitProfileVertex(params, sP, aP, p);
+  uint vq = emitProfileVertex(params, sQ, aQ, q);
+  uint vr = emitProfileVertex(params, sR, aR, r);
+  uint vs = emitProfileVertex(params, sS, aS, s);
   // Outline (p, r, q, s): each edge lies in one front and one back face:
   // the front faces are (p, q, r) and (p, q, s), the back ones (p, r, s)
-  // and (q, r, s).
+  // and (q, r, s). As in class 1, a triangle that turns against the
+  // outline on the snapped grid is drawn empty.
+  float turn = cross2(sR - sP, sQ - sP) + cross2(sQ - sP, sS - sP);  // the outline's orientation
+  bool keepPR = cross2(sP - sI, sR - sI) * turn > 0.0f;
+  bool keepRQ = cross2(sR - sI, sQ - sI) * turn > 0.0f;
+  bool keepQS = cross2(sQ - sI, sS - sI) * turn > 0.0f;
+  bool keepSP = cross2(sS - sI, sP - sI) * turn > 0.0f;
   bool planes = wantPiecePlanes();
   SurfacePlane frontR = planes ? tetraPlane(cell, p, q, r) : noPlane();
   SurfacePlane frontS = planes ? tetraPlane(cell, p, q, s) : frontR;
   SurfacePlane backP = planes ? tetraPlane(cell, p, r, s) : frontR;
   SurfacePlane backQ = planes ? tetraPlane(cell, q, r, s) : frontR;
   if (planes) setPiecePlanes(twoPlanes(frontR, backP));
-  emitTriangle(thick, vp, vr);
+  emitTriangle(thick, keepPR ? vp : thick, keepPR ? vr : thick);
   if (planes) setPiecePlanes(twoPlanes(frontR, backQ));
-  emitTriangle(thick, vr, vq);
+  emitTriangle(thick, keepRQ ? vr : thick, keepRQ ? vq : thick);
   if (planes) setPiecePlanes(twoPlanes(frontS, backQ));
-  emitTriangle(thick, vq, vs);
+  emitTriangle(thick, keepQS ? vq : thick, keepQS ? vs : thick);
   if (planes) setPiecePlanes(twoPlanes(frontS, backP));
-  emitTriangle(thick, vs, vp);
+  emitTriangle(thick, keepSP ? vs : thick, keepSP ? vp : thick);
 }
 
 CELLPROJ_SHARED_END

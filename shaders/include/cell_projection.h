@@ -68,7 +68,25 @@ struct ProjectionParams {
   float halfX;     // orthographic: half the view's width and height (world units)
   float halfY;
   int ortho;       // 1: orthographic
+  vec2 pixelNdc;   // one pixel in ndc (2 / width, 2 / height); 0: vertices are not snapped
 };
+
+// The rasterizer snaps vertex positions to 1/256 pixel
+// (VkPhysicalDeviceLimits::subPixelPrecisionBits = 8 on lavapipe and on
+// NVIDIA's and AMD's drivers). The tetrahedron classes snap their vertices
+// first, the same way, so that what they decide about their triangles
+// (which way a fan's triangle turns) holds for what is drawn: a sliver between a thick
+// vertex and an outline edge less than a step apart could otherwise turn
+// over under the rasterizer's snap and cover pixels twice (measured: about
+// 10 pixels of the default shell, up to 0.015 off). x and y snap alike:
+// the viewport's y flip maps the grid onto itself for whole pixel counts.
+const float kSubpixelSteps = 256.0f;
+
+CELLPROJ_FN vec2 snapToPixelGrid(ProjectionParams params, vec2 ndc) {
+  if (!(params.pixelNdc.x > 0.0f) || !(params.pixelNdc.y > 0.0f)) return ndc;
+  vec2 steps = floor((ndc + vec2(1.0f)) / params.pixelNdc * kSubpixelSteps + vec2(0.5f));
+  return steps / kSubpixelSteps * params.pixelNdc - vec2(1.0f);
+}
 
 // Convex clipping of a quadrilateral by a quadrilateral gives at most 8
 // vertices.
@@ -254,20 +272,26 @@ CELLPROJ_FN SurfacePlane noPlane() {
 
 // Where the pixel's ray meets a surface: the depth z (camera space, the
 // ray is origin + z * direction) and the scalar there. ok false where the
-// ray runs in the plane, or the surface has no plane (noPlane): then the
-// caller keeps its interpolated values.
+// surface has no plane (noPlane), or the ray runs within kGrazingCosine of
+// it: a face seen that close to edge-on (a tetrahedron seen along one of
+// its edges) puts the hit anywhere along the ray under float rounding,
+// while the interpolated attributes, which the caller then keeps, stay
+// between the face's corner values.
 struct SurfaceHit {
   float depth;
   float scalar;
   bool ok;
 };
 
+const float kGrazingCosine = 1e-3f;
+
 CELLPROJ_FN SurfaceHit hitSurface(vec4 plane, vec4 scalar, vec3 origin, vec3 direction) {
   SurfaceHit hit;
   float along = dot(vec3(plane), direction);
-  hit.depth = along != 0.0f ? (plane.w - dot(vec3(plane), origin)) / along : 0.0f;
+  bool facing = abs(along) > kGrazingCosine * length(vec3(plane)) * length(direction);
+  hit.depth = facing ? (plane.w - dot(vec3(plane), origin)) / along : 0.0f;
   hit.scalar = dot(vec3(scalar), origin + hit.depth * direction) + scalar.w;
-  hit.ok = along != 0.0f && !isnan(hit.depth) && !isinf(hit.depth);
+  hit.ok = facing && !isnan(hit.depth) && !isinf(hit.depth);
   return hit;
 }
 

@@ -58,6 +58,10 @@ void beginCellOutput(uint firstTriangle, uvec4 pointsLow, uvec4 pointsHigh) {
   projection.halfX = frame.halfX;
   projection.halfY = frame.halfY;
   projection.ortho = frame.ortho;
+  // Vertices are snapped (cell_projection.h snapToPixelGrid) for the
+  // per-pixel methods only: their depths come from planes, which snapping
+  // does not move; the others interpolate, where it would.
+  projection.pixelNdc = colorPerPixel(frame.colorMethod) ? vec2(frame.ndcPerPixelX, frame.ndcPerPixelY) : vec2(0.0);
 }
 
 uint storeVertex(ProjectedVertex v) {
