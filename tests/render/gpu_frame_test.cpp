@@ -440,9 +440,10 @@ TEST_F(GpuFrame, FlyThroughTheShell) {
     worstTetsMax = std::max(worstTetsMax, t.max);
     worstProblemMean = std::max(worstProblemMean, p.mean);
     // The bound for tets. Not asserted, and reported: tets' max
-    // (single pixels covered twice, measured up to 0.22 on the frame that
-    // enters the wall) and problem's mean (whole cells' scalar is linear
-    // between their faces, the truth's per tetrahedron: 2e-3 to 1.1e-2).
+    // (single pixels, measured up to 0.015; 0.22 before the tetrahedra's
+    // vertices were snapped) and problem's mean (whole cells' scalar is
+    // linear between their faces, the truth's per tetrahedron: 2e-3 to
+    // 1.1e-2).
     EXPECT_LE(t.mean, 2e-4) << "frame " << frame;
   }
   std::printf("fly-through, worst frame: tets mean %.2e max %.2e; problem mean %.2e; %llu frames clipped\n",
