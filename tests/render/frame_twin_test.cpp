@@ -11,6 +11,7 @@
 #include "engine/render/cpu_twin.h"
 #include "engine/render/gpu_renderer.h"
 #include "engine/render/scene_render.h"
+#include "support/meshes.h"
 #include "support/reference_optics.h"
 
 namespace cellproj {
@@ -80,10 +81,7 @@ TEST(FrameTwin, AxisAlignedOrthoLinearFieldIsExact) {
 }
 
 TEST(FrameTwin, LinearFieldPerspectiveErrorsAreSmall) {
-  BoxParams params;
-  params.cells = {3, 3, 3};
-  params.gradient = {0.3, -0.4, 0.8};
-  LoadedMesh box = makeBox(params);
+  const LoadedMesh box = testing::linearBox({3, 3, 3});
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const std::vector<std::array<double, 5>> rows = {{-0.4, 0.1, 0.2, 0.9, 0.5}, {0.3, 0.9, 0.9, 0.9, 2.5}, {1.2, 0.9, 0.1, 0.1, 6.0}};
   const g::TransferTable table = makeTransferTable(rows, "test");
@@ -101,10 +99,7 @@ TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
   // The eye inside a cell of the box, the near plane through the cells
   // around it: the twin's clipped frame against the reference whose rays
   // start at the same plane.
-  BoxParams params;
-  params.cells = {4, 4, 4};
-  params.gradient = {0.3, -0.4, 0.8};
-  LoadedMesh box = makeBox(params);
+  const LoadedMesh box = testing::linearBox({4, 4, 4});
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const std::vector<std::array<double, 5>> rows = {{-0.4, 0.1, 0.2, 0.9, 0.5}, {0.3, 0.9, 0.9, 0.9, 2.5}, {1.2, 0.9, 0.1, 0.1, 6.0}};
   const g::TransferTable table = makeTransferTable(rows, "test");

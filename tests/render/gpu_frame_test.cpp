@@ -17,6 +17,7 @@
 #include "engine/render/gpu_renderer.h"
 #include "gpu/gpu_test_support.h"
 #include "support/non_convex.h"
+#include "support/meshes.h"
 #include "support/reference_optics.h"
 
 namespace cellproj {
@@ -60,11 +61,8 @@ TEST_F(GpuFrame, ConstantCellsMatchTheReferenceExactly) {
 }
 
 TEST_F(GpuFrame, MatchesItsCpuTwin) {
-  BoxParams params;
-  params.cells = {2, 3, 2};
-  params.gradient = {0.3, -0.4, 0.8};
-  params.twistDeg = 40;  // warped quads: split faces take part too
-  const LoadedMesh box = makeBox(params);
+  // Twisted 40 degrees: warped quads, so split faces take part too.
+  const LoadedMesh box = testing::linearBox({2, 3, 2}, 40);
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const g::TransferTable table = makeTransferTable(rampRows(), "test");
   const Mesh tets = tetrahedralize(box.mesh);
@@ -128,10 +126,7 @@ TEST_F(GpuFrame, PipelinedFramesReportInOrderAndMatchSynchronousOnes) {
 }
 
 TEST_F(GpuFrame, LinearFieldAgainstTheReference) {
-  BoxParams params;
-  params.cells = {3, 3, 3};
-  params.gradient = {0.3, -0.4, 0.8};
-  const LoadedMesh box = makeBox(params);
+  const LoadedMesh box = testing::linearBox({3, 3, 3});
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const Camera camera = obliqueCamera();
   const Image truth = linearReferenceImage(box.mesh, scalar, camera, rampRows());
@@ -215,10 +210,7 @@ TEST_F(GpuFrame, CellsAcrossTheNearPlaneAreClippedThere) {
   // as their parts beyond it (tetrahedra and wedges with the plane as a
   // face), the rays of the reference start there too, and pixel-exact is
   // exact again. Before, such cells were dropped.
-  BoxParams params;
-  params.cells = {4, 4, 4};
-  params.gradient = {0.3, -0.4, 0.8};
-  const LoadedMesh box = makeBox(params);
+  const LoadedMesh box = testing::linearBox({4, 4, 4});
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const std::vector<std::array<double, 5>> rows = breakpointRows();
   Camera camera = testing::obliqueBoxCamera(80, 60);
@@ -269,11 +261,7 @@ TEST_F(GpuFrame, WarpedQuadsPastTheToleranceAreSplit) {
   // a twisted box is split, so `problem` draws what `faces` draws; with none
   // it keeps the paper's whole quads, whose depth is off across the
   // diagonal.
-  BoxParams params;
-  params.cells = {3, 3, 3};
-  params.gradient = {0.3, -0.4, 0.8};
-  params.twistDeg = 40;
-  const LoadedMesh box = makeBox(params);
+  const LoadedMesh box = testing::linearBox({3, 3, 3}, 40);
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const std::vector<std::array<double, 5>> rows = breakpointRows();
   const Camera camera = testing::obliqueBoxCamera(80, 60);
@@ -373,10 +361,7 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   // image matched only once pixel-exact read its piece's planes: lavapipe's
   // clipping of the triangles that reach far outside the view changed
   // their interpolated attributes (4.9e-3 mean, 0.026 max).
-  BoxParams params;
-  params.cells = {4, 4, 4};
-  params.gradient = {0.3, -0.4, 0.8};
-  const LoadedMesh box = makeBox(params);
+  const LoadedMesh box = testing::linearBox({4, 4, 4});
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const g::TransferTable table = makeTransferTable(rampRows(), "test");
   const Camera camera = testing::eyeInsideBoxCamera(48, 36);

@@ -5,6 +5,17 @@
 
 namespace cellproj::testing {
 
+// The unit box of cells^3 hexahedra with the linear field
+// s = 0.3 x - 0.4 y + 0.8 z (point field "s"), its columns twisted by
+// twistDeg about the vertical axis (0: planar faces).
+inline LoadedMesh linearBox(std::array<int64_t, 3> cells, double twistDeg = 0.0) {
+  BoxParams params;
+  params.cells = cells;
+  params.gradient = {0.3, -0.4, 0.8};
+  params.twistDeg = twistDeg;
+  return makeBox(params);
+}
+
 // Both meshes in one, b's points moved by `shift`: pieces no face connects
 // (a non-convex exterior: MPVO has no edge between them). The meshes must
 // carry the same point fields.
