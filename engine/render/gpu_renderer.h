@@ -56,8 +56,8 @@ class GpuRenderer {
 
   // Renders one frame. With readback, returns the image (premultiplied
   // RGBA, row 0 at the top); without, an empty image (benchmarks).
-  // floorShaders: the `bench --floor` variant: the triangles of the last
-  // frame drawn again with trivial shaders and no compute.
+  // renderFloor (below) is the `bench --floor` variant: the triangles of
+  // the last frame drawn again with trivial shaders and no compute.
   Image render(const Camera& camera, ColorMethod color, bool readback, GpuFrameStats* stats, GpuFrameTimings* timings);
 
   // Pipelined frames (DESIGN.md §2: the CPU builds frame N+1 while the GPU

@@ -352,11 +352,12 @@ CELLPROJ_FN ProjectedVertex screenPieceVertex(ProjectionParams params, vec2 ndc,
 
 // Any convex zoo cell (DESIGN.md §2 step 4): up to 8 camera-space vertices
 // and up to 12 face polygons. A face is a triangle, a quadrilateral taken
-// whole (planar within tolerance: its plane through its first three
-// vertices gives depth and scalar), or one half of a quadrilateral the CPU
-// split along its lowest-index diagonal. faceCorners[f] holds the local
-// vertex indices (w = -1 for a triangle), front bit f of frontMask says
-// the eye is on its outer side. The overlay itself is in cell_overlay.h.
+// whole (depth and scalar at a point from the half of its lowest-index
+// diagonal under it, faceAttributes: the paper's §4), or one half of a
+// quadrilateral the CPU split along that diagonal. corners[f] holds the
+// local vertex indices (w = -1 for a triangle), front bit f of frontMask
+// says the eye is on its outer side. The overlay itself is in
+// cell_overlay.h.
 const int kMaxCellFaces = 12;
 
 struct CellFaces {
