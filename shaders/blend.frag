@@ -28,13 +28,7 @@ layout(location = 1) noperspective in vec4 color;
 layout(location = 0) out vec4 result;
 
 void main() {
-  ProjectionParams params;
-  params.tanHalfX = frame.tanHalfX;
-  params.tanHalfY = frame.tanHalfY;
-  params.halfX = frame.halfX;
-  params.halfY = frame.halfY;
-  params.ortho = frame.ortho;
-  params.pixelNdc = vec2(0.0);  // the fragment stage snaps nothing
+  ProjectionParams params = frameProjection(frame);
   // The pixel centre in ndc (row 0 at the top is ndc y = +1).
   vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
   PiecePlanes piece;

@@ -30,17 +30,23 @@ size_t initialBlocks(const Mesh& mesh, SubdivideMode mode) {
 
 namespace {
 
-// The quad's warp (engine/geom quadWarp) with its corners in a canonical
-// order (from its lowest id, towards the lower of that vertex's
-// neighbours), so that both cells of the face get the same number.
-double canonicalQuadWarp(const Mesh& mesh, std::array<uint32_t, 4> ids) {
+// A quad's corners in a canonical order (from its lowest id, towards the
+// lower of that vertex's neighbours): both cells of the face list them
+// alike, so whatever they compute from them agrees bit for bit.
+std::array<uint32_t, 4> canonicalQuad(std::array<uint32_t, 4> ids) {
   int start = 0;
   for (int k = 1; k < 4; ++k)
     if (ids[k] < ids[start]) start = k;
   const bool forward = ids[(start + 1) % 4] < ids[(start + 3) % 4];
-  Vec3 p[4];
-  for (int k = 0; k < 4; ++k) p[k] = mesh.points[ids[forward ? (start + k) % 4 : (start + 4 - k) % 4]];
-  return quadWarp(p[0], p[1], p[2], p[3]);
+  std::array<uint32_t, 4> ordered;
+  for (int k = 0; k < 4; ++k) ordered[k] = ids[forward ? (start + k) % 4 : (start + 4 - k) % 4];
+  return ordered;
+}
+
+// The quad's warp (engine/geom quadWarp), the same for both of its cells.
+double canonicalQuadWarp(const Mesh& mesh, std::array<uint32_t, 4> ids) {
+  const std::array<uint32_t, 4> q = canonicalQuad(ids);
+  return quadWarp(mesh.points[q[0]], mesh.points[q[1]], mesh.points[q[2]], mesh.points[q[3]]);
 }
 
 }  // namespace
@@ -83,17 +89,13 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
 namespace {
 
 // Is the projection of the quad (a, b, c, d) convex? Decided on the quad
-// in a canonical vertex order (from its lowest id, towards the lower of
-// that vertex's neighbours), so that both cells of the face compute the
-// same products and agree.
+// in its canonical order (canonicalQuad), so that both cells of the face
+// compute the same products and agree.
 bool projectedQuadConvex(const std::vector<glsl::vec4>& camera, bool ortho, std::array<uint32_t, 4> ids) {
-  int start = 0;
-  for (int k = 1; k < 4; ++k)
-    if (ids[k] < ids[start]) start = k;
-  const bool forward = ids[(start + 1) % 4] < ids[(start + 3) % 4];
+  const std::array<uint32_t, 4> ordered = canonicalQuad(ids);
   glm::vec2 q[4];
   for (int k = 0; k < 4; ++k) {
-    const glsl::vec4& p = camera[ids[forward ? (start + k) % 4 : (start + 4 - k) % 4]];
+    const glsl::vec4& p = camera[ordered[k]];
     q[k] = ortho ? glm::vec2(p.x, p.y) : glm::vec2(p.x / p.z, p.y / p.z);
   }
   int positive = 0, negative = 0;
@@ -487,17 +489,17 @@ void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
     frame->points.push_back(nearPlanePoint(frame->points[ids[behind]], frame->points[ids[front]], nearZ));
     return uint32_t(frame->points.size() - 1);
   };
-  // Tetrahedron faces (zoo.h, VTK order): f0 (0,1,3), f1 (1,2,3), f2 (2,0,3),
-  // f3 (0,2,1); the face without vertex v is kFaceWithout[v].
+  // The tetrahedron's faces (zoo.h, outward): the face without vertex v is
+  // kFaceWithout[v] (the inverse of glsl::tetraFaceLacks).
+  const ZooType& tetra = zoo(CellType::Tetra);
   static constexpr int kFaceWithout[4] = {1, 2, 0, 3};
-  static constexpr int kFaces[4][3] = {{0, 1, 3}, {1, 2, 3}, {2, 0, 3}, {0, 2, 1}};
   auto front = [&](int face) { return (frontBits >> face) & 1u; };
   if (frontCount == 1) {
     int apex = 0;
     while (!inFront[apex]) ++apex;
     uint32_t local[4];
     for (int k = 0; k < 4; ++k) local[k] = k == apex ? ids[k] : crossing(k, apex);
-    const uint32_t bits = (frontBits & ~(1u << kFaceWithout[apex])) | (1u << kFaceWithout[apex]);
+    const uint32_t bits = frontBits | 1u << kFaceWithout[apex];  // the cap faces the eye
     record.pointsLow = glsl::uvec4(local[0], local[1], local[2], local[3]);
     record.info.w = bits;
     tetTriangles_[r] = uint8_t(glsl::tetraTriangleCount(bits));
@@ -514,7 +516,7 @@ void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
     while (!inFront[a]) ++a;
     int b = a + 1;
     while (!inFront[b]) ++b;
-    const int* face = kFaces[kFaceWithout[b]];
+    const auto& face = tetra.faces[kFaceWithout[b]].vertices;
     int at = 0;
     while (face[at] != a) ++at;
     const int c = face[(at + 1) % 3], d = face[(at + 2) % 3];
@@ -529,7 +531,7 @@ void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
     // wedge's f0, the cap (ad, cd, bd) its f1.
     int d = 0;
     while (inFront[d]) ++d;
-    const int* face = kFaces[kFaceWithout[d]];
+    const auto& face = tetra.faces[kFaceWithout[d]].vertices;
     const int a = face[0], b = face[1], c = face[2];
     wedge[0] = ids[a], wedge[1] = ids[b], wedge[2] = ids[c];
     wedge[3] = crossing(d, a), wedge[4] = crossing(d, b), wedge[5] = crossing(d, c);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "engine/core/error.h"
 #include "cell_overlay.h"
 #include "zoo_faces.h"
 
@@ -11,18 +12,6 @@ namespace cellproj {
 namespace g = cellproj::glsl;
 
 namespace {
-
-g::ProjectionParams paramsOf(const g::FrameConstants& c) {
-  g::ProjectionParams params;
-  params.tanHalfX = c.tanHalfX;
-  params.tanHalfY = c.tanHalfY;
-  params.halfX = c.halfX;
-  params.halfY = c.halfY;
-  params.ortho = c.ortho;
-  // As project_output.h: snapped for the per-pixel methods only.
-  params.pixelNdc = g::colorPerPixel(c.colorMethod) ? g::vec2(c.ndcPerPixelX, c.ndcPerPixelY) : g::vec2(0.0f);
-  return params;
-}
 
 g::CellProjection projectRecord(const CellFrame& frame, const g::CellRecord& record) {
   g::CellGeometry geometry{};
@@ -33,8 +22,8 @@ g::CellProjection projectRecord(const CellFrame& frame, const g::CellRecord& rec
     geometry.points[k] = g::vec3(p);
     geometry.scalars[k] = p.w;
   }
-  if (record.info.x == 4u) return g::projectTetraOnCpu(paramsOf(frame.constants), geometry, record.info.w);
-  return g::projectCellOnCpu(paramsOf(frame.constants), geometry, g::decodeCellFaces(record.info));
+  if (record.info.x == 4u) return g::projectTetraOnCpu(g::frameProjection(frame.constants), geometry, record.info.w);
+  return g::projectCellOnCpu(g::frameProjection(frame.constants), geometry, g::decodeCellFaces(record.info));
 }
 
 }  // namespace
@@ -49,7 +38,7 @@ std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame) {
 
 std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table,
                                                std::vector<g::PiecePlanes>* planes) {
-  const g::ProjectionParams params = paramsOf(frame.constants);
+  const g::ProjectionParams params = g::frameProjection(frame.constants);
   std::vector<g::RasterVertex> out;
   if (planes) planes->clear();
   for (uint32_t r : frame.drawn) {
@@ -73,10 +62,13 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
 Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::FrameConstants& constants,
                      const g::TransferTable& table, int width, int height, const std::vector<g::PiecePlanes>& planes,
                      const PreintegrationTwin* preintegration) {
-  const g::ProjectionParams params = paramsOf(constants);
+  const g::ProjectionParams params = g::frameProjection(constants);
   const g::TransferScope scope(table);
-  static const std::vector<g::vec4> kNoTable(size_t(g::kPreintegratedEntries), g::vec4(0.0f));
-  const g::PreintegrationScope tableScope(preintegration ? preintegration->entries : kNoTable);
+  CELLPROJ_CHECK(preintegration || constants.colorMethod != g::kColorPreintegrated,
+                 "the preintegrated twin needs its table");
+  // Only the preintegrated method reads the table (its scope may stay empty).
+  const std::vector<g::vec4> none;
+  const g::PreintegrationScope tableScope(preintegration ? preintegration->entries : none);
   const g::PreintegrationAxes axes = preintegration ? preintegration->axes : g::preintegrationAxes(0.0f, 1.0f, 1.0f);
   Image image(width, height);
   // Pixel coordinates with y down (row 0 at the top), as the framebuffer.

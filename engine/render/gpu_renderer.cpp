@@ -44,6 +44,7 @@ constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
 // the preintegration table. The projection shaders: project_output.h's 11
 // bindings; preintegrate.comp: the transfer table and its output.
 constexpr uint32_t kBlendBindings = 4;
+constexpr uint32_t kProjectBindings = 11;
 constexpr uint32_t kPreintegrateBindings = 2;
 constexpr uint32_t kPreintegrateGroup = 64;  // local_size_x of preintegrate.comp
 
@@ -58,7 +59,6 @@ g::PreintegrationAxes preintegrationAxesFor(const std::vector<double>& scalar, c
   }
   return g::preintegrationAxes(float(low), float(high), float(mesh.longestCellDiagonal()));
 }
-constexpr uint32_t kProjectBindings = 11;
 
 }  // namespace
 
@@ -189,14 +189,19 @@ struct GpuRenderer::Impl {
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
-    floorSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
+    bindRasterSets();
   }
 
   ~Impl() {
     // Buffers may not be destroyed under a pending frame.
     for (auto& slot : slots)
       if (slot->pending) slot->fence.wait(std::chrono::seconds(10));
+  }
+
+  // The raster pass's sets (kBlendBindings), again whenever a buffer grows.
+  void bindRasterSets() {
+    blendSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
+    floorSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
   }
 
   void bindSets(FrameSlot& slot) {
@@ -254,8 +259,7 @@ struct GpuRenderer::Impl {
                                            vertices.size() / (3 * sizeof(g::RasterVertex)),
                                            planes.size() / sizeof(g::PiecePlanes)}));
     for (auto& slot : slots) bindSets(*slot);
-    blendSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
-    floorSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
+    bindRasterSets();
   }
 
   void recordFrame(FrameSlot& slot) {
@@ -338,8 +342,6 @@ struct GpuRenderer::Impl {
     slot.pending = true;
   }
 
-  // DESIGN.md §2 steps 1-3 on the CPU, then the upload into a free slot
-  // and the submission; does not wait for the GPU.
   // The preintegration table, once (the transfer function never changes
   // for this renderer).
   void buildPreintegration() {
@@ -359,6 +361,8 @@ struct GpuRenderer::Impl {
     preintegrationBuilt = true;
   }
 
+  // DESIGN.md §2 steps 1-3 on the CPU, then the upload into a free slot
+  // and the submission; does not wait for the GPU.
   void submitFrame(const Camera& camera, ColorMethod color, bool readback) {
     if (color == ColorMethod::Preintegrated) buildPreintegration();
     FrameSlot& slot = *slots[nextSlot];

@@ -31,7 +31,9 @@
 #ifndef CELLPROJ_CELL_PROJECTION_H
 #define CELLPROJ_CELL_PROJECTION_H
 
+#include "frame_constants.h"
 #include "glsl_cpp.h"
+#include "transfer_table.h"
 
 CELLPROJ_SHARED_BEGIN
 
@@ -81,6 +83,22 @@ struct ProjectionParams {
 // 10 pixels of the default shell, up to 0.015 off). x and y snap alike:
 // the viewport's y flip maps the grid onto itself for whole pixel counts.
 const float kSubpixelSteps = 256.0f;
+
+// The projection of a frame, as the projection shaders, the fragment stage
+// and the CPU twin all take it. Vertices are snapped (snapToPixelGrid) for
+// the per-pixel colour methods only: their depths come from planes, which
+// snapping does not move; the others interpolate, where it would.
+CELLPROJ_FN ProjectionParams frameProjection(FrameConstants constants) {
+  ProjectionParams params;
+  params.tanHalfX = constants.tanHalfX;
+  params.tanHalfY = constants.tanHalfY;
+  params.halfX = constants.halfX;
+  params.halfY = constants.halfY;
+  params.ortho = constants.ortho;
+  params.pixelNdc = colorPerPixel(constants.colorMethod) ? vec2(constants.ndcPerPixelX, constants.ndcPerPixelY)
+                                                         : vec2(0.0f);
+  return params;
+}
 
 CELLPROJ_FN vec2 snapToPixelGrid(ProjectionParams params, vec2 ndc) {
   if (!(params.pixelNdc.x > 0.0f) || !(params.pixelNdc.y > 0.0f)) return ndc;

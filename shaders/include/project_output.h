@@ -53,15 +53,7 @@ void beginCellOutput(uint firstTriangle, uvec4 pointsLow, uvec4 pointsHigh) {
   outputBase = firstTriangle;
   outputVertices = 0u;
   outputTriangles = 0u;
-  projection.tanHalfX = frame.tanHalfX;
-  projection.tanHalfY = frame.tanHalfY;
-  projection.halfX = frame.halfX;
-  projection.halfY = frame.halfY;
-  projection.ortho = frame.ortho;
-  // Vertices are snapped (cell_projection.h snapToPixelGrid) for the
-  // per-pixel methods only: their depths come from planes, which snapping
-  // does not move; the others interpolate, where it would.
-  projection.pixelNdc = colorPerPixel(frame.colorMethod) ? vec2(frame.ndcPerPixelX, frame.ndcPerPixelY) : vec2(0.0);
+  projection = frameProjection(frame);
 }
 
 uint storeVertex(ProjectedVertex v) {
