@@ -6,20 +6,34 @@
 #include "cell_projection.h"
 #include "frame_constants.h"
 #include "transfer_table.h"
+#include "zoo_faces.h"
 
 layout(push_constant) uniform Push { FrameConstants frame; };
+// Fixed per pipeline (GpuRenderer), so that the stage holds only the code
+// they select: the colour method (kColor*, equal to frame.colorMethod), and
+// 1 where the frame's cells are all tetrahedra (cell_walk.h).
+layout(constant_id = 0) const int kMethod = 0;
+layout(constant_id = 1) const int kTetraOnly = 0;
 // Binding 0 is the vertex stage's (blend.vert).
 layout(std430, binding = 1) readonly buffer Transfer { TransferTable table; };
-// Pixel-exact and preintegrated: per triangle, its piece's planes
-// (project_output.h).
-layout(std430, binding = 2) readonly buffer Planes { PiecePlanes planes[]; };
+// The per-pixel methods: per triangle, its cell record (project_output.h).
+layout(std430, binding = 2) readonly buffer TriangleRecords { uint triangleRecords[]; };
 // Preintegrated: the table's axes, then its entries (preintegrate.comp).
 layout(std430, binding = 3) readonly buffer Preintegrated { vec4 preintegratedAxes; vec4 preintegratedEntries[]; };
+// The per-pixel methods' walk (cell_walk.h): the frame's camera-space
+// points and cell records (the projection shaders' bindings 0 and 1), and
+// the zoo's split table.
+layout(std430, binding = 4) readonly buffer Points { vec4 points[]; };
+layout(std430, binding = 5) readonly buffer Cells { CellRecord cells[]; };
+layout(std430, binding = 6) readonly buffer Splits { uint splitWords[]; };
 
 int transferCount() { return table.count.x; }
 vec4 transferNode(int node) { return table.nodes[node]; }
 float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
 vec4 preintegratedEntry(int index) { return preintegratedEntries[index]; }
+CellRecord walkRecord(uint record) { return cells[record]; }
+vec4 walkPoint(uint index) { return points[index]; }
+uint splitWord(uint index) { return splitWords[index]; }
 #include "transfer_eval.h"
 #include "fragment_color.h"
 
@@ -31,16 +45,8 @@ void main() {
   ProjectionParams params = frameProjection(frame);
   // The pixel centre in ndc (row 0 at the top is ndc y = +1).
   vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
-  PiecePlanes piece;
   PreintegrationAxes axes;
-  axes.range = frame.colorMethod == kColorPreintegrated ? preintegratedAxes : vec4(0.0, 1.0, 1.0, 1.0);
-  if (colorPerPixel(frame.colorMethod)) {
-    piece = planes[gl_PrimitiveID];
-  } else {
-    piece.frontPlane = vec4(0.0);
-    piece.frontScalar = vec4(0.0);
-    piece.backPlane = vec4(0.0);
-    piece.backScalar = vec4(0.0);
-  }
-  result = fragmentColor(frame.colorMethod, params, depths, color, ndc, piece, axes);
+  axes.range = kMethod == kColorPreintegrated ? preintegratedAxes : vec4(0.0, 1.0, 1.0, 1.0);
+  uint record = colorPerPixel(kMethod) ? triangleRecords[gl_PrimitiveID] : 0u;
+  result = fragmentColor(kMethod, kTetraOnly != 0, params, depths, color, ndc, record, axes);
 }

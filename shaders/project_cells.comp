@@ -33,12 +33,17 @@ void main() {
     geometry.scalars[k] = p.w;
   }
   if (frame.pass == 0u) {
-    beginCellOutput(0u, record.pointsLow, record.pointsHigh);
+    beginCellOutput(0u, drawn[cell], record.pointsLow, record.pointsHigh);
     ivec2 counts = overlayCell(projection, geometry, decodeCellFaces(record.info), false, kMaxCellTriangles);
     if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
     counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
     return;
   }
-  beginCellOutput(offsets[cell], record.pointsLow, record.pointsHigh);
-  overlayCell(projection, geometry, decodeCellFaces(record.info), true, kMaxCellTriangles);
+  beginCellOutput(offsets[cell], drawn[cell], record.pointsLow, record.pointsHigh);
+  // The per-pixel methods need only the cell's front faces (their counts
+  // come from the CPU: no count pass).
+  if (colorPerPixel(frame.colorMethod))
+    emitFrontFaces(projection, geometry, decodeCellFaces(record.info));
+  else
+    overlayCell(projection, geometry, decodeCellFaces(record.info), true, kMaxCellTriangles);
 }

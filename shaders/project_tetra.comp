@@ -36,6 +36,9 @@ void main() {
   geometry.scalars[1] = p1.w;
   geometry.scalars[2] = p2.w;
   geometry.scalars[3] = p3.w;
-  beginCellOutput(offsets[cell], ids, uvec4(0u));
-  overlayTetra(projection, geometry, info.w);
+  beginCellOutput(offsets[cell], record, ids, uvec4(0u));
+  if (colorPerPixel(frame.colorMethod))
+    emitFrontFaces(projection, geometry, decodeCellFaces(info));
+  else
+    overlayTetra(projection, geometry, info.w);
 }

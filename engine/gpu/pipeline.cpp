@@ -1,6 +1,7 @@
 #include "engine/gpu/pipeline.h"
 
 #include <stdexcept>
+#include <vector>
 
 #include "engine/core/error.h"
 #include "engine/gpu/context.h"
@@ -76,8 +77,17 @@ GraphicsPipeline::GraphicsPipeline(Context& context, const GraphicsPipelineDesc&
       blend_(desc.blend) {
   UniqueShaderModule vertex = makeShaderModule(context, desc.vertexSpirv, "vertex");
   UniqueShaderModule fragment = makeShaderModule(context, desc.fragmentSpirv, "fragment");
-  const VkPipelineShaderStageCreateInfo stages[] = {stageInfo(VK_SHADER_STAGE_VERTEX_BIT, vertex),
-                                                    stageInfo(VK_SHADER_STAGE_FRAGMENT_BIT, fragment)};
+  VkPipelineShaderStageCreateInfo stages[] = {stageInfo(VK_SHADER_STAGE_VERTEX_BIT, vertex),
+                                              stageInfo(VK_SHADER_STAGE_FRAGMENT_BIT, fragment)};
+  std::vector<VkSpecializationMapEntry> entries;
+  for (uint32_t k = 0; k < desc.fragmentConstants.size(); ++k)
+    entries.push_back({k, uint32_t(k * sizeof(int32_t)), sizeof(int32_t)});
+  VkSpecializationInfo specialization{};
+  specialization.mapEntryCount = uint32_t(entries.size());
+  specialization.pMapEntries = entries.data();
+  specialization.dataSize = desc.fragmentConstants.size_bytes();
+  specialization.pData = desc.fragmentConstants.data();
+  if (!entries.empty()) stages[1].pSpecializationInfo = &specialization;
 
   auto vertexInput = vkStruct<VkPipelineVertexInputStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO);
   auto assembly = vkStruct<VkPipelineInputAssemblyStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO);

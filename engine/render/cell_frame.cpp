@@ -2,12 +2,14 @@
 
 #include <cmath>
 #include <limits>
+#include <utility>
 
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
 #include "engine/geom/geom.h"
 #include "engine/mesh/zoo.h"
 #include "cell_overlay.h"
+#include "cell_walk.h"
 #include "preintegration.h"
 #include "transfer_table.h"
 
@@ -15,7 +17,6 @@ namespace cellproj {
 
 static_assert(sizeof(glsl::FrameConstants) == 40, "FrameConstants is 40 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
-static_assert(sizeof(glsl::PiecePlanes) == 64, "PiecePlanes is 64 bytes in std430");
 static_assert(sizeof(glsl::PreintegrationAxes) == 16, "PreintegrationAxes is 16 bytes (a push constant, a vec4)");
 
 namespace {
@@ -477,6 +478,25 @@ glsl::vec4 nearPlanePoint(const glsl::vec4& a, const glsl::vec4& b, float nearZ)
 // lie in the tetrahedron's faces (planar, convex), and the cap. The cap's
 // outward side faces the eye (the piece lies beyond the plane), so it is a
 // front face; every other face keeps its tetrahedron face's arrow.
+std::vector<uint32_t> splitTableWords() {
+  std::vector<uint32_t> words(size_t(glsl::kSplitEntries) * glsl::kSplitEntryWords, 0u);
+  const std::pair<CellType, uint32_t> types[] = {
+      {CellType::Pyramid, 5u}, {CellType::Wedge, 6u}, {CellType::Hexahedron, 8u}};
+  for (const auto& [type, vertexCount] : types)
+    for (uint32_t mask = 0; mask < 1u << zoo(type).quadCount; ++mask) {
+      const TetSplit& split = splitTable(type, mask);
+      uint32_t* entry = &words[size_t(glsl::splitEntry(vertexCount, mask)) * glsl::kSplitEntryWords];
+      entry[0] = split.tetCount;
+      for (int t = 0; t < split.tetCount; ++t)
+        for (int k = 0; k < 4; ++k) entry[1 + t] |= uint32_t(split.tets[t][k]) << (8 * k);
+    }
+  return words;
+}
+
+// A clipped wedge's per-face diagonal bits (CellRecord info.z): f2 from
+// its face vertex 1 to 3.
+constexpr uint32_t kClippedWedgeDiagonals = 1u << 2;
+
 void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
   glsl::CellRecord& record = unsorted_[r];
   const float nearZ = frame->nearZ;
@@ -543,12 +563,11 @@ void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
   record.pointsLow = glsl::uvec4(wedge[0], wedge[1], wedge[2], wedge[3]);
   record.pointsHigh = glsl::uvec4(wedge[4], wedge[5], 0u, 0u);
   // Its quadrilaterals are planar (parts of the tetrahedron's faces and of
-  // the cap) but taken split: each half is then a face with a plane of its
-  // own, which pixel-exact's fragments intersect (a whole quadrilateral
-  // has none, cell_overlay.h facePlane). Two front bits per split quad.
-  auto twice = [](uint32_t bit) { return bit | bit << 1; };
-  const uint32_t halves = twice(bits >> 2 & 1u) << 2 | twice(bits >> 3 & 1u) << 4 | twice(bits >> 4 & 1u) << 6;
-  record.info = glsl::uvec4(6u, 0b11100u, 0u, (bits & 3u) | halves);
+  // the cap), taken whole. Diagonals: f2's from its face vertex 1 to 3, the
+  // others' from 0 to 2, a mask the prism's split table holds (all from 0
+  // to 2 would be its cyclic one): the per-pixel methods walk the wedge's
+  // tetrahedra (cell_walk.h), exact for the tetrahedron's linear field.
+  record.info = glsl::uvec4(6u, 0u, kClippedWedgeDiagonals, bits);
   tetTriangles_[r] = 0;
   ++otherDrawn_;
 }

@@ -75,6 +75,11 @@ struct CellFrame {
   } sortParts;
 };
 
+// The zoo's split table (engine/mesh/zoo.h splitTable) as the fragment
+// stage reads it (cell_walk.h: kSplitEntries entries of kSplitEntryWords
+// words, splitEntry's order).
+std::vector<uint32_t> splitTableWords();
+
 class CellFrameBuilder {
  public:
   // scalar: per point of mesh (both copied).

@@ -5,6 +5,7 @@
 
 #include "engine/core/error.h"
 #include "cell_overlay.h"
+#include "cell_walk.h"
 #include "zoo_faces.h"
 
 namespace cellproj {
@@ -13,7 +14,9 @@ namespace g = cellproj::glsl;
 
 namespace {
 
-g::CellProjection projectRecord(const CellFrame& frame, const g::CellRecord& record) {
+// r: the record's index (a whole cell's triangles carry it, cell_walk.h).
+g::CellProjection projectRecord(const CellFrame& frame, uint32_t r) {
+  const g::CellRecord& record = frame.records[r];
   g::CellGeometry geometry{};
   const uint32_t ids[8] = {record.pointsLow.x,  record.pointsLow.y,  record.pointsLow.z,  record.pointsLow.w,
                            record.pointsHigh.x, record.pointsHigh.y, record.pointsHigh.z, record.pointsHigh.w};
@@ -22,8 +25,11 @@ g::CellProjection projectRecord(const CellFrame& frame, const g::CellRecord& rec
     geometry.points[k] = g::vec3(p);
     geometry.scalars[k] = p.w;
   }
-  if (record.info.x == 4u) return g::projectTetraOnCpu(g::frameProjection(frame.constants), geometry, record.info.w);
-  return g::projectCellOnCpu(g::frameProjection(frame.constants), geometry, g::decodeCellFaces(record.info));
+  const g::ProjectionParams params = g::frameProjection(frame.constants);
+  if (g::colorPerPixel(frame.constants.colorMethod))
+    return g::projectFrontFacesOnCpu(params, geometry, g::decodeCellFaces(record.info), r);
+  if (record.info.x == 4u) return g::projectTetraOnCpu(params, geometry, record.info.w, r);
+  return g::projectCellOnCpu(params, geometry, g::decodeCellFaces(record.info), r);
 }
 
 }  // namespace
@@ -32,23 +38,23 @@ std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame) {
   std::vector<uint32_t> counts;
   counts.reserve(frame.drawn.size());
   for (uint32_t r : frame.drawn)
-    counts.push_back(uint32_t(std::min(projectRecord(frame, frame.records[r]).triangleCount, g::kMaxCellTriangles)));
+    counts.push_back(uint32_t(std::min(projectRecord(frame, r).triangleCount, g::kMaxCellTriangles)));
   return counts;
 }
 
 std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table,
-                                               std::vector<g::PiecePlanes>* planes) {
+                                               std::vector<uint32_t>* records) {
   const g::ProjectionParams params = g::frameProjection(frame.constants);
   std::vector<g::RasterVertex> out;
-  if (planes) planes->clear();
+  if (records) records->clear();
   for (uint32_t r : frame.drawn) {
-    const g::CellProjection projected = projectRecord(frame, frame.records[r]);
+    const g::CellProjection projected = projectRecord(frame, r);
     const int triangles = std::min(projected.triangleCount, g::kMaxCellTriangles);
-    if (planes) planes->insert(planes->end(), projected.planes.begin(), projected.planes.begin() + triangles);
+    if (records) records->insert(records->end(), projected.records.begin(), projected.records.begin() + triangles);
     for (int k = 0; k < 3 * triangles; ++k) {
       g::ProjectedVertex v = projected.vertices[k];
       if (g::colorPerPixel(frame.constants.colorMethod)) {
-        v.color = g::pixelExactCarrier(v.surfaces);
+        v.color = g::vec4(0.0f);
       } else {
         const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
         v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);
@@ -59,13 +65,19 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
   return out;
 }
 
-Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::FrameConstants& constants,
-                     const g::TransferTable& table, int width, int height, const std::vector<g::PiecePlanes>& planes,
+Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>& vertices,
+                     const g::TransferTable& table, int width, int height, const std::vector<uint32_t>& records,
                      const PreintegrationTwin* preintegration) {
+  const g::FrameConstants& constants = frame.constants;
   const g::ProjectionParams params = g::frameProjection(constants);
   const g::TransferScope scope(table);
+  const std::vector<uint32_t> splitWords = splitTableWords();
+  const g::CellWalkSource walk{frame.points, frame.records, splitWords};
+  const g::CellWalkScope walkScope(walk);
   CELLPROJ_CHECK(preintegration || constants.colorMethod != g::kColorPreintegrated,
                  "the preintegrated twin needs its table");
+  CELLPROJ_CHECK(!g::colorPerPixel(constants.colorMethod) || records.size() * 3 >= vertices.size(),
+                 "the per-pixel twin needs every triangle's record");
   // Only the preintegrated method reads the table (its scope may stay empty).
   const std::vector<g::vec4> none;
   const g::PreintegrationScope tableScope(preintegration ? preintegration->entries : none);
@@ -107,9 +119,8 @@ Image rasterizeOnCpu(const std::vector<g::RasterVertex>& vertices, const g::Fram
         const g::vec4 geometry = b0 * vertices[t].geometry + b1 * vertices[t + 1].geometry + b2 * vertices[t + 2].geometry;
         const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
-        const g::PiecePlanes piece = t / 3 < planes.size() ? planes[t / 3] : g::PiecePlanes{};
         const g::vec4 src =
-            g::fragmentColor(constants.colorMethod, params, g::vec2(geometry.z, geometry.w), color, ndc, piece, axes);
+            g::fragmentColor(constants.colorMethod, frame.otherCells == 0, params, g::vec2(geometry.z, geometry.w), color, ndc, t / 3 < records.size() ? records[t / 3] : 0u, axes);
         glm::vec4& dst = image.at(x, y);
         dst = src + (1.0f - src.a) * dst;
       }

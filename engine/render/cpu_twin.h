@@ -19,25 +19,27 @@ namespace cellproj {
 // The compute stage: all triangles of the frame in sorted order, coloured,
 // as the raster pass reads them (3 vertices per triangle, the indices
 // resolved).
-// planes, where given: per triangle, its piece's planes (pixel-exact reads
-// them).
+// records, where given: per triangle, its cell record's index (the
+// per-pixel methods' fragments walk it).
 std::vector<glsl::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table,
-                                                  std::vector<glsl::PiecePlanes>* planes = nullptr);
+                                                  std::vector<uint32_t>* records = nullptr);
 
 // Triangles per sorted cell of the frame (the count pass).
 std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame);
 
-// The raster pass over `vertices` (3 per triangle) into a width x height
-// image cleared to transparent black; planes: per triangle, or empty (the
-// fragments then use the interpolated surfaces); preintegration: the
-// table (glsl::preintegrationTable) where the method is preintegrated.
+// The raster pass over `vertices` (3 per triangle) of `frame` (its
+// constants, and the points and records whole cells' fragments walk) into
+// a width x height image cleared to transparent black; records: per
+// triangle (projectFrameOnCpu; the per-pixel methods need them, others
+// may pass none); preintegration: the table (glsl::preintegrationTable)
+// where the method is preintegrated.
 struct PreintegrationTwin {
   glsl::PreintegrationAxes axes{};
   std::vector<glsl::vec4> entries;
 };
-Image rasterizeOnCpu(const std::vector<glsl::RasterVertex>& vertices, const glsl::FrameConstants& constants,
+Image rasterizeOnCpu(const CellFrame& frame, const std::vector<glsl::RasterVertex>& vertices,
                      const glsl::TransferTable& table, int width, int height,
-                     const std::vector<glsl::PiecePlanes>& planes = {},
+                     const std::vector<uint32_t>& records = {},
                      const PreintegrationTwin* preintegration = nullptr);
 
 }  // namespace cellproj

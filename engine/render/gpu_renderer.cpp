@@ -1,6 +1,7 @@
 #include "engine/render/gpu_renderer.h"
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cstring>
 
@@ -14,6 +15,7 @@
 #include "engine/gpu/render_target.h"
 #include "engine/gpu/timestamps.h"
 #include "cell_overlay.h"
+#include "cell_walk.h"
 #include "preintegration.h"
 #include "transfer_eval.h"
 #include "spirv/blend.frag.h"
@@ -40,10 +42,11 @@ struct Status {
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
 // blend.vert/frag and floor.frag: 0 the raster vertices, 1 the transfer
-// table, 2 the triangles' piece planes (the per-pixel colour methods), 3
-// the preintegration table. The projection shaders: project_output.h's 11
+// table, 2 the triangles' cell records (the per-pixel colour methods), 3
+// the preintegration table, 4-6 the cell walk's points, records and split
+// table (cell_walk.h). The projection shaders: project_output.h's 11
 // bindings; preintegrate.comp: the transfer table and its output.
-constexpr uint32_t kBlendBindings = 4;
+constexpr uint32_t kBlendBindings = 7;
 constexpr uint32_t kProjectBindings = 11;
 constexpr uint32_t kPreintegrateBindings = 2;
 constexpr uint32_t kPreintegrateGroup = 64;  // local_size_x of preintegrate.comp
@@ -81,12 +84,18 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
 struct FrameSlot {
   gpu::Buffer points, cells, counts, offsets, status, drawn;
   gpu::DescriptorSet projectSet, projectTetraSet, scanSet;
+  // The raster pass's: its fragments read this slot's points and records
+  // (cell_walk.h).
+  gpu::DescriptorSet blendSet;
   gpu::CommandBuffer commands;
   gpu::TimestampPool timestamps;
   gpu::Fence fence;
   bool pending = false;
   bool readback = false;
   bool tetraOnly = false, hasTetra = false, hasOther = false;
+  // The CPU laid the frame out (offsets, total): a frame of tetrahedra, or
+  // one of the per-pixel methods (front faces only); no count pass.
+  bool cpuLaidOut = false;
   uint32_t cellCount = 0, cpuTotal = 0;
   g::FrameConstants constants{};
   FrameViewStats view;
@@ -97,7 +106,8 @@ struct FrameSlot {
   Timer submitted;  // submission
 
   FrameSlot(gpu::Context& ctx, const Mesh& mesh, const gpu::ComputePipeline& project,
-            const gpu::ComputePipeline& projectTetra, const gpu::ComputePipeline& scan, int index)
+            const gpu::ComputePipeline& projectTetra, const gpu::ComputePipeline& scan,
+            const gpu::GraphicsPipeline& raster, int index)
       : points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                concat("points", index)),
         cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)),
@@ -109,6 +119,7 @@ struct FrameSlot {
         projectSet(ctx, project.descriptorSetLayout()),
         projectTetraSet(ctx, projectTetra.descriptorSetLayout()),
         scanSet(ctx, scan.descriptorSetLayout()),
+        blendSet(ctx, raster.descriptorSetLayout()),
         commands(ctx, concat("frame", index)),
         timestamps(ctx, 4),
         fence(ctx) {}
@@ -120,11 +131,21 @@ struct GpuRenderer::Impl {
   CellFrame frame;
   int width, height;
   gpu::ComputePipeline project, projectTetra, scan;
-  gpu::GraphicsPipeline blend, floor;
+  // The raster pass: per colour method its own pipeline (blend.frag's
+  // specialization constant 0), made when a frame first draws with it, so
+  // that the fragment stage holds that method's code only (lavapipe runs
+  // every side of a branch its lanes might take: the cell walk's code alone
+  // tripled thick-exact's raster time). The sets are made from floor's
+  // layout, which is defined identically.
+  // Per colour method, per tetrahedra-only frame or not (constant 1).
+  std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, 8> blends;
+  gpu::GraphicsPipeline floor;
   // Shared by the slots: the GPU's own output (frames run one after the
   // other on the queue: each begins with a barrier on everything before),
   // and what never changes.
-  gpu::Buffer pointTransfer, vertices, indices, planes, transfer, indirect, image;
+  gpu::Buffer pointTransfer, vertices, indices, triangleRecords, transfer, indirect, image;
+  // The zoo's split table (splitTableWords), for the fragments' cell walk.
+  gpu::Buffer splits;
   // color = preintegrated: the table (its axes, then its entries), built on
   // the device by preintegrate.comp before the first frame that reads it.
   gpu::ComputePipeline preintegrate;
@@ -132,7 +153,7 @@ struct GpuRenderer::Impl {
   g::PreintegrationAxes preintegrationAxes;
   bool preintegrationBuilt = false;
   gpu::RenderTarget target;
-  gpu::DescriptorSet blendSet, floorSet;
+  gpu::DescriptorSet floorSet;
   gpu::CommandBuffer floorCommands;
   // Frames alternate between the slots, so with both pending the older is
   // the one submit() fills next.
@@ -157,10 +178,8 @@ struct GpuRenderer::Impl {
         project(ctx, {spirv_project_cells_comp, kProjectBindings, sizeof(g::FrameConstants), "project_cells"}),
         projectTetra(ctx, {spirv_project_tetra_comp, kProjectBindings, sizeof(g::FrameConstants), "project_tetra"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
-        blend(ctx, {spirv_blend_vert, spirv_blend_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
-                    "blend"}),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
-                    "floor"}),
+                    {}, "floor"}),
         pointTransfer(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                       "pointTransfer"),
         // A first guess of 4 triangles per cell (a tetrahedron's most); it
@@ -169,20 +188,24 @@ struct GpuRenderer::Impl {
                  std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::RasterVertex), "vertices"),
         indices(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(uint32_t),
                 "indices"),
-        planes(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * sizeof(g::PiecePlanes),
-               "planes"),
+        triangleRecords(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * sizeof(uint32_t),
+                        "triangleRecords"),
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
         indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
+        splits(ctx, gpu::BufferIntent::Upload, size_t(g::kSplitEntries) * g::kSplitEntryWords * sizeof(uint32_t),
+               "splits"),
         preintegrate(ctx, {spirv_preintegrate_comp, kPreintegrateBindings, sizeof(g::PreintegrationAxes), "preintegrate"}),
         preintegration(ctx, gpu::BufferIntent::DeviceLocal, sizeof(g::vec4) * (1 + size_t(g::kPreintegratedEntries)),
                        "preintegration"),
         preintegrationAxes(preintegrationAxesFor(scalar, mesh)),
         target(ctx, uint32_t(w), uint32_t(h), "target"),
-        blendSet(ctx, blend.descriptorSetLayout()),
         floorSet(ctx, floor.descriptorSetLayout()),
         floorCommands(ctx, "floor") {
-    for (int k = 0; k < 2; ++k) slots[k] = std::make_unique<FrameSlot>(ctx, mesh, project, projectTetra, scan, k);
+    for (int k = 0; k < 2; ++k)
+      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, project, projectTetra, scan, floor, k);
+    const std::vector<uint32_t> splitWords = splitTableWords();
+    splits.writeValues(std::span<const uint32_t>(splitWords));
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
     std::vector<g::vec4> transferAtPoints(scalar.size());
@@ -198,18 +221,21 @@ struct GpuRenderer::Impl {
       if (slot->pending) slot->fence.wait(std::chrono::seconds(10));
   }
 
-  // The raster pass's sets (kBlendBindings), again whenever a buffer grows.
+  // The floor pass's set (kBlendBindings; floor.frag reads none of the
+  // walk's buffers, which stand in for the slot's), again whenever a buffer
+  // grows.
   void bindRasterSets() {
-    blendSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
-    floorSet.bindStorageBuffers({&vertices, &transfer, &planes, &preintegration});
+    floorSet.bindStorageBuffers({&vertices, &transfer, &triangleRecords, &preintegration, &splits, &splits, &splits});
   }
 
   void bindSets(FrameSlot& slot) {
     slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
-                                        &slot.status, &indices, &pointTransfer, &slot.drawn, &planes});
+                                        &slot.status, &indices, &pointTransfer, &slot.drawn, &triangleRecords});
     slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
-                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn, &planes});
+                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn, &triangleRecords});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
+    slot.blendSet.bindStorageBuffers(
+        {&vertices, &transfer, &triangleRecords, &preintegration, &slot.points, &slot.cells, &splits});
   }
 
   bool anyPending() const { return slots[0]->pending || slots[1]->pending; }
@@ -232,15 +258,22 @@ struct GpuRenderer::Impl {
     if (grown) bindSets(slot);
   }
 
-  // The CPU's share of the layout (cpuLayout; a class-2 tetrahedron has 4
-  // triangles, the others 3); returns the total of a tetrahedra-only frame.
-  uint32_t layoutTetra(bool tetraOnly) {
+  // The CPU's share of the layout (cpuLayout): a tetrahedron's triangles
+  // follow from its arrows (class 2 has 4, the others 3), and with the
+  // per-pixel methods every cell's from its front faces
+  // (cell_overlay.h frontFaceTriangles). complete: every count is known, so
+  // cpuLayout holds the offsets; returns the total then.
+  uint32_t layoutOnCpu(bool complete, bool perPixel) {
     const uint32_t cellCount = frame.constants.cellCount;
     cpuLayout.resize(cellCount);
     uint32_t running = 0;
     for (uint32_t k = 0; k < cellCount; ++k) {
-      const uint32_t count = frame.tetTriangles[frame.drawn[k]];
-      cpuLayout[k] = tetraOnly ? running : count;
+      const uint32_t r = frame.drawn[k];
+      const g::uvec4 info = frame.records[r].info;
+      const uint32_t count = !perPixel    ? frame.tetTriangles[r]
+                             : info.x == 4u ? uint32_t(std::popcount(info.w & 15u))
+                                            : uint32_t(g::frontFaceTriangles(g::decodeCellFaces(info)));
+      cpuLayout[k] = complete ? running : count;
       running += count;
     }
     return running;
@@ -254,12 +287,25 @@ struct GpuRenderer::Impl {
     const VkDeviceSize count = VkDeviceSize(triangles) * 3 * 3 / 2;
     vertices.ensureSize(count * sizeof(g::RasterVertex));
     indices.ensureSize(count * sizeof(uint32_t));
-    planes.ensureSize(count / 3 * sizeof(g::PiecePlanes));
+    triangleRecords.ensureSize(count / 3 * sizeof(uint32_t));
     capacityTriangles = uint32_t(std::min({indices.size() / (3 * sizeof(uint32_t)),
                                            vertices.size() / (3 * sizeof(g::RasterVertex)),
-                                           planes.size() / sizeof(g::PiecePlanes)}));
+                                           triangleRecords.size() / sizeof(uint32_t)}));
     for (auto& slot : slots) bindSets(*slot);
     bindRasterSets();
+  }
+
+  const gpu::GraphicsPipeline& blendPipeline(int method, bool tetraOnly) {
+    CELLPROJ_CHECK(method >= 0 && size_t(method) < blends.size(), "colour method out of range");
+    auto& pipeline = blends[size_t(method)][tetraOnly ? 1 : 0];
+    if (!pipeline) {
+      const int32_t constants[] = {method, tetraOnly ? 1 : 0};
+      pipeline = std::make_unique<gpu::GraphicsPipeline>(
+          context, gpu::GraphicsPipelineDesc{spirv_blend_vert, spirv_blend_frag, kBlendBindings,
+                                             sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver, constants,
+                                             concat("blend ", method, tetraOnly ? " tetra" : "")});
+    }
+    return *pipeline;
   }
 
   void recordFrame(FrameSlot& slot) {
@@ -274,7 +320,7 @@ struct GpuRenderer::Impl {
     commands.barrier(gpu::kAllCommands);
     timestamps.reset(commands);
     g::FrameConstants constants = slot.constants;
-    if (cellCount > 0 && !slot.tetraOnly) {
+    if (cellCount > 0 && !slot.cpuLaidOut) {
       timestamps.begin(commands, "count");
       constants.pass = 0;
       commands.bindPipeline(project);
@@ -317,11 +363,12 @@ struct GpuRenderer::Impl {
     commands.beginRendering(target, clearColor);
     if (cellCount > 0) {
       commands.setViewportAndScissor(target);
+      const gpu::GraphicsPipeline& blend = blendPipeline(slot.constants.colorMethod, slot.tetraOnly);
       commands.bindPipeline(blend);
-      commands.bindDescriptorSet(blend, blendSet);
+      commands.bindDescriptorSet(blend, slot.blendSet);
       commands.pushConstants(blend, slot.constants);
       commands.bindIndexBuffer(indices);
-      if (slot.tetraOnly)
+      if (slot.cpuLaidOut)
         commands.drawIndexed(3 * std::min(slot.cpuTotal, capacityTriangles));
       else
         commands.drawIndexedIndirect(indirect);
@@ -378,6 +425,7 @@ struct GpuRenderer::Impl {
     slot.hasOther = frame.otherCells > 0;
     slot.hasTetra = frame.otherCells < slot.cellCount;
     slot.tetraOnly = !slot.hasOther;
+    slot.cpuLaidOut = slot.tetraOnly || glsl::colorPerPixel(int(color));
     slot.constants = frame.constants;
     slot.view = frame.view;
     slot.clippedNearPlane = frame.clippedNearPlane;
@@ -390,13 +438,13 @@ struct GpuRenderer::Impl {
     slot.sortMs = frame.sortMs;
     slot.sortParts = frame.sortParts;
     fitRecords(slot, frame.points.size(), frame.records.size(), slot.cellCount);
-    slot.cpuTotal = layoutTetra(slot.tetraOnly);
-    if (slot.tetraOnly) growTo(slot.cpuTotal);
+    slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, glsl::colorPerPixel(int(color)));
+    if (slot.cpuLaidOut) growTo(slot.cpuTotal);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
     if (slot.cellCount > 0) {
       slot.cells.writeValues(std::span<const g::CellRecord>(frame.records));
       slot.drawn.writeValues(std::span<const uint32_t>(frame.drawn));
-      (slot.tetraOnly ? slot.offsets : slot.counts).writeValues(std::span<const uint32_t>(cpuLayout));
+      (slot.cpuLaidOut ? slot.offsets : slot.counts).writeValues(std::span<const uint32_t>(cpuLayout));
     }
     slot.uploadMs = upload.elapsedMs();
     submitSlot(slot);
@@ -411,7 +459,7 @@ struct GpuRenderer::Impl {
     slot.pending = false;
     double gpuMs = slot.submitted.elapsedMs();
     Status result = slot.status.readValues<Status>(1)[0];
-    if (slot.tetraOnly) result.totalTriangles = slot.cpuTotal;
+    if (slot.cpuLaidOut) result.totalTriangles = slot.cpuTotal;
     uint64_t regrown = 0;
     if (result.droppedTriangles > 0) {
       growTo(result.totalTriangles);
@@ -420,7 +468,7 @@ struct GpuRenderer::Impl {
       slot.pending = false;
       gpuMs = slot.submitted.elapsedMs();
       result = slot.status.readValues<Status>(1)[0];
-      if (slot.tetraOnly) result.totalTriangles = slot.cpuTotal;
+      if (slot.cpuLaidOut) result.totalTriangles = slot.cpuTotal;
       regrown = 1;
     }
     lastIndexCount = 3 * std::min(result.totalTriangles, capacityTriangles);

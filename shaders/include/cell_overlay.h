@@ -15,10 +15,10 @@
 //     evaluating it);
 //   void emitTriangle(uint a, uint b, uint c): the cell's next triangle, by
 //     those indices;
-//   bool wantPiecePlanes() and void setPiecePlanes(PiecePlanes planes):
-//     where the colour method needs them (pixel-exact), the overlay gives
-//     the planes of the piece whose triangles follow (cell_projection.h),
-//     and each triangle carries them.
+// Each triangle also carries its cell record's index, which the shaders
+// and the twin's sink attach: the per-pixel colour methods walk the
+// record's tetrahedra (cell_walk.h), so for them the pieces only say which
+// pixels the cell covers.
 // A cell emits at most 3 vertices per triangle (a piece of k vertices has
 // k - 2 triangles), so a cell's vertex slots are 3 times its triangle slots.
 // GLSL: the shader defines both after including cell_projection.h and
@@ -36,14 +36,10 @@ namespace cellproj::glsl {
 struct OverlaySink {
   std::vector<ProjectedVertex> vertices;
   std::vector<uint> indices;  // 3 per triangle, into vertices
-  std::vector<PiecePlanes> planes;  // per triangle
-  PiecePlanes current{};
+  std::vector<uint> records;  // per triangle: the cell record's index
+  uint record = 0u;           // the current cell's
 };
 inline thread_local OverlaySink* overlaySink = nullptr;
-inline bool wantPiecePlanes() { return overlaySink != nullptr; }
-inline void setPiecePlanes(PiecePlanes planes) {
-  if (overlaySink) overlaySink->current = planes;
-}
 inline uint emitVertex(ProjectedVertex v) {
   if (!overlaySink) return 0u;
   overlaySink->vertices.push_back(v);
@@ -55,51 +51,12 @@ inline void emitTriangle(uint a, uint b, uint c) {
   overlaySink->indices.push_back(a);
   overlaySink->indices.push_back(b);
   overlaySink->indices.push_back(c);
-  overlaySink->planes.push_back(overlaySink->current);
+  overlaySink->records.push_back(overlaySink->record);
 }
 }  // namespace cellproj::glsl
 #endif
 
 CELLPROJ_SHARED_BEGIN
-
-// The plane of a face: a triangle's own, a planar quadrilateral's (its
-// fourth corner within float rounding of the plane of the other three, and
-// its scalar on the plane's affine form). A warped quadrilateral taken
-// whole has none (noPlane): a piece may span both halves of its diagonal,
-// which the interpolated surfaces follow vertex by vertex (the paper's §4)
-// and one plane would not.
-const float kPlanarQuad = 1e-5f;
-
-CELLPROJ_FN SurfacePlane facePlane(CellGeometry cell, ivec4 face) {
-  SurfacePlane surface = planeThrough(cell.points[face.x], cell.scalars[face.x], cell.points[face.y],
-                                      cell.scalars[face.y], cell.points[face.z], cell.scalars[face.z]);
-  if (face.w < 0) return surface;
-  vec3 n = vec3(surface.plane);
-  vec3 offset = cell.points[face.w] - cell.points[face.x];
-  float scalarThere = dot(vec3(surface.scalar), cell.points[face.w]) + surface.scalar.w;
-  float scalarRange = abs(cell.scalars[face.x]) + abs(cell.scalars[face.y]) + abs(cell.scalars[face.z]) + 1e-30f;
-  bool planar = abs(dot(n, offset)) <= kPlanarQuad * length(n) * length(offset) &&
-                abs(scalarThere - cell.scalars[face.w]) <= kPlanarQuad * scalarRange;
-  return planar ? surface : noPlane();
-}
-
-CELLPROJ_FN PiecePlanes twoPlanes(SurfacePlane front, SurfacePlane back) {
-  PiecePlanes planes;
-  planes.frontPlane = front.plane;
-  planes.frontScalar = front.scalar;
-  planes.backPlane = back.plane;
-  planes.backScalar = back.scalar;
-  return planes;
-}
-
-CELLPROJ_FN PiecePlanes piecePlanes(CellGeometry cell, ivec4 front, ivec4 back) {
-  return twoPlanes(facePlane(cell, front), facePlane(cell, back));
-}
-
-// A tetrahedron's face through its local vertices i, j, k.
-CELLPROJ_FN SurfacePlane tetraPlane(CellGeometry cell, int i, int j, int k) {
-  return planeThrough(cell.points[i], cell.scalars[i], cell.points[j], cell.scalars[j], cell.points[k], cell.scalars[k]);
-}
 
 // Triangle slots a cell may use (the count pass caps its count there).
 const int kMaxCellTriangles = 48;
@@ -141,7 +98,6 @@ CELLPROJ_FN ivec2 overlayCell(ProjectionParams params, CellGeometry cell, CellFa
         triangles += piece.count - 2;
         continue;
       }
-      if (wantPiecePlanes()) setPiecePlanes(piecePlanes(cell, faces.corners[f], faces.corners[b]));
       uint first = emitVertex(genericPieceVertex(screen, params, piece.points[0], faces.corners[f], faces.corners[b]));
       uint previous = emitVertex(genericPieceVertex(screen, params, piece.points[1], faces.corners[f], faces.corners[b]));
       for (int k = 2; k < kMaxPolygon; ++k) {
@@ -217,37 +173,20 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
     float wz = area != 0.0f ? cross2(Y - X, A - X) / area : 1.0f / 3.0f;
     vec2 onFace = aX + wy * (aY - aX) + wz * (aZ - aX);
     // Each triangle lies between the lone face and the face through its
-    // outline edge and the apex. On the snapped grid (snapToPixelGrid) a
-    // triangle that turns against the outline (the apex a step across one
-    // of its edges) is drawn empty: the other two then cover the outline
-    // once, where three would cover a sliver twice.
-    vec2 sA = snapToPixelGrid(params, A), sX = snapToPixelGrid(params, X);
-    vec2 sY = snapToPixelGrid(params, Y), sZ = snapToPixelGrid(params, Z);
-    uint thick = emitVertex(screenPieceVertex(params, sA, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
-    uint x = emitProfileVertex(params, sX, aX, cX);
-    uint y = emitProfileVertex(params, sY, aY, cY);
-    uint z = emitProfileVertex(params, sZ, aZ, cZ);
-    float turn = cross2(sY - sX, sZ - sX);
-    bool keepXY = cross2(sX - sA, sY - sA) * turn > 0.0f;
-    bool keepYZ = cross2(sY - sA, sZ - sA) * turn > 0.0f;
-    bool keepZX = cross2(sZ - sA, sX - sA) * turn > 0.0f;
-    bool planes = wantPiecePlanes();
-    int apex = tetraFaceLacks(lone);
-    SurfacePlane loneFace = planes ? tetraPlane(cell, cX, cY, cZ) : noPlane();
-    if (planes) {
-      SurfacePlane side = tetraPlane(cell, apex, cX, cY);
-      setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
-    }
+    // outline edge and the apex. A triangle that turns against the outline
+    // (the apex a rounding error across one of its edges) is drawn empty:
+    // the other two then cover the outline once, where three would cover a
+    // sliver twice.
+    uint thick = emitVertex(screenPieceVertex(params, A, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
+    uint x = emitProfileVertex(params, X, aX, cX);
+    uint y = emitProfileVertex(params, Y, aY, cY);
+    uint z = emitProfileVertex(params, Z, aZ, cZ);
+    float turn = cross2(Y - X, Z - X);
+    bool keepXY = cross2(X - A, Y - A) * turn > 0.0f;
+    bool keepYZ = cross2(Y - A, Z - A) * turn > 0.0f;
+    bool keepZX = cross2(Z - A, X - A) * turn > 0.0f;
     emitTriangle(thick, keepXY ? x : thick, keepXY ? y : thick);
-    if (planes) {
-      SurfacePlane side = tetraPlane(cell, apex, cY, cZ);
-      setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
-    }
     emitTriangle(thick, keepYZ ? y : thick, keepYZ ? z : thick);
-    if (planes) {
-      SurfacePlane side = tetraPlane(cell, apex, cZ, cX);
-      setPiecePlanes(fronts == 1 ? twoPlanes(loneFace, side) : twoPlanes(side, loneFace));
-    }
     emitTriangle(thick, keepZX ? z : thick, keepZX ? x : thick);
     return;
   }
@@ -278,35 +217,65 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   float denominator = cross2(pq, rs);
   float t = denominator != 0.0f ? clamp(cross2(R - P, rs) / denominator, 0.0f, 1.0f) : 0.5f;
   float u = denominator != 0.0f ? clamp(cross2(R - P, pq) / denominator, 0.0f, 1.0f) : 0.5f;
-  vec2 sI = snapToPixelGrid(params, P + t * pq), sP = snapToPixelGrid(params, P), sQ = snapToPixelGrid(params, Q);
-  vec2 sR = snapToPixelGrid(params, R), sS = snapToPixelGrid(params, S);
-  uint thick = emitVertex(screenPieceVertex(params, sI, aP + t * (aQ - aP), aR + u * (aS - aR)));
-  uint vp = emitProfileVertex(params, sP, aP, p);
-  uint vq = emitProfileVertex(params, sQ, aQ, q);
-  uint vr = emitProfileVertex(params, sR, aR, r);
-  uint vs = emitProfileVertex(params, sS, aS, s);
+  vec2 I = P + t * pq;
+  uint thick = emitVertex(screenPieceVertex(params, I, aP + t * (aQ - aP), aR + u * (aS - aR)));
+  uint vp = emitProfileVertex(params, P, aP, p);
+  uint vq = emitProfileVertex(params, Q, aQ, q);
+  uint vr = emitProfileVertex(params, R, aR, r);
+  uint vs = emitProfileVertex(params, S, aS, s);
   // Outline (p, r, q, s): each edge lies in one front and one back face:
   // the front faces are (p, q, r) and (p, q, s), the back ones (p, r, s)
   // and (q, r, s). As in class 1, a triangle that turns against the
-  // outline on the snapped grid is drawn empty.
-  float turn = cross2(sR - sP, sQ - sP) + cross2(sQ - sP, sS - sP);  // the outline's orientation
-  bool keepPR = cross2(sP - sI, sR - sI) * turn > 0.0f;
-  bool keepRQ = cross2(sR - sI, sQ - sI) * turn > 0.0f;
-  bool keepQS = cross2(sQ - sI, sS - sI) * turn > 0.0f;
-  bool keepSP = cross2(sS - sI, sP - sI) * turn > 0.0f;
-  bool planes = wantPiecePlanes();
-  SurfacePlane frontR = planes ? tetraPlane(cell, p, q, r) : noPlane();
-  SurfacePlane frontS = planes ? tetraPlane(cell, p, q, s) : frontR;
-  SurfacePlane backP = planes ? tetraPlane(cell, p, r, s) : frontR;
-  SurfacePlane backQ = planes ? tetraPlane(cell, q, r, s) : frontR;
-  if (planes) setPiecePlanes(twoPlanes(frontR, backP));
+  // outline is drawn empty.
+  float turn = cross2(R - P, Q - P) + cross2(Q - P, S - P);  // the outline's orientation
+  bool keepPR = cross2(P - I, R - I) * turn > 0.0f;
+  bool keepRQ = cross2(R - I, Q - I) * turn > 0.0f;
+  bool keepQS = cross2(Q - I, S - I) * turn > 0.0f;
+  bool keepSP = cross2(S - I, P - I) * turn > 0.0f;
   emitTriangle(thick, keepPR ? vp : thick, keepPR ? vr : thick);
-  if (planes) setPiecePlanes(twoPlanes(frontR, backQ));
   emitTriangle(thick, keepRQ ? vr : thick, keepRQ ? vq : thick);
-  if (planes) setPiecePlanes(twoPlanes(frontS, backQ));
   emitTriangle(thick, keepQS ? vq : thick, keepQS ? vs : thick);
-  if (planes) setPiecePlanes(twoPlanes(frontS, backP));
   emitTriangle(thick, keepSP ? vs : thick, keepSP ? vp : thick);
+}
+
+// The per-pixel colour methods need of a cell only the pixels it covers,
+// once each (their fragments walk the cell, cell_walk.h): its front faces,
+// as triangles over its projected corners, a quadrilateral taken whole as
+// the two of its diagonal (they cover its projection once: the CPU takes
+// a quadrilateral whole only where that is convex). A ray enters a convex
+// cell once, through one of them, and faces that meet share their
+// corners' positions bit for bit, so the rasterizer's top-left rule gives
+// each pixel to one. Every corner of a front face is emitted per face.
+CELLPROJ_FN int frontFaceTriangles(CellFaces faces) {
+  int triangles = 0;
+  for (int f = 0; f < kMaxCellFaces; ++f) {
+    if (f >= faces.count) break;
+    if (((faces.frontMask >> uint(f)) & 1u) == 0u) continue;
+    triangles += faces.corners[f].w >= 0 ? 2 : 1;
+  }
+  return triangles;
+}
+
+CELLPROJ_FN uint emitFaceCorner(ProjectionParams params, CellGeometry cell, int corner) {
+  ProjectedVertex v;
+  vec2 ndc = projectToNdc(params, cell.points[corner]);
+  v.position = vec4(ndc.x, ndc.y, 0.0f, 1.0f);
+  v.surfaces = vec4(0.0f);
+  v.color = vec4(0.0f);
+  return emitVertex(v);
+}
+
+CELLPROJ_FN void emitFrontFaces(ProjectionParams params, CellGeometry cell, CellFaces faces) {
+  for (int f = 0; f < kMaxCellFaces; ++f) {
+    if (f >= faces.count) break;
+    if (((faces.frontMask >> uint(f)) & 1u) == 0u) continue;
+    ivec4 c = faces.corners[f];
+    uint x = emitFaceCorner(params, cell, c.x);
+    uint y = emitFaceCorner(params, cell, c.y);
+    uint z = emitFaceCorner(params, cell, c.z);
+    emitTriangle(x, y, z);
+    if (c.w >= 0) emitTriangle(x, z, emitFaceCorner(params, cell, c.w));
+  }
 }
 
 CELLPROJ_SHARED_END
@@ -316,7 +285,7 @@ namespace cellproj::glsl {
 // The twin's convenience: a cell's triangles (3 vertices each) and counts.
 struct CellProjection {
   std::vector<ProjectedVertex> vertices;
-  std::vector<PiecePlanes> planes;  // per triangle
+  std::vector<uint> records;  // per triangle: the record index given
   int triangleCount = 0;
   int pieceCount = 0;
 };
@@ -327,26 +296,43 @@ inline std::vector<ProjectedVertex> triangleSoup(const OverlaySink& sink) {
   for (uint index : sink.indices) soup.push_back(sink.vertices[index]);
   return soup;
 }
-inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces) {
+// record: the index the triangles carry.
+inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces, uint record = 0u) {
   OverlaySink sink;
+  sink.record = record;
   overlaySink = &sink;
   const ivec2 counts = overlayCell(params, cell, faces, true, 1 << 30);
   overlaySink = nullptr;
   CellProjection result;
   result.vertices = triangleSoup(sink);
-  result.planes = sink.planes;
+  result.records = sink.records;
   result.triangleCount = counts.x;
   result.pieceCount = counts.y;
   return result;
 }
-inline CellProjection projectTetraOnCpu(ProjectionParams params, CellGeometry cell, uint frontMask) {
+inline CellProjection projectFrontFacesOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces,
+                                            uint record = 0u) {
   OverlaySink sink;
+  sink.record = record;
+  overlaySink = &sink;
+  emitFrontFaces(params, cell, faces);
+  overlaySink = nullptr;
+  CellProjection result;
+  result.vertices = triangleSoup(sink);
+  result.records = sink.records;
+  result.triangleCount = int(result.vertices.size() / 3);
+  result.pieceCount = result.triangleCount;
+  return result;
+}
+inline CellProjection projectTetraOnCpu(ProjectionParams params, CellGeometry cell, uint frontMask, uint record = 0u) {
+  OverlaySink sink;
+  sink.record = record;
   overlaySink = &sink;
   overlayTetra(params, cell, frontMask);
   overlaySink = nullptr;
   CellProjection result;
   result.vertices = triangleSoup(sink);
-  result.planes = sink.planes;
+  result.records = sink.records;
   result.triangleCount = int(result.vertices.size() / 3);
   result.pieceCount = result.triangleCount;
   return result;

@@ -48,13 +48,11 @@ struct ProjectedVertex {
 // position, the two depths the fragment stage needs for the thickness
 // (perspective (1/zf, 1/zb), orthographic (zf, zb): screen-linear, so
 // noperspective interpolation is exact on planar surfaces) and the colour.
-// With pixel-exact the colour slot carries the two scalars instead, in the
-// same screen-linear form (perspective (sf/zf, sb/zb), orthographic
-// (sf, sb); pixelExactCarrier): the fallback of planeSegment, where each
-// fragment finds its own segment from its piece's planes.
+// The per-pixel colour methods (colorPerPixel) read neither: their
+// fragments walk the triangle's cell (cell_walk.h).
 struct RasterVertex {
   vec4 geometry;  // xy: ndc; zw: depths as above
-  vec4 color;     // as ProjectedVertex.color; pixel-exact: xy the scalars as above, zw 0
+  vec4 color;     // as ProjectedVertex.color; 0 for the per-pixel methods
 };
 
 CELLPROJ_FN RasterVertex rasterVertex(ProjectedVertex v) {
@@ -70,24 +68,10 @@ struct ProjectionParams {
   float halfX;     // orthographic: half the view's width and height (world units)
   float halfY;
   int ortho;       // 1: orthographic
-  vec2 pixelNdc;   // one pixel in ndc (2 / width, 2 / height); 0: vertices are not snapped
 };
 
-// The rasterizer snaps vertex positions to 1/256 pixel
-// (VkPhysicalDeviceLimits::subPixelPrecisionBits = 8 on lavapipe and on
-// NVIDIA's and AMD's drivers). The tetrahedron classes snap their vertices
-// first, the same way, so that what they decide about their triangles
-// (which way a fan's triangle turns) holds for what is drawn: a sliver between a thick
-// vertex and an outline edge less than a step apart could otherwise turn
-// over under the rasterizer's snap and cover pixels twice (measured: about
-// 10 pixels of the default shell, up to 0.015 off). x and y snap alike:
-// the viewport's y flip maps the grid onto itself for whole pixel counts.
-const float kSubpixelSteps = 256.0f;
-
 // The projection of a frame, as the projection shaders, the fragment stage
-// and the CPU twin all take it. Vertices are snapped (snapToPixelGrid) for
-// the per-pixel colour methods only: their depths come from planes, which
-// snapping does not move; the others interpolate, where it would.
+// and the CPU twin all take it.
 CELLPROJ_FN ProjectionParams frameProjection(FrameConstants constants) {
   ProjectionParams params;
   params.tanHalfX = constants.tanHalfX;
@@ -95,15 +79,7 @@ CELLPROJ_FN ProjectionParams frameProjection(FrameConstants constants) {
   params.halfX = constants.halfX;
   params.halfY = constants.halfY;
   params.ortho = constants.ortho;
-  params.pixelNdc = colorPerPixel(constants.colorMethod) ? vec2(constants.ndcPerPixelX, constants.ndcPerPixelY)
-                                                         : vec2(0.0f);
   return params;
-}
-
-CELLPROJ_FN vec2 snapToPixelGrid(ProjectionParams params, vec2 ndc) {
-  if (!(params.pixelNdc.x > 0.0f) || !(params.pixelNdc.y > 0.0f)) return ndc;
-  vec2 steps = floor((ndc + vec2(1.0f)) / params.pixelNdc * kSubpixelSteps + vec2(0.5f));
-  return steps / kSubpixelSteps * params.pixelNdc - vec2(1.0f);
 }
 
 // Convex clipping of a quadrilateral by a quadrilateral gives at most 8
@@ -245,106 +221,6 @@ CELLPROJ_FN PixelSegment pixelSegment(ProjectionParams params, vec4 surfaces, ve
   }
   return segment;
 }
-
-// Pixel-exact: the two surfaces a piece lies between, as camera-space
-// planes, per triangle (std430, 64 bytes). The fragment stage intersects
-// its own ray with them (Weiler, Kraus and Ertl's per-fragment exit, used
-// here for the entry too), so depth, scalar and thickness at the pixel do
-// not depend on how the rasterizer interpolates attributes: lavapipe's
-// clipping of triangles that reach far outside the view (the eye inside
-// the mesh: pieces at the near plane) and snapped slivers both change
-// interpolated attributes, not these planes.
-struct PiecePlanes {
-  vec4 frontPlane;   // xyz: normal n, w: d; the plane is n . p = d (camera space)
-  vec4 frontScalar;  // xyz: g, w: h; the scalar on the plane is g . p + h
-  vec4 backPlane;
-  vec4 backScalar;
-};
-
-// The plane and the scalar's affine form through three camera-space points
-// (a triangle face or half of one): g lies in the plane, so g . p + h takes
-// the corner values exactly.
-struct SurfacePlane {
-  vec4 plane;
-  vec4 scalar;
-};
-
-CELLPROJ_FN SurfacePlane planeThrough(vec3 a, float sa, vec3 b, float sb, vec3 c, float sc) {
-  vec3 e1 = b - a;
-  vec3 e2 = c - a;
-  vec3 n = cross(e1, e2);
-  float nn = dot(n, n);
-  SurfacePlane surface;
-  surface.plane = vec4(n, dot(n, a));
-  vec3 g = nn > 0.0f ? ((sb - sa) * cross(e2, n) + (sc - sa) * cross(n, e1)) / nn : vec3(0.0f);
-  surface.scalar = vec4(g, sa - dot(g, a));
-  return surface;
-}
-
-CELLPROJ_FN SurfacePlane noPlane() {
-  SurfacePlane surface;
-  surface.plane = vec4(0.0f);
-  surface.scalar = vec4(0.0f);
-  return surface;
-}
-
-// Where the pixel's ray meets a surface: the depth z (camera space, the
-// ray is origin + z * direction) and the scalar there. ok false where the
-// surface has no plane (noPlane), or the ray runs within kGrazingCosine of
-// it: a face seen that close to edge-on (a tetrahedron seen along one of
-// its edges) puts the hit anywhere along the ray under float rounding,
-// while the interpolated attributes, which the caller then keeps, stay
-// between the face's corner values.
-struct SurfaceHit {
-  float depth;
-  float scalar;
-  bool ok;
-};
-
-const float kGrazingCosine = 1e-3f;
-
-CELLPROJ_FN SurfaceHit hitSurface(vec4 plane, vec4 scalar, vec3 origin, vec3 direction) {
-  SurfaceHit hit;
-  float along = dot(vec3(plane), direction);
-  bool facing = abs(along) > kGrazingCosine * length(vec3(plane)) * length(direction);
-  hit.depth = facing ? (plane.w - dot(vec3(plane), origin)) / along : 0.0f;
-  hit.scalar = dot(vec3(scalar), origin + hit.depth * direction) + scalar.w;
-  hit.ok = facing && !isnan(hit.depth) && !isinf(hit.depth);
-  return hit;
-}
-
-// A surface at the pixel from its interpolated screen-linear attributes
-// (perspective (1/z, s/z), orthographic (z, s)).
-CELLPROJ_FN SurfaceHit interpolatedSurface(ProjectionParams params, vec2 attributes) {
-  SurfaceHit hit;
-  hit.depth = params.ortho != 0 ? attributes.x : 1.0f / attributes.x;
-  hit.scalar = params.ortho != 0 ? attributes.y : attributes.y / attributes.x;
-  hit.ok = true;
-  return hit;
-}
-
-// Pixel-exact: the pixel's segment through the piece, each surface from
-// its plane, or from its interpolated attributes (`surfaces`, as
-// pixelSegment reads them) where it has none or is seen exactly edge-on.
-// The back is kept no nearer than the front.
-CELLPROJ_FN PixelSegment planeSegment(ProjectionParams params, PiecePlanes planes, vec4 surfaces, vec2 ndc) {
-  vec3 origin = rayOrigin(params, ndc);
-  vec3 direction = rayDirection(params, ndc);
-  SurfaceHit front = hitSurface(planes.frontPlane, planes.frontScalar, origin, direction);
-  SurfaceHit back = hitSurface(planes.backPlane, planes.backScalar, origin, direction);
-  if (!front.ok && !back.ok) return pixelSegment(params, surfaces, ndc);
-  if (!front.ok) front = interpolatedSurface(params, vec2(surfaces.x, surfaces.y));
-  if (!back.ok) back = interpolatedSurface(params, vec2(surfaces.z, surfaces.w));
-  PixelSegment segment;
-  segment.sFront = front.scalar;
-  segment.sBack = back.scalar;
-  segment.thickness = max(back.depth - front.depth, 0.0f) * length(direction);
-  return segment;
-}
-
-// Pixel-exact: the colour slot of a RasterVertex (see there) for a vertex
-// with these surfaces.
-CELLPROJ_FN vec4 pixelExactCarrier(vec4 surfaces) { return vec4(surfaces.y, surfaces.w, 0.0f, 0.0f); }
 
 // The screen-linear surface attributes of a camera-space point with scalar
 // s: perspective (1/z, s/z), orthographic (z, s). Across a planar face, and

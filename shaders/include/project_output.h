@@ -27,9 +27,10 @@ layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]
 // The drawn cells back to front: the k-th is cells[drawn[k]] (the records
 // stay in the CPU's build order; only these indices are sorted).
 layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
-// Pixel-exact: per triangle slot, the planes of its piece (cell_projection.h
-// PiecePlanes), which the fragment stage reads by gl_PrimitiveID.
-layout(std430, binding = 10) writeonly buffer Planes { PiecePlanes planes[]; };
+// The per-pixel colour methods: per triangle slot, its cell record's index
+// (into cells), which the fragment stage reads by gl_PrimitiveID to walk
+// the cell (cell_walk.h).
+layout(std430, binding = 10) writeonly buffer TriangleRecords { uint triangleRecords[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 
@@ -42,12 +43,14 @@ float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
 // its point indices (for emitCornerVertex).
 uvec4 cellPointsLow;
 uvec4 cellPointsHigh;
+uint cellRecord;
 uint outputBase;
 uint outputVertices;
 uint outputTriangles;
 ProjectionParams projection;
 
-void beginCellOutput(uint firstTriangle, uvec4 pointsLow, uvec4 pointsHigh) {
+void beginCellOutput(uint firstTriangle, uint record, uvec4 pointsLow, uvec4 pointsHigh) {
+  cellRecord = record;
   cellPointsLow = pointsLow;
   cellPointsHigh = pointsHigh;
   outputBase = firstTriangle;
@@ -64,10 +67,11 @@ uint storeVertex(ProjectedVertex v) {
   return local;
 }
 
-// Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it.
+// Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it; the
+// per-pixel methods need no colour (RasterVertex).
 uint emitVertex(ProjectedVertex v) {
   if (colorPerPixel(frame.colorMethod)) {
-    v.color = pixelExactCarrier(v.surfaces);
+    v.color = vec4(0.0);
     return storeVertex(v);
   }
   PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
@@ -85,9 +89,6 @@ uint emitCornerVertex(ProjectedVertex v, int corner) {
   return storeVertex(v);
 }
 
-PiecePlanes currentPlanes;
-bool wantPiecePlanes() { return colorPerPixel(frame.colorMethod); }
-void setPiecePlanes(PiecePlanes p) { currentPlanes = p; }
 
 void emitTriangle(uint a, uint b, uint c) {
   uint slot = outputBase + outputTriangles;
@@ -96,7 +97,7 @@ void emitTriangle(uint a, uint b, uint c) {
     atomicAdd(droppedTriangles, 1u);
     return;
   }
-  if (wantPiecePlanes()) planes[slot] = currentPlanes;
+  if (colorPerPixel(frame.colorMethod)) triangleRecords[slot] = cellRecord;
   uint base = 3u * outputBase;
   indices[3u * slot] = base + a;
   indices[3u * slot + 1u] = base + b;

@@ -39,7 +39,6 @@ ViewSetup makeSetup(bool ortho, std::mt19937& rng) {
   setup.params.halfX = float(setup.camera.orthoHeight / 2 * aspect);
   setup.params.halfY = float(setup.camera.orthoHeight / 2);
   setup.params.ortho = ortho ? 1 : 0;
-  setup.params.pixelNdc = g::vec2(0.0f);  // unsnapped: compared with exact intersections
   return setup;
 }
 

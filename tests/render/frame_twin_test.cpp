@@ -28,9 +28,9 @@ Image twinImage(const Mesh& mesh, const std::vector<double>& scalar, const Camer
   CellFrameBuilder builder(mesh, scalar);
   CellFrame frame;
   builder.build(camera, method, &frame);
-  std::vector<g::PiecePlanes> planes;
-  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
-  return rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes);
+  std::vector<uint32_t> records;
+  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
+  return rasterizeOnCpu(frame, vertices, table, camera.width, camera.height, records);
 }
 
 Camera obliqueCamera() { return testing::obliqueBoxCamera(48, 36); }
@@ -109,9 +109,9 @@ TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
     CellFrameBuilder builder(box.mesh, scalar, mode);
     CellFrame frame;
     builder.build(camera, ColorMethod::PixelExact, &frame);
-    std::vector<g::PiecePlanes> planes;
-    const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
-    const Image image = rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes);
+    std::vector<uint32_t> records;
+    const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
+    const Image image = rasterizeOnCpu(frame, vertices, table, camera.width, camera.height, records);
     const ImageErrors e = compareImages(image, truth);
     std::printf("eye inside, %s: %llu clipped; mean %.2e max %.2e at (%d, %d)\n", methodName(mode).data(),
                 (unsigned long long)frame.clippedNearPlane, e.mean, e.max, e.maxX, e.maxY);

@@ -83,11 +83,11 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
         CellFrameBuilder builder(*mesh, scalar);
         CellFrame frame;
         builder.build(camera, method, &frame);
-        std::vector<g::PiecePlanes> planes;
-        const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
+        std::vector<uint32_t> records;
+        const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
         EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
         const Image twin =
-            rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes, &preintegration);
+            rasterizeOnCpu(frame, vertices, table, camera.width, camera.height, records, &preintegration);
         const ImageErrors e = compareImages(gpuImage, twin);
         // Same float math; the raster's own interpolation differs from the
         // twin's double barycentrics by rounding only.
@@ -259,34 +259,41 @@ TEST_F(GpuFrame, WarpedQuadsPastTheToleranceAreSplit) {
   // render.warp_tolerance: a whole cell's quadrilateral warped past it
   // takes part as its two triangles. With tolerance 0 every warped quad of
   // a twisted box is split, so `problem` draws what `faces` draws; with none
-  // it keeps the paper's whole quads, whose depth is off across the
-  // diagonal.
+  // it keeps the paper's whole quads, whose interpolated depth is off
+  // across the diagonal (thick-exact). Pixel-exact walks the cells'
+  // tetrahedra (cell_walk.h), so it is exact either way, and so is faces.
   const LoadedMesh box = testing::linearBox({3, 3, 3}, 40);
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const std::vector<std::array<double, 5>> rows = breakpointRows();
   const Camera camera = testing::obliqueBoxCamera(80, 60);
   const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
   const g::TransferTable table = makeTransferTable(rows, "test");
-  auto render = [&](SubdivideMode mode, double tolerance, uint64_t* split) {
+  auto render = [&](SubdivideMode mode, double tolerance, ColorMethod color, uint64_t* split) {
     GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height, mode, SortMode::Mpvo,
                          tolerance);
     if (split) *split = renderer.warpedQuadSlots();
-    return renderer.render(camera, ColorMethod::PixelExact, true, nullptr, nullptr);
+    return renderer.render(camera, color, true, nullptr, nullptr);
   };
+  const double inf = std::numeric_limits<double>::infinity();
   uint64_t splitAll = 0, splitNone = 0;
-  const Image faces = render(SubdivideMode::Faces, std::numeric_limits<double>::infinity(), nullptr);
-  const Image all = render(SubdivideMode::Problem, 0.0, &splitAll);
-  const Image paper = render(SubdivideMode::Problem, std::numeric_limits<double>::infinity(), &splitNone);
+  const Image all = render(SubdivideMode::Problem, 0.0, ColorMethod::ThickExact, &splitAll);
+  const Image paper = render(SubdivideMode::Problem, inf, ColorMethod::ThickExact, &splitNone);
   EXPECT_EQ(splitNone, 0u);
   EXPECT_GT(splitAll, 100u);
-  // Planar quads (warp 0) stay whole at tolerance 0: the same picture as
-  // faces to float rounding.
-  EXPECT_LT(compareImages(all, faces).max, 1e-5);
   const ImageErrors e = compareImages(all, truth), p = compareImages(paper, truth);
-  std::printf("twisted box, problem: %llu quad slots split: mean %.2e max %.2e; none split: mean %.2e max %.2e\n",
+  std::printf("twisted box, problem, thick-exact: %llu quad slots split: mean %.2e max %.2e; none split: mean %.2e "
+              "max %.2e\n",
               (unsigned long long)splitAll, e.mean, e.max, p.mean, p.max);
   EXPECT_LT(e.mean, p.mean);
   EXPECT_LT(e.max, p.max);
+  for (const auto& [mode, tolerance] : {std::pair{SubdivideMode::Problem, 0.0}, std::pair{SubdivideMode::Problem, inf},
+                                         std::pair{SubdivideMode::Faces, inf}}) {
+    const ImageErrors exact = compareImages(render(mode, tolerance, ColorMethod::PixelExact, nullptr), truth);
+    std::printf("pixel-exact, %s, tolerance %g: mean %.2e max %.2e\n", methodName(mode).data(), tolerance, exact.mean,
+                exact.max);
+    EXPECT_LE(exact.mean, 1e-6) << mode << " " << tolerance;
+    EXPECT_LE(exact.max, 1e-4) << mode << " " << tolerance;
+  }
 }
 
 TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
@@ -358,9 +365,10 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   // the device's triangles (read back) equal the twin's, vertex for vertex,
   // and so does its image. The twin's raster is exact against the
   // reference there (FrameTwin.EyeInsideTheBoxMatchesTheReference). The
-  // image matched only once pixel-exact read its piece's planes: lavapipe's
-  // clipping of the triangles that reach far outside the view changed
-  // their interpolated attributes (4.9e-3 mean, 0.026 max).
+  // image matched only once pixel-exact stopped reading interpolated
+  // attributes (it walks the cell, cell_walk.h): lavapipe's clipping of the
+  // triangles that reach far outside the view changed them (4.9e-3 mean,
+  // 0.026 max).
   const LoadedMesh box = testing::linearBox({4, 4, 4});
   const std::vector<double> scalar = box.mesh.findPointField("s")->values;
   const g::TransferTable table = makeTransferTable(rampRows(), "test");
@@ -372,8 +380,8 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   CellFrame frame;
   builder.build(camera, ColorMethod::PixelExact, &frame);
   ASSERT_GT(frame.clippedNearPlane, 0u);
-  std::vector<g::PiecePlanes> planes;
-  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &planes);
+  std::vector<uint32_t> records;
+  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
   const std::vector<g::RasterVertex> gpuVertices = renderer.readTriangles();
   ASSERT_EQ(gpuVertices.size(), vertices.size());
   size_t differing = 0;
@@ -384,7 +392,7 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   }
   EXPECT_EQ(differing, 0u);
   const ImageErrors e =
-      compareImages(gpuImage, rasterizeOnCpu(vertices, frame.constants, table, camera.width, camera.height, planes));
+      compareImages(gpuImage, rasterizeOnCpu(frame, vertices, table, camera.width, camera.height, records));
   std::printf("eye inside: %zu triangles; device raster against the twin's: mean %.2e max %.2e\n",
               vertices.size() / 3, e.mean, e.max);
   EXPECT_LT(e.mean, 1e-6);
@@ -424,12 +432,12 @@ TEST_F(GpuFrame, FlyThroughTheShell) {
     worstTetsMean = std::max(worstTetsMean, t.mean);
     worstTetsMax = std::max(worstTetsMax, t.max);
     worstProblemMean = std::max(worstProblemMean, p.mean);
-    // The bound for tets. Not asserted, and reported: tets' max
-    // (single pixels, measured up to 0.015; 0.22 before the tetrahedra's
-    // vertices were snapped) and problem's mean (whole cells' scalar is
-    // linear between their faces, the truth's per tetrahedron: 2e-3 to
-    // 1.1e-2).
+    // The bounds: tets' mean, and problem's (whole cells walk
+    // their tetrahedra, cell_walk.h; up to 1.1e-2 when their scalar was
+    // linear between their faces). Not asserted, and reported: tets' max
+    // (single pixels).
     EXPECT_LE(t.mean, 2e-4) << "frame " << frame;
+    EXPECT_LE(p.mean, 1e-3) << "frame " << frame;
   }
   std::printf("fly-through, worst frame: tets mean %.2e max %.2e; problem mean %.2e; %llu frames clipped\n",
               worstTetsMean, worstTetsMax, worstProblemMean, (unsigned long long)clippedFrames);

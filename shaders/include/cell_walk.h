@@ -1,0 +1,220 @@
+// The per-pixel colour methods (DESIGN.md §3): the pixel's ray through the
+// triangle's cell, walked through the cell's own tetrahedra (a tetrahedron
+// is its own; a zoo cell's are the one split of engine/mesh, which the
+// `linear` reference and `tets` use), each tetrahedron's segment
+// integrated in closed form through every breakpoint (pixel-exact) or
+// looked up (preintegrated), front to back. Shared by blend.frag and the
+// CPU twin.
+//
+// Why: the interpolant of the data inside a zoo cell is linear on each of
+// its tetrahedra, not along the ray between the cell's entry and exit (the
+// paper's §3 model: 1.1e-3 mean off on bluntfin, 6e-4 on the default
+// shell, with entry and exit exact), and a warped face is the two
+// triangles of its diagonal, not a plane. The walk is both, and needs no
+// interpolated attribute (a piece's planes once did it for tetrahedra: the
+// walk replaces them, one code path). The overlay of the cell's faces
+// (cell_overlay.h) then only says which pixels the cell covers, once each.
+//
+// Each triangle carries the index of its cell record (the projection
+// shaders' triangle records); the fragment reads the record, the frame's
+// camera-space points and the split table through three accessors:
+// walkRecord(record), walkPoint(index) (camera space xyz, w = scalar) and
+// splitWord(index) (splitTableWords, engine/render/cell_frame.h). GLSL: the
+// shader defines them over its buffers before including this file. C++: the
+// thread-local currentCellWalk, set by CellWalkScope.
+#ifndef CELLPROJ_CELL_WALK_H
+#define CELLPROJ_CELL_WALK_H
+
+#include "cell_projection.h"
+#include "glsl_cpp.h"
+#include "optics_piece.h"
+#include "preintegration.h"
+#include "transfer_eval.h"
+#include "zoo_faces.h"
+
+#ifdef __cplusplus
+#include <span>
+#include <stdexcept>
+namespace cellproj::glsl {
+struct CellWalkSource {
+  std::span<const vec4> points;
+  std::span<const CellRecord> records;
+  std::span<const uint> splitWords;
+};
+inline thread_local const CellWalkSource* currentCellWalk = nullptr;
+inline const CellWalkSource& cellWalkSource() {
+  if (!currentCellWalk) throw std::logic_error("cell_walk.h: a whole cell's fragment without its CellWalkScope");
+  return *currentCellWalk;
+}
+inline CellRecord walkRecord(uint record) { return cellWalkSource().records[record]; }
+inline vec4 walkPoint(uint index) { return cellWalkSource().points[index]; }
+inline uint splitWord(uint index) { return cellWalkSource().splitWords[index]; }
+struct CellWalkScope {
+  explicit CellWalkScope(const CellWalkSource& source) : previous(currentCellWalk) { currentCellWalk = &source; }
+  ~CellWalkScope() { currentCellWalk = previous; }
+  CellWalkScope(const CellWalkScope&) = delete;
+  CellWalkScope& operator=(const CellWalkScope&) = delete;
+  const CellWalkSource* previous;
+};
+}  // namespace cellproj::glsl
+#endif
+
+CELLPROJ_SHARED_BEGIN
+
+// The split table as words: entry e (splitEntry) is 8 words, the
+// tetrahedron count, then per tetrahedron its 4 local vertices, one byte
+// each (lowest byte first), then one unused word. Pyramids' entries come
+// first (mask 0-1), then wedges' (0-7), then hexahedra's (0-63).
+const int kSplitEntryWords = 8;
+const int kSplitEntries = 2 + 8 + 64;
+
+CELLPROJ_FN uint splitEntry(uint vertexCount, uint mask) {
+  if (vertexCount == 5u) return mask;
+  if (vertexCount == 6u) return 2u + mask;
+  return 10u + mask;
+}
+
+// The diagonal mask (engine/mesh/zoo.h, bit q for the q-th quadrilateral)
+// from a record's per-face diagonal bits (CellRecord info.z).
+CELLPROJ_FN uint recordDiagonalMask(uvec4 info) {
+  uint mask = 0u;
+  uint quad = 0u;
+  int faceCount = zooFaceCount(info.x);
+  for (int f = 0; f < 6; ++f) {
+    if (f >= faceCount) break;
+    if (zooFace(info.x, f).w < 0) continue;
+    mask |= ((info.z >> uint(f)) & 1u) << quad;
+    quad += 1u;
+  }
+  return mask;
+}
+
+// The ray t * direction (points relative to the ray's origin) through one
+// tetrahedron: x = (tIn, sIn, tOut, sOut) with tIn >= 0, empty where
+// tIn >= tOut. Barycentric l is f_l(t) / f_l(p_l), f_l the outward face
+// function of the face opposite vertex l (affine in t along the ray); the
+// scalar is their combination, clamped to the corners' range against a
+// nearly flat tetrahedron's rounding.
+CELLPROJ_FN vec4 tetraSpan(vec3 p0, vec3 p1, vec3 p2, vec3 p3, vec4 s, vec3 direction) {
+  float tIn = 0.0f;
+  float tOut = 3.0e38f;
+  float sAt0 = 0.0f;  // the scalar along the line: sAt0 + t * sSlope
+  float sSlope = 0.0f;
+  bool empty = false;
+  for (int l = 0; l < 4; ++l) {
+    // Vertex l and the face (a, b, c) opposite it.
+    vec3 pl = l == 0 ? p0 : l == 1 ? p1 : l == 2 ? p2 : p3;
+    vec3 a = l == 0 ? p1 : p0;
+    vec3 b = l <= 1 ? p2 : p1;
+    vec3 c = l <= 2 ? p3 : p2;
+    float sl = l == 0 ? s.x : l == 1 ? s.y : l == 2 ? s.z : s.w;
+    vec3 n = cross(b - a, c - a);
+    float h = dot(n, pl - a);
+    if (h == 0.0f) return vec4(0.0f, 0.0f, 0.0f, 0.0f);  // flat: no volume
+    if (h > 0.0f) {
+      n = -n;
+      h = -h;
+    }
+    // f(t) = dot(n, t d - a) <= 0 inside; f(p_l) = h < 0.
+    float f0 = -dot(n, a);
+    float slope = dot(n, direction);
+    if (slope < 0.0f) tIn = max(tIn, -f0 / slope);
+    if (slope > 0.0f) tOut = min(tOut, -f0 / slope);
+    if (slope == 0.0f && f0 > 0.0f) empty = true;
+    sAt0 += sl * f0 / h;
+    sSlope += sl * slope / h;
+  }
+  if (empty || !(tIn < tOut)) return vec4(0.0f, 0.0f, 0.0f, 0.0f);
+  float sLow = min(min(s.x, s.y), min(s.z, s.w));
+  float sHigh = max(max(s.x, s.y), max(s.z, s.w));
+  return vec4(tIn, clamp(sAt0 + tIn * sSlope, sLow, sHigh), tOut, clamp(sAt0 + tOut * sSlope, sLow, sHigh));
+}
+
+// A span's optics (method: pixel-exact or preintegrated).
+CELLPROJ_FN SegmentOptics spanOptics(int method, PreintegrationAxes axes, vec4 span, float rayLength) {
+  float thickness = (span.z - span.x) * rayLength;
+  if (!(span.x < span.z)) return transparentSegment();
+  if (method == kColorPreintegrated) {
+    vec4 looked = lookupPreintegrated(axes, span.y, span.w, thickness);
+    SegmentOptics piece;
+    piece.rgb = vec3(looked);
+    piece.alpha = looked.w;
+    piece.transmittance = 1.0f - looked.w;
+    return piece;
+  }
+  return integrateTransfer(span.y, span.w, thickness);
+}
+
+// The span of local tetrahedron `word` (4 local vertices, a byte each) of
+// the cell.
+CELLPROJ_FN vec4 cellTetraSpan(CellRecord cell, uint word, vec3 origin, vec3 direction) {
+  vec3 p[4];
+  vec4 s = vec4(0.0f);
+  for (int k = 0; k < 4; ++k) {
+    uint local = (word >> uint(8 * k)) & 255u;
+    uint id = local < 4u ? cell.pointsLow[local] : cell.pointsHigh[local - 4u];
+    vec4 q = walkPoint(id);
+    p[k] = vec3(q) - origin;
+    s[k] = q.w;
+  }
+  return tetraSpan(p[0], p[1], p[2], p[3], s, direction);
+}
+
+// The nearer span first (an empty span, tIn >= tOut, counts as farthest).
+CELLPROJ_FN bool spanBefore(vec4 a, vec4 b) {
+  bool aEmpty = !(a.x < a.z);
+  bool bEmpty = !(b.x < b.z);
+  return !aEmpty && (bEmpty || a.x < b.x);
+}
+
+// Premultiplied (rgb, alpha) of the pixel's ray through cell `record`
+// (method: pixel-exact or preintegrated). tetraOnly: the frame has no
+// other cells (the stage then holds no code for them: lavapipe runs every
+// side of a branch its lanes might take). A zoo cell's spans are kept in
+// six variables and ordered by a fixed network, not in an indexed array
+// (which lavapipe keeps in memory).
+CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams params, vec2 ndc, uint record,
+                               PreintegrationAxes axes) {
+  CellRecord cell = walkRecord(record);
+  vec3 origin = rayOrigin(params, ndc);
+  vec3 direction = rayDirection(params, ndc);
+  float rayLength = length(direction);
+  if (tetraOnly) {
+    SegmentOptics one = spanOptics(method, axes, cellTetraSpan(cell, 0x03020100u, origin, direction), rayLength);
+    return vec4(one.rgb, one.alpha);
+  }
+  bool tetra = cell.info.x == 4u;
+  uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(cell.info.x, recordDiagonalMask(cell.info));
+  uint tetCount = tetra ? 1u : splitWord(entry);
+  vec4 empty = vec4(0.0f);
+  vec4 a = cellTetraSpan(cell, tetra ? 0x03020100u : splitWord(entry + 1u), origin, direction);
+  vec4 b = empty, c = empty, d = empty, e = empty, f = empty;
+  if (tetCount > 1u) {
+    b = cellTetraSpan(cell, splitWord(entry + 2u), origin, direction);
+    if (tetCount > 2u) c = cellTetraSpan(cell, splitWord(entry + 3u), origin, direction);
+    if (tetCount > 3u) d = cellTetraSpan(cell, splitWord(entry + 4u), origin, direction);
+    if (tetCount > 4u) e = cellTetraSpan(cell, splitWord(entry + 5u), origin, direction);
+    if (tetCount > 5u) f = cellTetraSpan(cell, splitWord(entry + 6u), origin, direction);
+    // Front to back: an odd-even transposition network over the six.
+    for (int pass = 0; pass < 3; ++pass) {
+      vec4 t;
+      if (spanBefore(b, a)) { t = a; a = b; b = t; }
+      if (spanBefore(d, c)) { t = c; c = d; d = t; }
+      if (spanBefore(f, e)) { t = e; e = f; f = t; }
+      if (spanBefore(c, b)) { t = b; b = c; c = t; }
+      if (spanBefore(e, d)) { t = d; d = e; e = t; }
+    }
+  }
+  SegmentOptics sum = spanOptics(method, axes, a, rayLength);
+  // Spans after the first, while any is left (a ray crosses few of them).
+  for (int k = 1; k < 6; ++k) {
+    vec4 next = k == 1 ? b : k == 2 ? c : k == 3 ? d : k == 4 ? e : f;
+    if (!(next.x < next.z)) break;
+    sum = compositeFrontToBack(sum, spanOptics(method, axes, next, rayLength));
+  }
+  return vec4(sum.rgb, sum.alpha);
+}
+
+CELLPROJ_SHARED_END
+
+#endif  // CELLPROJ_CELL_WALK_H
