@@ -18,6 +18,10 @@ if(CCACHE_PROGRAM)
 endif()
 
 add_compile_options(-Wall -Wextra)
+# The GLSL/C++ shared math (shaders/include) is float code whose C++ twin
+# must round as the shaders do: no fused multiply-add where GLSL says
+# `precise` (cell_walk.h edgeSide), whatever -march a build is given.
+add_compile_options(-ffp-contract=off)
 # Only load the shared libraries a binary uses: OpenImageIO alone costs
 # 0.4 s of start-up (261 libraries) to every binary that merely links it.
 add_link_options(-Wl,--as-needed)

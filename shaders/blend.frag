@@ -17,7 +17,7 @@ layout(constant_id = 1) const int kTetraOnly = 0;
 // Binding 0 is the vertex stage's (blend.vert).
 layout(std430, binding = 1) readonly buffer Transfer { TransferTable table; };
 // The per-pixel methods: per triangle, its cell record (project_output.h).
-layout(std430, binding = 2) readonly buffer TriangleRecords { uint triangleRecords[]; };
+layout(std430, binding = 2) readonly buffer TriangleRecords { uvec2 triangleRecords[]; };
 // Preintegrated: the table's axes, then its entries (preintegrate.comp).
 layout(std430, binding = 3) readonly buffer Preintegrated { vec4 preintegratedAxes; vec4 preintegratedEntries[]; };
 // The per-pixel methods' walk (cell_walk.h): the frame's camera-space
@@ -47,6 +47,6 @@ void main() {
   vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
   PreintegrationAxes axes;
   axes.range = kMethod == kColorPreintegrated ? preintegratedAxes : vec4(0.0, 1.0, 1.0, 1.0);
-  uint record = colorPerPixel(kMethod) ? triangleRecords[gl_PrimitiveID] : 0u;
-  result = fragmentColor(kMethod, kTetraOnly != 0, params, depths, color, ndc, record, axes);
+  uvec2 triangle = colorPerPixel(kMethod) ? triangleRecords[gl_PrimitiveID] : uvec2(0u);
+  result = fragmentColor(kMethod, kTetraOnly != 0, params, depths, color, ndc, triangle, axes);
 }

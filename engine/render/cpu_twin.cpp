@@ -43,7 +43,7 @@ std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame) {
 }
 
 std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::TransferTable& table,
-                                               std::vector<uint32_t>* records) {
+                                               std::vector<g::uvec2>* records) {
   const g::ProjectionParams params = g::frameProjection(frame.constants);
   std::vector<g::RasterVertex> out;
   if (records) records->clear();
@@ -66,7 +66,7 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
 }
 
 Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>& vertices,
-                     const g::TransferTable& table, int width, int height, const std::vector<uint32_t>& records,
+                     const g::TransferTable& table, int width, int height, const std::vector<g::uvec2>& records,
                      const PreintegrationTwin* preintegration) {
   const g::FrameConstants& constants = frame.constants;
   const g::ProjectionParams params = g::frameProjection(constants);
@@ -120,7 +120,7 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
         const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
         const g::vec4 src =
-            g::fragmentColor(constants.colorMethod, frame.otherCells == 0, params, g::vec2(geometry.z, geometry.w), color, ndc, t / 3 < records.size() ? records[t / 3] : 0u, axes);
+            g::fragmentColor(constants.colorMethod, frame.otherCells == 0, params, g::vec2(geometry.z, geometry.w), color, ndc, t / 3 < records.size() ? records[t / 3] : g::uvec2(0u), axes);
         glm::vec4& dst = image.at(x, y);
         dst = src + (1.0f - src.a) * dst;
       }

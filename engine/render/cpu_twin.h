@@ -19,10 +19,10 @@ namespace cellproj {
 // The compute stage: all triangles of the frame in sorted order, coloured,
 // as the raster pass reads them (3 vertices per triangle, the indices
 // resolved).
-// records, where given: per triangle, its cell record's index (the
-// per-pixel methods' fragments walk it).
+// records, where given: per triangle, its cell record's index and face
+// (the per-pixel methods' fragments walk it, cell_walk.h).
 std::vector<glsl::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const glsl::TransferTable& table,
-                                                  std::vector<uint32_t>* records = nullptr);
+                                                  std::vector<glsl::uvec2>* records = nullptr);
 
 // Triangles per sorted cell of the frame (the count pass).
 std::vector<uint32_t> countTrianglesOnCpu(const CellFrame& frame);
@@ -39,7 +39,7 @@ struct PreintegrationTwin {
 };
 Image rasterizeOnCpu(const CellFrame& frame, const std::vector<glsl::RasterVertex>& vertices,
                      const glsl::TransferTable& table, int width, int height,
-                     const std::vector<uint32_t>& records = {},
+                     const std::vector<glsl::uvec2>& records = {},
                      const PreintegrationTwin* preintegration = nullptr);
 
 }  // namespace cellproj

@@ -188,7 +188,7 @@ struct GpuRenderer::Impl {
                  std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::RasterVertex), "vertices"),
         indices(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(uint32_t),
                 "indices"),
-        triangleRecords(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * sizeof(uint32_t),
+        triangleRecords(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * sizeof(g::uvec2),
                         "triangleRecords"),
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
         indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
@@ -287,10 +287,10 @@ struct GpuRenderer::Impl {
     const VkDeviceSize count = VkDeviceSize(triangles) * 3 * 3 / 2;
     vertices.ensureSize(count * sizeof(g::RasterVertex));
     indices.ensureSize(count * sizeof(uint32_t));
-    triangleRecords.ensureSize(count / 3 * sizeof(uint32_t));
+    triangleRecords.ensureSize(count / 3 * sizeof(g::uvec2));
     capacityTriangles = uint32_t(std::min({indices.size() / (3 * sizeof(uint32_t)),
                                            vertices.size() / (3 * sizeof(g::RasterVertex)),
-                                           triangleRecords.size() / sizeof(uint32_t)}));
+                                           triangleRecords.size() / sizeof(g::uvec2)}));
     for (auto& slot : slots) bindSets(*slot);
     bindRasterSets();
   }

@@ -15,10 +15,10 @@
 //     evaluating it);
 //   void emitTriangle(uint a, uint b, uint c): the cell's next triangle, by
 //     those indices;
-// Each triangle also carries its cell record's index, which the shaders
-// and the twin's sink attach: the per-pixel colour methods walk the
-// record's tetrahedra (cell_walk.h), so for them the pieces only say which
-// pixels the cell covers.
+// Each triangle also carries its TriangleRecord (cell_walk.h): the cell
+// record's index, which the shaders and the twin's sink attach, and the
+// face it lies in, which emitFrontFaces sets through
+//   void setTriangleFace(uint corners).
 // A cell emits at most 3 vertices per triangle (a piece of k vertices has
 // k - 2 triangles), so a cell's vertex slots are 3 times its triangle slots.
 // GLSL: the shader defines both after including cell_projection.h and
@@ -36,10 +36,14 @@ namespace cellproj::glsl {
 struct OverlaySink {
   std::vector<ProjectedVertex> vertices;
   std::vector<uint> indices;  // 3 per triangle, into vertices
-  std::vector<uint> records;  // per triangle: the cell record's index
-  uint record = 0u;           // the current cell's
+  std::vector<uvec2> records;  // per triangle: TriangleRecord (cell_walk.h)
+  uint record = 0u;            // the current cell's
+  uint face = kNoFace;         // the current face's corners
 };
 inline thread_local OverlaySink* overlaySink = nullptr;
+inline void setTriangleFace(uint corners) {
+  if (overlaySink) overlaySink->face = corners;
+}
 inline uint emitVertex(ProjectedVertex v) {
   if (!overlaySink) return 0u;
   overlaySink->vertices.push_back(v);
@@ -51,7 +55,7 @@ inline void emitTriangle(uint a, uint b, uint c) {
   overlaySink->indices.push_back(a);
   overlaySink->indices.push_back(b);
   overlaySink->indices.push_back(c);
-  overlaySink->records.push_back(overlaySink->record);
+  overlaySink->records.push_back(uvec2(overlaySink->record, overlaySink->face));
 }
 }  // namespace cellproj::glsl
 #endif
@@ -136,8 +140,6 @@ CELLPROJ_FN int tetraFaceLacks(int f) {
   if (f == 2) return 1;
   return 3;
 }
-
-CELLPROJ_FN float cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
 
 CELLPROJ_FN uint emitProfileVertex(ProjectionParams params, vec2 ndc, vec2 attributes, int corner) {
   return emitCornerVertex(screenPieceVertex(params, ndc, attributes, attributes), corner);
@@ -238,14 +240,21 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   emitTriangle(thick, keepSP ? vs : thick, keepSP ? vp : thick);
 }
 
-// The per-pixel colour methods need of a cell only the pixels it covers,
-// once each (their fragments walk the cell, cell_walk.h): its front faces,
-// as triangles over its projected corners, a quadrilateral taken whole as
-// the two of its diagonal (they cover its projection once: the CPU takes
-// a quadrilateral whole only where that is convex). A ray enters a convex
-// cell once, through one of them, and faces that meet share their
-// corners' positions bit for bit, so the rasterizer's top-left rule gives
-// each pixel to one. Every corner of a front face is emitted per face.
+// The per-pixel colour methods need of a cell only the pixels its ray
+// enters it at (their fragments walk the cell, cell_walk.h): its front
+// faces, each as a convex polygon over its projected corners (a
+// quadrilateral taken whole is convex in projection: the CPU takes it whole
+// only then), dilated by kFaceDilation pixels and fanned from its first
+// corner. The dilation makes the coverage conservative: the rasterizer's
+// snapping, and the float rounding between a face's projection and the
+// walk's ray, can no longer leave a pixel whose ray enters the cell with no
+// fragment (measured: isolated pixels up to 0.02 off on the default shell,
+// faces seen nearly edge-on). A pixel near the edge between two front
+// faces then has a fragment of each; the walk keeps the one whose face the
+// ray enters through, so each pixel counts each cell once, also where a
+// warped cell's front faces overlap.
+const float kFaceDilation = 1.0f / 32.0f;
+
 CELLPROJ_FN int frontFaceTriangles(CellFaces faces) {
   int triangles = 0;
   for (int f = 0; f < kMaxCellFaces; ++f) {
@@ -256,25 +265,66 @@ CELLPROJ_FN int frontFaceTriangles(CellFaces faces) {
   return triangles;
 }
 
-CELLPROJ_FN uint emitFaceCorner(ProjectionParams params, CellGeometry cell, int corner) {
+CELLPROJ_FN uint emitNdcVertex(vec2 ndc) {
   ProjectedVertex v;
-  vec2 ndc = projectToNdc(params, cell.points[corner]);
   v.position = vec4(ndc.x, ndc.y, 0.0f, 1.0f);
   v.surfaces = vec4(0.0f);
   v.color = vec4(0.0f);
   return emitVertex(v);
 }
 
+// Corner `here` of a convex polygon (previous and next its neighbours, in
+// pixels) moved out so that both its edges move out by `by` pixels
+// (orientation: the polygon's, +1 counter-clockwise): the miter, by /
+// sin(half the angle) long, capped at kMaxDilationMove pixels. A sliver
+// (a face seen nearly edge-on, whose long edges the ray may enter through
+// a thousandth of a pixel from where the rasterizer puts them) still has
+// its long edges moved out by that cap times the sine: 2e-3 pixels at an
+// angle of 1e-3.
+const float kMaxDilationMove = 2.0f;
+
+CELLPROJ_FN vec2 dilatedCorner(vec2 previous, vec2 here, vec2 next, float orientation, float by) {
+  vec2 e1 = here - previous;
+  vec2 e2 = next - here;
+  float l1 = length(e1);
+  float l2 = length(e2);
+  if (!(l1 > 0.0f) || !(l2 > 0.0f)) return here;
+  // Outward normals: the right of each edge for a counter-clockwise polygon.
+  vec2 n1 = orientation * vec2(e1.y, -e1.x) / l1;
+  vec2 n2 = orientation * vec2(e2.y, -e2.x) / l2;
+  // The miter n1 + n2 over 1 + n1 . n2 moves both edges by `by`; a corner
+  // turning by almost pi (1 + n1 . n2 -> 0) takes the capped length along
+  // the bisector.
+  vec2 miter = n1 + n2;
+  float scale = 1.0f + dot(n1, n2);
+  float miterLength = length(miter);
+  vec2 bisector = miterLength > 0.0f ? miter / miterLength : n1;
+  float reach = scale > 0.0f ? by * miterLength / scale : kMaxDilationMove;
+  return here + bisector * min(reach, kMaxDilationMove);
+}
+
 CELLPROJ_FN void emitFrontFaces(ProjectionParams params, CellGeometry cell, CellFaces faces) {
+  vec2 toPixels = vec2(1.0f) / params.pixelNdc;
   for (int f = 0; f < kMaxCellFaces; ++f) {
     if (f >= faces.count) break;
     if (((faces.frontMask >> uint(f)) & 1u) == 0u) continue;
     ivec4 c = faces.corners[f];
-    uint x = emitFaceCorner(params, cell, c.x);
-    uint y = emitFaceCorner(params, cell, c.y);
-    uint z = emitFaceCorner(params, cell, c.z);
+    bool quad = c.w >= 0;
+    vec2 p0 = projectToNdc(params, cell.points[c.x]) * toPixels;
+    vec2 p1 = projectToNdc(params, cell.points[c.y]) * toPixels;
+    vec2 p2 = projectToNdc(params, cell.points[c.z]) * toPixels;
+    vec2 p3 = quad ? projectToNdc(params, cell.points[c.w]) * toPixels : p2;
+    float area = cross2(p1 - p0, p2 - p0) + (quad ? cross2(p2 - p0, p3 - p0) : 0.0f);
+    float orientation = area >= 0.0f ? 1.0f : -1.0f;
+    setTriangleFace(faceCornerWord(c));
+    vec2 d0 = dilatedCorner(quad ? p3 : p2, p0, p1, orientation, kFaceDilation);
+    vec2 d1 = dilatedCorner(p0, p1, p2, orientation, kFaceDilation);
+    vec2 d2 = dilatedCorner(p1, p2, quad ? p3 : p0, orientation, kFaceDilation);
+    uint x = emitNdcVertex(d0 * params.pixelNdc);
+    uint y = emitNdcVertex(d1 * params.pixelNdc);
+    uint z = emitNdcVertex(d2 * params.pixelNdc);
     emitTriangle(x, y, z);
-    if (c.w >= 0) emitTriangle(x, z, emitFaceCorner(params, cell, c.w));
+    if (quad) emitTriangle(x, z, emitNdcVertex(dilatedCorner(p2, p3, p0, orientation, kFaceDilation) * params.pixelNdc));
   }
 }
 
@@ -285,7 +335,7 @@ namespace cellproj::glsl {
 // The twin's convenience: a cell's triangles (3 vertices each) and counts.
 struct CellProjection {
   std::vector<ProjectedVertex> vertices;
-  std::vector<uint> records;  // per triangle: the record index given
+  std::vector<uvec2> records;  // per triangle: the record index given, and the face
   int triangleCount = 0;
   int pieceCount = 0;
 };

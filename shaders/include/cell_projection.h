@@ -68,6 +68,7 @@ struct ProjectionParams {
   float halfX;     // orthographic: half the view's width and height (world units)
   float halfY;
   int ortho;       // 1: orthographic
+  vec2 pixelNdc;   // one pixel in ndc (2 / width, 2 / height)
 };
 
 // The projection of a frame, as the projection shaders, the fragment stage
@@ -79,6 +80,7 @@ CELLPROJ_FN ProjectionParams frameProjection(FrameConstants constants) {
   params.halfX = constants.halfX;
   params.halfY = constants.halfY;
   params.ortho = constants.ortho;
+  params.pixelNdc = vec2(constants.ndcPerPixelX, constants.ndcPerPixelY);
   return params;
 }
 
@@ -116,6 +118,8 @@ CELLPROJ_FN vec4 polygonBox(Polygon2 polygon) {
   }
   return box;
 }
+
+CELLPROJ_FN float cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
 
 CELLPROJ_FN float signedArea2(Polygon2 polygon) {
   float area = 0.0f;

@@ -15,8 +15,11 @@
 // walk replaces them, one code path). The overlay of the cell's faces
 // (cell_overlay.h) then only says which pixels the cell covers, once each.
 //
-// Each triangle carries the index of its cell record (the projection
-// shaders' triangle records); the fragment reads the record, the frame's
+// Each triangle carries (the projection shaders' triangle records, uvec2)
+// the index of its cell record and the face it lies in (faceCornerWord,
+// zoo_faces.h). The fragment counts the cell only where the pixel lies in
+// that face's projection (coverage is conservative: cell_overlay.h
+// emitFrontFaces). It reads the record, the frame's
 // camera-space points and the split table through three accessors:
 // walkRecord(record), walkPoint(index) (camera space xyz, w = scalar) and
 // splitWord(index) (splitTableWords, engine/render/cell_frame.h). GLSL: the
@@ -89,8 +92,8 @@ CELLPROJ_FN uint recordDiagonalMask(uvec4 info) {
   return mask;
 }
 
-// The ray t * direction (points relative to the ray's origin) through one
-// tetrahedron: x = (tIn, sIn, tOut, sOut) with tIn >= 0, empty where
+// A tetrahedron's span of the ray t * direction (points relative to the
+// ray's origin): x = (tIn, sIn, tOut, sOut) with tIn >= 0, empty where
 // tIn >= tOut. Barycentric l is f_l(t) / f_l(p_l), f_l the outward face
 // function of the face opposite vertex l (affine in t along the ray); the
 // scalar is their combination, clamped to the corners' range against a
@@ -110,7 +113,7 @@ CELLPROJ_FN vec4 tetraSpan(vec3 p0, vec3 p1, vec3 p2, vec3 p3, vec4 s, vec3 dire
     float sl = l == 0 ? s.x : l == 1 ? s.y : l == 2 ? s.z : s.w;
     vec3 n = cross(b - a, c - a);
     float h = dot(n, pl - a);
-    if (h == 0.0f) return vec4(0.0f, 0.0f, 0.0f, 0.0f);  // flat: no volume
+    if (h == 0.0f) return vec4(0.0f);  // flat: no volume
     if (h > 0.0f) {
       n = -n;
       h = -h;
@@ -124,7 +127,7 @@ CELLPROJ_FN vec4 tetraSpan(vec3 p0, vec3 p1, vec3 p2, vec3 p3, vec4 s, vec3 dire
     sAt0 += sl * f0 / h;
     sSlope += sl * slope / h;
   }
-  if (empty || !(tIn < tOut)) return vec4(0.0f, 0.0f, 0.0f, 0.0f);
+  if (empty || !(tIn < tOut)) return vec4(0.0f);
   float sLow = min(min(s.x, s.y), min(s.z, s.w));
   float sHigh = max(max(s.x, s.y), max(s.z, s.w));
   return vec4(tIn, clamp(sAt0 + tIn * sSlope, sLow, sHigh), tOut, clamp(sAt0 + tOut * sSlope, sLow, sHigh));
@@ -145,8 +148,8 @@ CELLPROJ_FN SegmentOptics spanOptics(int method, PreintegrationAxes axes, vec4 s
   return integrateTransfer(span.y, span.w, thickness);
 }
 
-// The span of local tetrahedron `word` (4 local vertices, a byte each) of
-// the cell.
+// The span of the cell's tetrahedron `word` (4 local vertices, a byte
+// each).
 CELLPROJ_FN vec4 cellTetraSpan(CellRecord cell, uint word, vec3 origin, vec3 direction) {
   vec3 p[4];
   vec4 s = vec4(0.0f);
@@ -160,6 +163,58 @@ CELLPROJ_FN vec4 cellTetraSpan(CellRecord cell, uint word, vec3 origin, vec3 dir
   return tetraSpan(p[0], p[1], p[2], p[3], s, direction);
 }
 
+// The cell's local vertex's ndc (its camera-space point projected as the
+// projection shaders project it, bit for bit).
+CELLPROJ_FN vec2 cornerNdc(ProjectionParams params, CellRecord cell, uint local) {
+  uint id = local < 4u ? cell.pointsLow[local] : cell.pointsHigh[local - 4u];
+  return projectToNdc(params, vec3(walkPoint(id)));
+}
+
+// Twice the signed area of (a, b) seen from p: antisymmetric in a and b bit
+// for bit (the same two products, subtracted the other way round; `precise`
+// keeps the GPU from fusing one of them), so two faces that share an edge
+// see a pixel on opposite sides of it, or both on it.
+CELLPROJ_FN float edgeSide(vec2 a, vec2 b, vec2 p) {
+  CELLPROJ_PRECISE float first = (a.x - p.x) * (b.y - p.y);
+  CELLPROJ_PRECISE float second = (a.y - p.y) * (b.x - p.x);
+  CELLPROJ_PRECISE float side = first - second;
+  return side;
+}
+
+// The pixel on edge a -> b of a polygon of `orientation`: it belongs to
+// the polygon on the edge's left for one direction of the edge only (the
+// two faces of the edge run it both ways).
+CELLPROJ_FN bool ownsEdgePixel(vec2 a, vec2 b, float side, float orientation) {
+  if (orientation * side != 0.0f) return orientation * side > 0.0f;
+  vec2 d = b - a;
+  return d.y > 0.0f || (d.y == 0.0f && d.x > 0.0f);
+}
+
+// The pixel belongs to the triangle's face (faceCornerWord; kNoFace: to
+// every triangle): it lies in the face's projected polygon, decided in
+// float on the undilated corners (emitFrontFaces dilates what is drawn).
+// Front faces that meet share corners bit for bit, so they partition the
+// cell's projection exactly: each pixel counts each cell once.
+CELLPROJ_FN bool ownsPixel(ProjectionParams params, CellRecord cell, uint face, vec2 ndc) {
+  if (face == kNoFace) return true;
+  bool quad = (face >> 24u) != 255u;
+  vec2 p0 = cornerNdc(params, cell, face & 255u);
+  vec2 p1 = cornerNdc(params, cell, (face >> 8u) & 255u);
+  vec2 p2 = cornerNdc(params, cell, (face >> 16u) & 255u);
+  vec2 p3 = quad ? cornerNdc(params, cell, face >> 24u) : p0;
+  float area = cross2(p1 - p0, p2 - p0) + (quad ? cross2(p2 - p0, p3 - p0) : 0.0f);
+  float orientation = area >= 0.0f ? 1.0f : -1.0f;
+  bool inside = ownsEdgePixel(p0, p1, edgeSide(p0, p1, ndc), orientation) &&
+                ownsEdgePixel(p1, p2, edgeSide(p1, p2, ndc), orientation);
+  if (quad) {
+    inside = inside && ownsEdgePixel(p2, p3, edgeSide(p2, p3, ndc), orientation) &&
+             ownsEdgePixel(p3, p0, edgeSide(p3, p0, ndc), orientation);
+  } else {
+    inside = inside && ownsEdgePixel(p2, p0, edgeSide(p2, p0, ndc), orientation);
+  }
+  return inside;
+}
+
 // The nearer span first (an empty span, tIn >= tOut, counts as farthest).
 CELLPROJ_FN bool spanBefore(vec4 a, vec4 b) {
   bool aEmpty = !(a.x < a.z);
@@ -167,15 +222,19 @@ CELLPROJ_FN bool spanBefore(vec4 a, vec4 b) {
   return !aEmpty && (bEmpty || a.x < b.x);
 }
 
-// Premultiplied (rgb, alpha) of the pixel's ray through cell `record`
-// (method: pixel-exact or preintegrated). tetraOnly: the frame has no
-// other cells (the stage then holds no code for them: lavapipe runs every
-// side of a branch its lanes might take). A zoo cell's spans are kept in
-// six variables and ordered by a fixed network, not in an indexed array
-// (which lavapipe keeps in memory).
-CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams params, vec2 ndc, uint record,
+// Premultiplied (rgb, alpha) of the pixel's ray through cell
+// `triangle.x` (method: pixel-exact or preintegrated), counted by the
+// fragment of the front face the pixel lies in (ownsPixel; `triangle.y`
+// the triangle's face) and transparent for the others. tetraOnly: the
+// frame has no other cells (the stage then holds no code for them: lavapipe
+// runs every side of a branch its lanes might take). A zoo cell's spans are
+// kept in six variables and ordered by a fixed network, not in an indexed
+// array (which lavapipe keeps in memory).
+CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams params, vec2 ndc, uvec2 triangle,
                                PreintegrationAxes axes) {
-  CellRecord cell = walkRecord(record);
+  CellRecord cell = walkRecord(triangle.x);
+  vec4 transparent = vec4(0.0f);
+  if (!ownsPixel(params, cell, triangle.y, ndc)) return transparent;
   vec3 origin = rayOrigin(params, ndc);
   vec3 direction = rayDirection(params, ndc);
   float rayLength = length(direction);
@@ -186,9 +245,8 @@ CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams para
   bool tetra = cell.info.x == 4u;
   uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(cell.info.x, recordDiagonalMask(cell.info));
   uint tetCount = tetra ? 1u : splitWord(entry);
-  vec4 empty = vec4(0.0f);
   vec4 a = cellTetraSpan(cell, tetra ? 0x03020100u : splitWord(entry + 1u), origin, direction);
-  vec4 b = empty, c = empty, d = empty, e = empty, f = empty;
+  vec4 b = transparent, c = transparent, d = transparent, e = transparent, f = transparent;
   if (tetCount > 1u) {
     b = cellTetraSpan(cell, splitWord(entry + 2u), origin, direction);
     if (tetCount > 2u) c = cellTetraSpan(cell, splitWord(entry + 3u), origin, direction);

@@ -15,14 +15,15 @@
 CELLPROJ_SHARED_BEGIN
 
 // depths and color: the interpolated RasterVertex attributes (geometry.zw,
-// color); ndc: the pixel centre; record: the triangle's cell record and
+// color); ndc: the pixel centre; triangle: the triangle's record and face
+// (cell_walk.h), and
 // axes: the preintegration table's (colorPerPixel methods only: the ray
 // walks the cell, cell_walk.h).
 // tetraOnly: the frame's cells are all tetrahedra (cellWalkColor).
 CELLPROJ_FN vec4 fragmentColor(int method, bool tetraOnly, ProjectionParams params, vec2 depths, vec4 color, vec2 ndc,
-                               uint record, PreintegrationAxes axes) {
+                               uvec2 triangle, PreintegrationAxes axes) {
   if (method == kColorAverage) return vec4(vec3(color) * color.w, color.w);
-  if (colorPerPixel(method)) return cellWalkColor(method, tetraOnly, params, ndc, record, axes);
+  if (colorPerPixel(method)) return cellWalkColor(method, tetraOnly, params, ndc, triangle, axes);
   float alpha = 1.0f - exp(-color.w * pixelThickness(params, depths, ndc));
   return vec4(vec3(color) * alpha, alpha);
 }

@@ -28,9 +28,9 @@ layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]
 // stay in the CPU's build order; only these indices are sorted).
 layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
 // The per-pixel colour methods: per triangle slot, its cell record's index
-// (into cells), which the fragment stage reads by gl_PrimitiveID to walk
-// the cell (cell_walk.h).
-layout(std430, binding = 10) writeonly buffer TriangleRecords { uint triangleRecords[]; };
+// (into cells) and its face (faceCornerWord), which the fragment stage
+// reads by gl_PrimitiveID to walk the cell (cell_walk.h).
+layout(std430, binding = 10) writeonly buffer TriangleRecords { uvec2 triangleRecords[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 
@@ -44,6 +44,7 @@ float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
 uvec4 cellPointsLow;
 uvec4 cellPointsHigh;
 uint cellRecord;
+uint cellFace;  // setTriangleFace's
 uint outputBase;
 uint outputVertices;
 uint outputTriangles;
@@ -51,6 +52,7 @@ ProjectionParams projection;
 
 void beginCellOutput(uint firstTriangle, uint record, uvec4 pointsLow, uvec4 pointsHigh) {
   cellRecord = record;
+  cellFace = kNoFace;
   cellPointsLow = pointsLow;
   cellPointsHigh = pointsHigh;
   outputBase = firstTriangle;
@@ -90,6 +92,8 @@ uint emitCornerVertex(ProjectedVertex v, int corner) {
 }
 
 
+void setTriangleFace(uint corners) { cellFace = corners; }
+
 void emitTriangle(uint a, uint b, uint c) {
   uint slot = outputBase + outputTriangles;
   outputTriangles += 1u;
@@ -97,7 +101,7 @@ void emitTriangle(uint a, uint b, uint c) {
     atomicAdd(droppedTriangles, 1u);
     return;
   }
-  if (colorPerPixel(frame.colorMethod)) triangleRecords[slot] = cellRecord;
+  if (colorPerPixel(frame.colorMethod)) triangleRecords[slot] = uvec2(cellRecord, cellFace);
   uint base = 3u * outputBase;
   indices[3u * slot] = base + a;
   indices[3u * slot + 1u] = base + b;

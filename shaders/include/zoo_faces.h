@@ -21,6 +21,21 @@ struct CellRecord {
                      //    quad, in face order (bit set: the eye is outside)
 };
 
+// The face a triangle of the per-pixel methods lies in (TriangleRecord,
+// cell_walk.h): its local corners, a byte each, lowest first, 0xFF past a
+// triangle's third; kNoFace for the overlay's triangles.
+const uint kNoFace = 0xFFFFFFFFu;
+
+CELLPROJ_FN uint faceCornerWord(ivec4 corners) {
+  return uint(corners.x) | (uint(corners.y) << 8u) | (uint(corners.z) << 16u) |
+         ((corners.w >= 0 ? uint(corners.w) : 255u) << 24u);
+}
+
+CELLPROJ_FN bool faceHasCorner(uint word, uint local) {
+  return (word & 255u) == local || ((word >> 8u) & 255u) == local || ((word >> 16u) & 255u) == local ||
+         (word >> 24u) == local;
+}
+
 // Local face f of a zoo cell with `vertexCount` vertices, VTK order,
 // outward; w = -1 for triangles. Same tables as engine/mesh/zoo.cpp.
 CELLPROJ_FN ivec4 zooFace(uint vertexCount, int f) {

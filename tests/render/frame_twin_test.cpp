@@ -3,8 +3,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
+#include "cell_walk.h"
 #include "engine/io/generators.h"
+#include "engine/io/scene.h"
 #include "engine/optics/segment_integral.h"
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
@@ -28,7 +31,7 @@ Image twinImage(const Mesh& mesh, const std::vector<double>& scalar, const Camer
   CellFrameBuilder builder(mesh, scalar);
   CellFrame frame;
   builder.build(camera, method, &frame);
-  std::vector<uint32_t> records;
+  std::vector<g::uvec2> records;
   const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
   return rasterizeOnCpu(frame, vertices, table, camera.width, camera.height, records);
 }
@@ -109,7 +112,7 @@ TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
     CellFrameBuilder builder(box.mesh, scalar, mode);
     CellFrame frame;
     builder.build(camera, ColorMethod::PixelExact, &frame);
-    std::vector<uint32_t> records;
+    std::vector<g::uvec2> records;
     const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
     const Image image = rasterizeOnCpu(frame, vertices, table, camera.width, camera.height, records);
     const ImageErrors e = compareImages(image, truth);
@@ -118,6 +121,83 @@ TEST(FrameTwin, EyeInsideTheBoxMatchesTheReference) {
     EXPECT_GT(frame.clippedNearPlane, 0u);
     EXPECT_LE(e.mean, 1e-4) << mode;
     EXPECT_LE(e.max, 1.0 / 255.0) << mode;
+  }
+}
+
+
+TEST(FrameTwin, EachPixelCountsEachCellOnce) {
+  // The per-pixel methods draw each cell's front faces dilated (coverage is
+  // conservative) and count the cell at a pixel only in the fragment whose
+  // face holds the pixel (cell_walk.h ownsPixel). On the default shell,
+  // where faces are warped and many are seen nearly edge-on: at every
+  // pixel, every cell has at most one owning fragment, and one wherever the
+  // ray passes through more than a sliver of it.
+  const Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml",
+                                {"camera.width=160", "camera.height=116"});
+  const SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  const int width = scene.camera.width, height = scene.camera.height;
+  for (SubdivideMode mode : {SubdivideMode::Problem, SubdivideMode::Tets}) {
+    CellFrameBuilder builder(setup.renderMesh, setup.scalar, mode, SortMode::Mpvonc);
+    CellFrame frame;
+    builder.build(scene.camera, ColorMethod::PixelExact, &frame);
+    std::vector<g::uvec2> records;
+    const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, setup.transfer, &records);
+    const g::ProjectionParams params = g::frameProjection(frame.constants);
+    const std::vector<uint32_t> splitWords = splitTableWords();
+    const g::CellWalkSource walk{frame.points, frame.records, splitWords};
+    const g::CellWalkScope walkScope(walk);
+    const g::TransferScope transferScope(setup.transfer);
+    // (pixel, record) -> (fragments, owners)
+    std::map<uint64_t, std::pair<int, int>> counts;
+    for (size_t t = 0; t + 2 < vertices.size(); t += 3) {
+      glm::dvec2 p[3];
+      for (int k = 0; k < 3; ++k)
+        p[k] = {(vertices[t + k].geometry.x + 1.0) * 0.5 * width, (1.0 - vertices[t + k].geometry.y) * 0.5 * height};
+      const double area = (p[1].x - p[0].x) * (p[2].y - p[0].y) - (p[1].y - p[0].y) * (p[2].x - p[0].x);
+      if (area == 0.0) continue;
+      const int x0 = std::max(0, int(std::floor(std::min({p[0].x, p[1].x, p[2].x}))));
+      const int x1 = std::min(width - 1, int(std::ceil(std::max({p[0].x, p[1].x, p[2].x}))));
+      const int y0 = std::max(0, int(std::floor(std::min({p[0].y, p[1].y, p[2].y}))));
+      const int y1 = std::min(height - 1, int(std::ceil(std::max({p[0].y, p[1].y, p[2].y}))));
+      for (int y = y0; y <= y1; ++y)
+        for (int x = x0; x <= x1; ++x) {
+          const glm::dvec2 c(x + 0.5, y + 0.5);
+          bool inside = true;
+          for (int k = 0; k < 3; ++k) {
+            const glm::dvec2 a = p[k], b = p[(k + 1) % 3];
+            inside &= (area > 0 ? 1.0 : -1.0) * ((b.x - a.x) * (c.y - a.y) - (b.y - a.y) * (c.x - a.x)) >= 0.0;
+          }
+          if (!inside) continue;
+          const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
+          auto& entry = counts[uint64_t(y * width + x) << 32 | records[t / 3].x];
+          entry.first += 1;
+          entry.second += g::ownsPixel(params, frame.records[records[t / 3].x], records[t / 3].y, ndc) ? 1 : 0;
+        }
+    }
+    uint64_t duplicates = 0, lost = 0, counted = 0;
+    double maxLost = 0;  // the largest opacity of a cell no fragment counted
+    for (const auto& [key, value] : counts) {
+      const int x = int((key >> 32) % uint64_t(width)), y = int((key >> 32) / uint64_t(width));
+      const g::vec2 ndc(float(2.0 * (x + 0.5) / width - 1.0), float(1.0 - 2.0 * (y + 0.5) / height));
+      const uint32_t record = uint32_t(key & 0xFFFFFFFFu);
+      const float alpha =
+          g::cellWalkColor(g::kColorPixelExact, false, params, ndc, g::uvec2(record, g::kNoFace), {}).a;
+      duplicates += value.second > 1;
+      if (value.second == 0 && alpha > 0.0f) {
+        lost += 1;
+        maxLost = std::max(maxLost, double(alpha));
+      }
+      counted += value.second == 1;
+    }
+    std::printf("%s: %llu (pixel, cell) pairs counted, %llu twice, %llu lost (largest opacity %.2e)\n",
+                methodName(mode).data(), (unsigned long long)counted, (unsigned long long)duplicates,
+                (unsigned long long)lost, maxLost);
+    EXPECT_GT(counted, 10000u);
+    EXPECT_EQ(duplicates, 0u) << mode;
+    // A ray through a cell's outline, where the float projection and the
+    // float walk may disagree, crosses almost none of it.
+    EXPECT_LE(maxLost, 1e-4) << mode;
   }
 }
 

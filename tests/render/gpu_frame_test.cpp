@@ -83,7 +83,7 @@ TEST_F(GpuFrame, MatchesItsCpuTwin) {
         CellFrameBuilder builder(*mesh, scalar);
         CellFrame frame;
         builder.build(camera, method, &frame);
-        std::vector<uint32_t> records;
+        std::vector<g::uvec2> records;
         const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
         EXPECT_EQ(stats.triangles, vertices.size() / 3) << "ortho " << ortho << " method " << method;
         const Image twin =
@@ -380,7 +380,7 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   CellFrame frame;
   builder.build(camera, ColorMethod::PixelExact, &frame);
   ASSERT_GT(frame.clippedNearPlane, 0u);
-  std::vector<uint32_t> records;
+  std::vector<g::uvec2> records;
   const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, &records);
   const std::vector<g::RasterVertex> gpuVertices = renderer.readTriangles();
   ASSERT_EQ(gpuVertices.size(), vertices.size());
