@@ -148,26 +148,53 @@ CELLPROJ_FN SegmentOptics spanOptics(int method, PreintegrationAxes axes, vec4 s
   return integrateTransfer(span.y, span.w, thickness);
 }
 
+// A cell's camera-space points (w: scalar), read once per fragment: in
+// named fields picked by a select chain, not an indexed array (which
+// lavapipe keeps in memory).
+struct CellPoints {
+  vec4 q0, q1, q2, q3, q4, q5, q6, q7;
+};
+
+CELLPROJ_FN CellPoints cellPoints(CellRecord cell, bool tetra) {
+  CellPoints c;
+  c.q0 = walkPoint(cell.pointsLow.x);
+  c.q1 = walkPoint(cell.pointsLow.y);
+  c.q2 = walkPoint(cell.pointsLow.z);
+  c.q3 = walkPoint(cell.pointsLow.w);
+  c.q4 = vec4(0.0f);
+  c.q5 = vec4(0.0f);
+  c.q6 = vec4(0.0f);
+  c.q7 = vec4(0.0f);
+  if (tetra) return c;
+  uint n = cell.info.x;
+  c.q4 = walkPoint(cell.pointsHigh.x);
+  if (n > 5u) c.q5 = walkPoint(cell.pointsHigh.y);
+  if (n > 6u) c.q6 = walkPoint(cell.pointsHigh.z);
+  if (n > 7u) c.q7 = walkPoint(cell.pointsHigh.w);
+  return c;
+}
+
+CELLPROJ_FN vec4 cellPoint(CellPoints c, uint local) {
+  vec4 low = local < 2u ? (local == 0u ? c.q0 : c.q1) : (local == 2u ? c.q2 : c.q3);
+  vec4 high = local < 6u ? (local == 4u ? c.q4 : c.q5) : (local == 6u ? c.q6 : c.q7);
+  return local < 4u ? low : high;
+}
+
 // The span of the cell's tetrahedron `word` (4 local vertices, a byte
 // each).
-CELLPROJ_FN vec4 cellTetraSpan(CellRecord cell, uint word, vec3 origin, vec3 direction) {
-  vec3 p[4];
-  vec4 s = vec4(0.0f);
-  for (int k = 0; k < 4; ++k) {
-    uint local = (word >> uint(8 * k)) & 255u;
-    uint id = local < 4u ? cell.pointsLow[local] : cell.pointsHigh[local - 4u];
-    vec4 q = walkPoint(id);
-    p[k] = vec3(q) - origin;
-    s[k] = q.w;
-  }
-  return tetraSpan(p[0], p[1], p[2], p[3], s, direction);
+CELLPROJ_FN vec4 cellTetraSpan(CellPoints points, uint word, vec3 origin, vec3 direction) {
+  vec4 q0 = cellPoint(points, word & 255u);
+  vec4 q1 = cellPoint(points, (word >> 8u) & 255u);
+  vec4 q2 = cellPoint(points, (word >> 16u) & 255u);
+  vec4 q3 = cellPoint(points, word >> 24u);
+  return tetraSpan(vec3(q0) - origin, vec3(q1) - origin, vec3(q2) - origin, vec3(q3) - origin,
+                   vec4(q0.w, q1.w, q2.w, q3.w), direction);
 }
 
 // The cell's local vertex's ndc (its camera-space point projected as the
 // projection shaders project it, bit for bit).
-CELLPROJ_FN vec2 cornerNdc(ProjectionParams params, CellRecord cell, uint local) {
-  uint id = local < 4u ? cell.pointsLow[local] : cell.pointsHigh[local - 4u];
-  return projectToNdc(params, vec3(walkPoint(id)));
+CELLPROJ_FN vec2 cornerNdc(ProjectionParams params, CellPoints points, uint local) {
+  return projectToNdc(params, vec3(cellPoint(points, local)));
 }
 
 // Twice the signed area of (a, b) seen from p: antisymmetric in a and b bit
@@ -195,7 +222,7 @@ CELLPROJ_FN bool ownsEdgePixel(vec2 a, vec2 b, float side, float orientation) {
 // float on the undilated corners (emitFrontFaces dilates what is drawn).
 // Front faces that meet share corners bit for bit, so they partition the
 // cell's projection exactly: each pixel counts each cell once.
-CELLPROJ_FN bool ownsPixel(ProjectionParams params, CellRecord cell, uint face, vec2 ndc) {
+CELLPROJ_FN bool ownsPixel(ProjectionParams params, CellPoints cell, uint face, vec2 ndc) {
   if (face == kNoFace) return true;
   bool quad = (face >> 24u) != 255u;
   vec2 p0 = cornerNdc(params, cell, face & 255u);
@@ -233,26 +260,27 @@ CELLPROJ_FN bool spanBefore(vec4 a, vec4 b) {
 CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams params, vec2 ndc, uvec2 triangle,
                                PreintegrationAxes axes) {
   CellRecord cell = walkRecord(triangle.x);
+  bool tetra = tetraOnly || cell.info.x == 4u;
+  CellPoints points = cellPoints(cell, tetra);
   vec4 transparent = vec4(0.0f);
-  if (!ownsPixel(params, cell, triangle.y, ndc)) return transparent;
+  if (!ownsPixel(params, points, triangle.y, ndc)) return transparent;
   vec3 origin = rayOrigin(params, ndc);
   vec3 direction = rayDirection(params, ndc);
   float rayLength = length(direction);
   if (tetraOnly) {
-    SegmentOptics one = spanOptics(method, axes, cellTetraSpan(cell, 0x03020100u, origin, direction), rayLength);
+    SegmentOptics one = spanOptics(method, axes, cellTetraSpan(points, 0x03020100u, origin, direction), rayLength);
     return vec4(one.rgb, one.alpha);
   }
-  bool tetra = cell.info.x == 4u;
   uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(cell.info.x, recordDiagonalMask(cell.info));
   uint tetCount = tetra ? 1u : splitWord(entry);
-  vec4 a = cellTetraSpan(cell, tetra ? 0x03020100u : splitWord(entry + 1u), origin, direction);
+  vec4 a = cellTetraSpan(points, tetra ? 0x03020100u : splitWord(entry + 1u), origin, direction);
   vec4 b = transparent, c = transparent, d = transparent, e = transparent, f = transparent;
   if (tetCount > 1u) {
-    b = cellTetraSpan(cell, splitWord(entry + 2u), origin, direction);
-    if (tetCount > 2u) c = cellTetraSpan(cell, splitWord(entry + 3u), origin, direction);
-    if (tetCount > 3u) d = cellTetraSpan(cell, splitWord(entry + 4u), origin, direction);
-    if (tetCount > 4u) e = cellTetraSpan(cell, splitWord(entry + 5u), origin, direction);
-    if (tetCount > 5u) f = cellTetraSpan(cell, splitWord(entry + 6u), origin, direction);
+    b = cellTetraSpan(points, splitWord(entry + 2u), origin, direction);
+    if (tetCount > 2u) c = cellTetraSpan(points, splitWord(entry + 3u), origin, direction);
+    if (tetCount > 3u) d = cellTetraSpan(points, splitWord(entry + 4u), origin, direction);
+    if (tetCount > 4u) e = cellTetraSpan(points, splitWord(entry + 5u), origin, direction);
+    if (tetCount > 5u) f = cellTetraSpan(points, splitWord(entry + 6u), origin, direction);
     // Front to back: an odd-even transposition network over the six.
     for (int pass = 0; pass < 3; ++pass) {
       vec4 t;
@@ -263,12 +291,16 @@ CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams para
       if (spanBefore(e, d)) { t = d; d = e; e = t; }
     }
   }
-  SegmentOptics sum = spanOptics(method, axes, a, rayLength);
-  // Spans after the first, while any is left (a ray crosses few of them).
-  for (int k = 1; k < 6; ++k) {
-    vec4 next = k == 1 ? b : k == 2 ? c : k == 3 ? d : k == 4 ? e : f;
-    if (!(next.x < next.z)) break;
+  // The spans the ray crosses (few: the sorted ones before the first
+  // empty), in a loop that leaves at the end of its body (one that tests
+  // first runs its body once more, for no lane, on a SIMD device; a
+  // do-while here drew wrong colours on lavapipe).
+  int crossed = !(b.x < b.z) ? 1 : !(c.x < c.z) ? 2 : !(d.x < d.z) ? 3 : !(e.x < e.z) ? 4 : !(f.x < f.z) ? 5 : 6;
+  SegmentOptics sum = transparentSegment();
+  for (int k = 0; k < 6; ++k) {
+    vec4 next = k == 0 ? a : k == 1 ? b : k == 2 ? c : k == 3 ? d : k == 4 ? e : f;
     sum = compositeFrontToBack(sum, spanOptics(method, axes, next, rayLength));
+    if (k + 1 >= crossed) break;
   }
   return vec4(sum.rgb, sum.alpha);
 }

@@ -59,12 +59,41 @@ const float kPieceSeriesBound = 1.0f;
 // fast as those of exp(u + u²/2), below 1e-8 relative after 16.
 const int kPieceSeriesTerms = 16;
 
+// The weights of linearPieceWeights (below) for a thin piece, both ends'
+// tau * length (a, b) in [0, kPieceSeriesBound]: exp(-T(u)) = Σ c_m u^m
+// with (m+1) c_{m+1} = -a c_m - 2d c_{m-1} (from f' = -(a + 2du) f),
+// integrated term by term against (1-u) tau(u) and u tau(u). Every weight
+// starts with its exact, positive, first-order term, so nothing cancels as
+// the depth -> 0. Polynomial only: no branch, no special function.
+CELLPROJ_FN PieceWeights seriesPieceWeights(float a, float b) {
+  float d = 0.5f * (b - a);
+  PieceWeights w;
+  w.front = 0.0f;
+  w.back = 0.0f;
+  w.transmittance = exp(-0.5f * (a + b));
+  float previous = 0.0f;
+  float c = 1.0f;
+  for (int m = 0; m < kPieceSeriesTerms; ++m) {
+    float fm = float(m);
+    w.front += c * (a / ((fm + 1.0f) * (fm + 2.0f)) + 2.0f * d / ((fm + 2.0f) * (fm + 3.0f)));
+    w.back += c * (a / (fm + 2.0f) + 2.0f * d / (fm + 3.0f));
+    float next = -(a * c + 2.0f * d * previous) / (fm + 1.0f);
+    previous = c;
+    c = next;
+  }
+  w.alpha = w.front + w.back;  // GLSL has no expm1; this sum is as accurate
+  return w;
+}
+
 // Weights of a piece with tau * length = tauLengthFront at the end nearer
 // the eye and tauLengthBack at the other (both >= 0; negative values are
 // taken as 0). See engine/optics/segment_integral.cpp for the derivation:
 // with u in [0, 1] along the piece, a = tauLengthFront, b = tauLengthBack,
 // T(u) = a u + d u², d = (b - a) / 2, and E = ∫_0^1 exp(-T(u)) du,
 //   front = 1 - E,   back = E - exp(-T(1)).
+// The closed forms in one step, the float twin of engine/optics' double
+// ones; the shaders integrate in series steps instead
+// (integrateLinearPiece), and the tests hold both to the double forms.
 CELLPROJ_FN PieceWeights linearPieceWeights(float tauLengthFront, float tauLengthBack) {
   float a = max(tauLengthFront, 0.0f);
   float b = max(tauLengthBack, 0.0f);
@@ -77,24 +106,7 @@ CELLPROJ_FN PieceWeights linearPieceWeights(float tauLengthFront, float tauLengt
   if (opticalDepth <= 0.0f) return w;
   float d = 0.5f * (b - a);
   w.transmittance = exp(-opticalDepth);
-  if (max(a, b) <= kPieceSeriesBound) {
-    // Thin piece: exp(-T(u)) = Σ c_m u^m with (m+1) c_{m+1} = -a c_m - 2d c_{m-1}
-    // (from f' = -(a + 2du) f), integrated term by term against
-    // (1-u) tau(u) and u tau(u). Every weight starts with its exact,
-    // positive, first-order term, so nothing cancels as the depth -> 0.
-    float previous = 0.0f;
-    float c = 1.0f;
-    for (int m = 0; m < kPieceSeriesTerms; ++m) {
-      float fm = float(m);
-      w.front += c * (a / ((fm + 1.0f) * (fm + 2.0f)) + 2.0f * d / ((fm + 2.0f) * (fm + 3.0f)));
-      w.back += c * (a / (fm + 2.0f) + 2.0f * d / (fm + 3.0f));
-      float next = -(a * c + 2.0f * d * previous) / (fm + 1.0f);
-      previous = c;
-      c = next;
-    }
-    w.alpha = w.front + w.back;  // GLSL has no expm1; this sum is as accurate
-    return w;
-  }
+  if (max(a, b) <= kPieceSeriesBound) return seriesPieceWeights(a, b);
   float meanExp;  // E
   if (abs(d) < 1e-30f) {
     // Constant tau (or a difference GPUs would flush to zero): E = (1 - e^-a) / a.
@@ -116,20 +128,6 @@ CELLPROJ_FN PieceWeights linearPieceWeights(float tauLengthFront, float tauLengt
   return w;
 }
 
-// The piece of length pieceLength (world units) with extinction tauFront,
-// tauBack (per world unit) and colours colorFront, colorBack (not
-// premultiplied) at its ends, front = nearer the eye; each varies linearly.
-CELLPROJ_FN SegmentOptics integrateLinearPiece(float tauFront, float tauBack, vec3 colorFront,
-                                               vec3 colorBack, float pieceLength) {
-  float len = max(pieceLength, 0.0f);
-  PieceWeights w = linearPieceWeights(tauFront * len, tauBack * len);
-  SegmentOptics s;
-  s.rgb = colorFront * w.front + colorBack * w.back;
-  s.alpha = w.alpha;
-  s.transmittance = w.transmittance;
-  return s;
-}
-
 // `back` seen through `front` (front nearer the eye).
 CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptics back) {
   SegmentOptics s;
@@ -137,6 +135,59 @@ CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptic
   s.alpha = front.alpha + front.transmittance * back.alpha;
   s.transmittance = front.transmittance * back.transmittance;
   return s;
+}
+
+// The piece of length pieceLength (world units) with extinction tauFront,
+// tauBack (per world unit) and colours colorFront, colorBack (not
+// premultiplied) at its ends, front = nearer the eye; each varies linearly.
+// Taken in steps short enough for the series (seriesPieceWeights: each
+// step's ends at most kPieceSeriesBound deep), composited front to back,
+// until the light left is below kPieceOpaque (the rest adds less than
+// that to rgb and alpha; the transmittance is the closed form's): a shader then runs one
+// polynomial per step where linearPieceWeights' three closed forms would
+// all run (a SIMD device executes every branch some lane takes). A thin
+// piece is one step; a piece D deep takes at most about 2 D steps, and no
+// more than 2 ln(1 / kPieceOpaque) + 1 before it is opaque.
+const float kPieceOpaque = 1e-7f;
+const int kMaxPieceSteps = 40;
+
+CELLPROJ_FN SegmentOptics integrateLinearPiece(float tauFront, float tauBack, vec3 colorFront,
+                                               vec3 colorBack, float pieceLength) {
+  float len = max(pieceLength, 0.0f);
+  float a = max(tauFront * len, 0.0f);  // depth per unit of u at u = 0 and u = 1
+  float b = max(tauBack * len, 0.0f);
+  float slope = b - a;
+  SegmentOptics total = transparentSegment();
+  float u = 0.0f;
+  // A loop that leaves at the end of its body (one that tests first runs
+  // its body once more, for no lane, on a SIMD device).
+  for (int step = 0; step < kMaxPieceSteps; ++step) {
+    // The step h from u: (A(u) + slope h) h <= bound where the depth rate
+    // rises, A(u) h <= bound where it falls; the rest of the piece if
+    // that is shorter.
+    float rate = a + slope * u;
+    float h = 1.0f - u;
+    float bound = kPieceSeriesBound;
+    if (slope > 0.0f) {
+      h = min(h, 2.0f * bound / (rate + sqrt(rate * rate + 4.0f * slope * bound)));
+    } else if (rate > 0.0f) {
+      h = min(h, bound / rate);
+    }
+    float uEnd = step == kMaxPieceSteps - 1 ? 1.0f : min(u + h, 1.0f);
+    h = uEnd - u;
+    PieceWeights w = seriesPieceWeights(rate * h, (a + slope * uEnd) * h);
+    SegmentOptics piece;
+    piece.rgb = mix(colorFront, colorBack, u) * w.front + mix(colorFront, colorBack, uEnd) * w.back;
+    piece.alpha = w.alpha;
+    piece.transmittance = w.transmittance;
+    total = compositeFrontToBack(total, piece);
+    u = uEnd;
+    if (!(u < 1.0f) || total.transmittance < kPieceOpaque) break;
+  }
+  // The light left, in closed form: exact where the steps stopped early
+  // (what lies behind an opaque piece keeps its true weight).
+  total.transmittance = exp(-0.5f * (a + b));
+  return total;
 }
 
 CELLPROJ_SHARED_END

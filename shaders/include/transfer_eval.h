@@ -90,8 +90,9 @@ CELLPROJ_FN SegmentOptics integrateTransfer(float sFront, float sBack, float seg
   float previousS = sFront;
   vec4 previous = rising ? atLow : atHigh;
   int between = belowHigh - atOrBelowLow;  // breakpoints strictly inside (low, high)
+  // A loop that leaves at the end of its body: on a SIMD device (lavapipe)
+  // a loop whose exit is tested first runs its body once more, for no lane.
   for (int step = 0; step <= kMaxTransferNodes; ++step) {
-    if (step > between) break;
     float nextS = sBack;
     vec4 next = rising ? atHigh : atLow;
     if (step < between) {
@@ -107,6 +108,7 @@ CELLPROJ_FN SegmentOptics integrateTransfer(float sFront, float sBack, float seg
     }
     previousS = nextS;
     previous = next;
+    if (step >= between) break;
   }
   return total;
 }

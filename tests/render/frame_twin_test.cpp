@@ -172,7 +172,8 @@ TEST(FrameTwin, EachPixelCountsEachCellOnce) {
           const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
           auto& entry = counts[uint64_t(y * width + x) << 32 | records[t / 3].x];
           entry.first += 1;
-          entry.second += g::ownsPixel(params, frame.records[records[t / 3].x], records[t / 3].y, ndc) ? 1 : 0;
+          const g::CellRecord& record = frame.records[records[t / 3].x];
+          entry.second += g::ownsPixel(params, g::cellPoints(record, record.info.x == 4u), records[t / 3].y, ndc);
         }
     }
     uint64_t duplicates = 0, lost = 0, counted = 0;
