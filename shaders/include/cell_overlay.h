@@ -346,46 +346,39 @@ inline std::vector<ProjectedVertex> triangleSoup(const OverlaySink& sink) {
   for (uint index : sink.indices) soup.push_back(sink.vertices[index]);
   return soup;
 }
-// record: the index the triangles carry.
-inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces, uint record = 0u) {
+// The triangles `emit` sends to the sink, their records carrying `record`;
+// counts: the emitter's (x triangles, y pieces), or (-1, -1) for one per
+// triangle.
+template <typename Emit>
+CellProjection projectOnCpu(uint record, Emit emit) {
   OverlaySink sink;
   sink.record = record;
   overlaySink = &sink;
-  const ivec2 counts = overlayCell(params, cell, faces, true, 1 << 30);
+  const ivec2 counts = emit();
   overlaySink = nullptr;
   CellProjection result;
   result.vertices = triangleSoup(sink);
   result.records = sink.records;
-  result.triangleCount = counts.x;
-  result.pieceCount = counts.y;
+  result.triangleCount = counts.x >= 0 ? counts.x : int(result.vertices.size() / 3);
+  result.pieceCount = counts.y >= 0 ? counts.y : result.triangleCount;
   return result;
+}
+// record: the index the triangles carry.
+inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces, uint record = 0u) {
+  return projectOnCpu(record, [&] { return overlayCell(params, cell, faces, true, 1 << 30); });
 }
 inline CellProjection projectFrontFacesOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces,
                                             uint record = 0u) {
-  OverlaySink sink;
-  sink.record = record;
-  overlaySink = &sink;
-  emitFrontFaces(params, cell, faces);
-  overlaySink = nullptr;
-  CellProjection result;
-  result.vertices = triangleSoup(sink);
-  result.records = sink.records;
-  result.triangleCount = int(result.vertices.size() / 3);
-  result.pieceCount = result.triangleCount;
-  return result;
+  return projectOnCpu(record, [&] {
+    emitFrontFaces(params, cell, faces);
+    return ivec2(-1);
+  });
 }
 inline CellProjection projectTetraOnCpu(ProjectionParams params, CellGeometry cell, uint frontMask, uint record = 0u) {
-  OverlaySink sink;
-  sink.record = record;
-  overlaySink = &sink;
-  overlayTetra(params, cell, frontMask);
-  overlaySink = nullptr;
-  CellProjection result;
-  result.vertices = triangleSoup(sink);
-  result.records = sink.records;
-  result.triangleCount = int(result.vertices.size() / 3);
-  result.pieceCount = result.triangleCount;
-  return result;
+  return projectOnCpu(record, [&] {
+    overlayTetra(params, cell, frontMask);
+    return ivec2(-1);
+  });
 }
 }  // namespace cellproj::glsl
 #endif

@@ -432,11 +432,12 @@ TEST_F(GpuFrame, FlyThroughTheShell) {
     worstTetsMean = std::max(worstTetsMean, t.mean);
     worstTetsMax = std::max(worstTetsMax, t.max);
     worstProblemMean = std::max(worstProblemMean, p.mean);
-    // The bounds: tets' mean, and problem's (whole cells walk
-    // their tetrahedra, cell_walk.h; up to 1.1e-2 when their scalar was
-    // linear between their faces). Not asserted, and reported: tets' max
-    // (single pixels).
+    // The bounds: tets' mean and max, and problem's mean (whole
+    // cells walk their tetrahedra, cell_walk.h; up to 1.1e-2 when their
+    // scalar was linear between their faces; problem's max is the order's,
+    // on a pool with cycles).
     EXPECT_LE(t.mean, 2e-4) << "frame " << frame;
+    EXPECT_LE(t.max, 1e-2) << "frame " << frame;
     EXPECT_LE(p.mean, 1e-3) << "frame " << frame;
   }
   std::printf("fly-through, worst frame: tets mean %.2e max %.2e; problem mean %.2e; %llu frames clipped\n",
