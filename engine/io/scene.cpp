@@ -32,7 +32,8 @@ class TableReader {
 
   std::string where(const std::string& key, const toml::node* node) const {
     const std::string dotted = prefix_.empty() ? key : prefix_ + "." + key;
-    const auto line = node ? node->source().begin.line : 0;
+    if (!node) return "key " + dotted + " (its default)";
+    const auto line = node->source().begin.line;
     if (line == 0) return "key " + dotted + " (from --set)";
     return "line " + std::to_string(line) + ": key " + dotted;
   }
@@ -318,6 +319,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
   }
   if (scene.transfer.empty()) scene.transfer = {{0.0, 0.0, 0.0, 1.0, 0.0}, {1.0, 1.0, 0.0, 0.0, 4.0}};
 
+  bool nearGiven = false;
   if (const toml::table* camera = subTable(top, "camera")) {
     TableReader reader(path, *camera, "camera");
     Camera& c = scene.camera;
@@ -341,11 +343,18 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
       reader.fail("near", reader.get("near"), "near must be a positive depth (world units)");
     const Vec3 forward = c.lookAt - c.eye;
     if (glm::length(forward) == 0) reader.fail("look_at", reader.get("look_at"), "look_at equals eye");
+    nearGiven = reader.get("near") != nullptr;
     const Vec3 side = glm::cross(glm::normalize(forward), c.up);
     if (glm::length(side) < 1e-9 * glm::length(c.up) || glm::length(c.up) == 0)
       reader.fail("up", reader.get("up"), "up is parallel to the view direction");
     reader.rejectUnknown();
   }
+
+  // camera.near unset: kDefaultNearFraction of the distance from the eye to
+  // look_at, so that the near plane scales with the scene (one in
+  // millimetres and one in kilometres both start their rays just in front
+  // of the eye).
+  if (!nearGiven) scene.camera.nearDepth = kDefaultNearFraction * glm::length(scene.camera.lookAt - scene.camera.eye);
 
   if (const toml::table* render = subTable(top, "render")) {
     TableReader reader(path, *render, "render");

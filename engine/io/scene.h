@@ -21,6 +21,10 @@ struct TransferPoint {
   double s, r, g, b, tau;  // scalar; colour; extinction per world unit
 };
 
+// camera.near where the scene does not set it: this fraction of the
+// distance from camera.eye to camera.look_at (world units).
+constexpr double kDefaultNearFraction = 1e-4;
+
 struct Scene {
   std::string file;      // the scene file as given
   std::string directory;  // where relative paths start

@@ -115,6 +115,19 @@ TEST(Scene, PathsAreRelativeToTheSceneFile) {
   EXPECT_EQ(scene.meshFile, std::string(::testing::TempDir()) + "data/x.vtk");
 }
 
+TEST(Scene, NearDefaultsToAFractionOfTheViewDistance) {
+  // camera.near unset: kDefaultNearFraction of |look_at - eye|, so a scene
+  // a thousand times larger starts its rays a thousand times further out.
+  const std::string small = writeTempFile("near_small.toml", "[mesh]\ngenerator = \"box\"\n[camera]\neye = [0, 5, 0]\nlook_at = [0, 0, 0]\n");
+  const std::string large = writeTempFile("near_large.toml", "[mesh]\ngenerator = \"box\"\n[camera]\neye = [0, 5000, 0]\nlook_at = [0, 0, 0]\n");
+  EXPECT_DOUBLE_EQ(loadScene(small, {}).camera.nearDepth, 5.0 * kDefaultNearFraction);
+  EXPECT_DOUBLE_EQ(loadScene(large, {}).camera.nearDepth, 5000.0 * kDefaultNearFraction);
+  EXPECT_DOUBLE_EQ(loadScene(large, {"camera.near=0.25"}).camera.nearDepth, 0.25);
+  // A key the file leaves to its default is named as such, not as --set's.
+  expectSceneError("[mesh]\ngenerator = \"box\"\n[camera]\neye = [0, 0, 5]\n", {}, "key camera.up (its default)",
+                   "up is parallel to the view direction");
+}
+
 TEST(Scene, DefaultSceneIsTheTwistedShell) {
   Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml", {});
   EXPECT_EQ(scene.camera.width, 641);
