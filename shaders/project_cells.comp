@@ -4,7 +4,9 @@
 // pass 0 counts each cell's triangles (the CPU has written the
 // tetrahedra's), scan.comp turns the counts into offsets, pass 1 projects
 // again and writes the vertices and triangles at the cell's offset, in
-// sorted order, coloured per vertex (transfer_table.h).
+// sorted order, coloured per vertex (transfer_table.h). The per-pixel
+// colour methods draw front faces only, whose counts the CPU knows: their
+// frames run pass 1 alone, at the CPU's offsets.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
