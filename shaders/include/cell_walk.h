@@ -12,8 +12,8 @@
 // shell, with entry and exit exact), and a warped face is the two
 // triangles of its diagonal, not a plane. The walk is both, and needs no
 // interpolated attribute (a piece's planes once did it for tetrahedra: the
-// walk replaces them, one code path). The overlay of the cell's faces
-// (cell_overlay.h) then only says which pixels the cell covers, once each.
+// walk replaces them, one code path). The cell's front faces
+// (cell_overlay.h emitFrontFaces) then only say which pixels it covers.
 //
 // Each triangle carries (the projection shaders' triangle records, uvec2)
 // the index of its cell record and the face it lies in (faceCornerWord,
