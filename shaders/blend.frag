@@ -5,6 +5,7 @@
 
 #include "cell_projection.h"
 #include "frame_constants.h"
+#include "raster_bindings.h"
 #include "transfer_table.h"
 #include "zoo_faces.h"
 
@@ -14,18 +15,18 @@ layout(push_constant) uniform Push { FrameConstants frame; };
 // 1 where the frame's cells are all tetrahedra (cell_walk.h).
 layout(constant_id = 0) const int kMethod = 0;
 layout(constant_id = 1) const int kTetraOnly = 0;
-// Binding 0 is the vertex stage's (blend.vert).
-layout(std430, binding = 1) readonly buffer Transfer { TransferTable table; };
+// kRasterVertices is the vertex stage's (blend.vert).
+layout(std430, binding = kRasterTransfer) readonly buffer Transfer { TransferTable table; };
 // The per-pixel methods: per triangle, its cell record (project_output.h).
-layout(std430, binding = 2) readonly buffer TriangleRecords { uvec2 triangleRecords[]; };
+layout(std430, binding = kRasterTriangleRecords) readonly buffer TriangleRecords { uvec2 triangleRecords[]; };
 // Preintegrated: the table's axes, then its entries (preintegrate.comp).
-layout(std430, binding = 3) readonly buffer Preintegrated { vec4 preintegratedAxes; vec4 preintegratedEntries[]; };
+layout(std430, binding = kRasterPreintegration) readonly buffer Preintegrated { vec4 preintegratedAxes; vec4 preintegratedEntries[]; };
 // The per-pixel methods' walk (cell_walk.h): the frame's camera-space
 // points and cell records (the projection shaders' bindings 0 and 1), and
 // the zoo's split table.
-layout(std430, binding = 4) readonly buffer Points { vec4 points[]; };
-layout(std430, binding = 5) readonly buffer Cells { CellRecord cells[]; };
-layout(std430, binding = 6) readonly buffer Splits { uint splitWords[]; };
+layout(std430, binding = kRasterPoints) readonly buffer Points { vec4 points[]; };
+layout(std430, binding = kRasterCells) readonly buffer Cells { CellRecord cells[]; };
+layout(std430, binding = kRasterSplits) readonly buffer Splits { uint splitWords[]; };
 
 int transferCount() { return table.count.x; }
 vec4 transferNode(int node) { return table.nodes[node]; }

@@ -6,8 +6,9 @@
 #extension GL_GOOGLE_include_directive : require
 
 #include "cell_projection.h"
+#include "raster_bindings.h"
 
-layout(std430, binding = 0) readonly buffer Vertices { RasterVertex vertices[]; };
+layout(std430, binding = kRasterVertices) readonly buffer Vertices { RasterVertex vertices[]; };
 
 layout(location = 0) noperspective out vec2 depths;
 layout(location = 1) noperspective out vec4 color;

@@ -16,6 +16,7 @@
 #include "engine/gpu/timestamps.h"
 #include "cell_overlay.h"
 #include "cell_walk.h"
+#include "raster_bindings.h"
 #include "preintegration.h"
 #include "transfer_eval.h"
 #include "spirv/blend.frag.h"
@@ -41,12 +42,10 @@ struct Status {
 };
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
-// blend.vert/frag and floor.frag: 0 the raster vertices, 1 the transfer
-// table, 2 the triangles' cell records (the per-pixel colour methods), 3
-// the preintegration table, 4-6 the cell walk's points, records and split
-// table (cell_walk.h). The projection shaders: project_output.h's 11
-// bindings; preintegrate.comp: the transfer table and its output.
-constexpr uint32_t kBlendBindings = 7;
+// blend.vert/frag and floor.frag: raster_bindings.h. The projection
+// shaders: project_output.h's 11 bindings; preintegrate.comp: the transfer
+// table and its output.
+constexpr uint32_t kBlendBindings = uint32_t(g::kRasterBindingCount);
 constexpr uint32_t kProjectBindings = 11;
 constexpr uint32_t kPreintegrateBindings = 2;
 constexpr uint32_t kPreintegrateGroup = 64;  // local_size_x of preintegrate.comp
@@ -224,8 +223,18 @@ struct GpuRenderer::Impl {
   // The floor pass's set (kBlendBindings; floor.frag reads none of the
   // walk's buffers, which stand in for the slot's), again whenever a buffer
   // grows.
-  void bindRasterSets() {
-    floorSet.bindStorageBuffers({&vertices, &transfer, &triangleRecords, &preintegration, &splits, &splits, &splits});
+  void bindRasterSets() { bindRasterSet(floorSet, splits, splits); }
+
+  // The raster pass's buffers by raster_bindings.h's names; points and
+  // cells: the frame slot's.
+  void bindRasterSet(gpu::DescriptorSet& set, const gpu::Buffer& points, const gpu::Buffer& cells) {
+    set.bindStorageBuffer(g::kRasterVertices, vertices);
+    set.bindStorageBuffer(g::kRasterTransfer, transfer);
+    set.bindStorageBuffer(g::kRasterTriangleRecords, triangleRecords);
+    set.bindStorageBuffer(g::kRasterPreintegration, preintegration);
+    set.bindStorageBuffer(g::kRasterPoints, points);
+    set.bindStorageBuffer(g::kRasterCells, cells);
+    set.bindStorageBuffer(g::kRasterSplits, splits);
   }
 
   void bindSets(FrameSlot& slot) {
@@ -234,8 +243,7 @@ struct GpuRenderer::Impl {
     slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
                                              &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn, &triangleRecords});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
-    slot.blendSet.bindStorageBuffers(
-        {&vertices, &transfer, &triangleRecords, &preintegration, &slot.points, &slot.cells, &splits});
+    bindRasterSet(slot.blendSet, slot.points, slot.cells);
   }
 
   bool anyPending() const { return slots[0]->pending || slots[1]->pending; }
