@@ -68,7 +68,7 @@ struct Methods<ColorMethod> {
       {"thick-exact", ColorMethod::ThickExact, true,
        "the paper's: exact colour at thick vertices, interpolated; opacity per pixel"},
       {"preintegrated", ColorMethod::Preintegrated, true,
-       "per pixel, the ray through the cell's tetrahedra, each span looked up in a 64 x 64 x 32 table of "
+       "per pixel, the ray through the cell's tetrahedra, each span looked up in a 64 x 64 x 128 table of "
        "(s front, s back, log l)"},
       {"pixel-exact", ColorMethod::PixelExact, true,
        "per pixel, the ray through the cell's tetrahedra, each span integrated through every breakpoint: "

@@ -29,9 +29,12 @@
 
 CELLPROJ_SHARED_BEGIN
 
-// Table resolution: s front x s back x length.
+// Table resolution: s front x s back x length (8 MB). The length axis has
+// the most steps: it was the largest error (32 steps: 4.5e-4 mean on the
+// blunt-fin grid, whose largest cell is far larger than its typical one;
+// 128: 5.0e-5).
 const int kPreintegratedScalars = 64;
-const int kPreintegratedLengths = 32;
+const int kPreintegratedLengths = 128;
 const int kPreintegratedEntries = kPreintegratedScalars * kPreintegratedScalars * kPreintegratedLengths;
 
 // The table's axes (std430 and std140 alike, 16 bytes): sLow, sHigh, lMax, l0.

@@ -85,7 +85,7 @@ TEST(TransferTable, VertexColorMethods) {
 }
 
 TEST(Preintegration, TableLookupAgainstTheClosedForm) {
-  // The 64 x 64 x 32 table's own error (preintegration.h) on random
+  // The 64 x 64 x 128 table's own error (preintegration.h) on random
   // segments of random transfer functions with breakpoints and steep
   // extinction, lengths up to the longest cell: the lookup against the
   // exact closed form it was built from.

@@ -196,7 +196,7 @@ TEST_F(GpuFrame, PixelExactIsExactOnEveryZooTypeWithBreakpoints) {
                   paper.max);
       EXPECT_LE(exact.mean, 1e-4) << c.name << " " << mode;
       EXPECT_LE(exact.max, 1.0 / 255.0) << c.name << " " << mode;
-      // The 64 x 64 x 32 table's own error (the bounds).
+      // The 64 x 64 x 128 table's own error (the bounds).
       EXPECT_LE(table.mean, 1e-3) << c.name << " " << mode;
       EXPECT_LE(table.max, 2e-2) << c.name << " " << mode;
       // The case is hard enough that the paper's interpolated colour is off.
