@@ -2,7 +2,6 @@
 
 #include <cmath>
 #include <limits>
-#include <utility>
 
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
@@ -480,12 +479,12 @@ glsl::vec4 nearPlanePoint(const glsl::vec4& a, const glsl::vec4& b, float nearZ)
 // front face; every other face keeps its tetrahedron face's arrow.
 std::vector<uint32_t> splitTableWords() {
   std::vector<uint32_t> words(size_t(glsl::kSplitEntries) * glsl::kSplitEntryWords, 0u);
-  const std::pair<CellType, uint32_t> types[] = {
-      {CellType::Pyramid, 5u}, {CellType::Wedge, 6u}, {CellType::Hexahedron, 8u}};
-  for (const auto& [type, vertexCount] : types)
+  for (CellType type : {CellType::Pyramid, CellType::Wedge, CellType::Hexahedron})
     for (uint32_t mask = 0; mask < 1u << zoo(type).quadCount; ++mask) {
       const TetSplit& split = splitTable(type, mask);
-      uint32_t* entry = &words[size_t(glsl::splitEntry(vertexCount, mask)) * glsl::kSplitEntryWords];
+      const size_t index = glsl::splitEntry(uint32_t(zoo(type).vertexCount), mask);
+      CELLPROJ_CHECK(index < size_t(glsl::kSplitEntries), "split table entry out of range");
+      uint32_t* entry = &words[index * glsl::kSplitEntryWords];
       entry[0] = split.tetCount;
       for (int t = 0; t < split.tetCount; ++t)
         for (int k = 0; k < 4; ++k) entry[1 + t] |= uint32_t(split.tets[t][k]) << (8 * k);

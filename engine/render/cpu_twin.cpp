@@ -82,6 +82,7 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
   const std::vector<g::vec4> none;
   const g::PreintegrationScope tableScope(preintegration ? preintegration->entries : none);
   const g::PreintegrationAxes axes = preintegration ? preintegration->axes : g::preintegrationAxes(0.0f, 1.0f, 1.0f);
+  const bool tetraOnly = frame.otherCells == 0;  // as GpuRenderer's pipeline choice
   Image image(width, height);
   // Pixel coordinates with y down (row 0 at the top), as the framebuffer.
   auto toPixel = [&](const g::vec4& geometry) {
@@ -119,8 +120,9 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
         const g::vec4 geometry = b0 * vertices[t].geometry + b1 * vertices[t + 1].geometry + b2 * vertices[t + 2].geometry;
         const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
-        const g::vec4 src =
-            g::fragmentColor(constants.colorMethod, frame.otherCells == 0, params, g::vec2(geometry.z, geometry.w), color, ndc, t / 3 < records.size() ? records[t / 3] : g::uvec2(0u), axes);
+        const g::uvec2 triangle = t / 3 < records.size() ? records[t / 3] : g::uvec2(0u);
+        const g::vec4 src = g::fragmentColor(constants.colorMethod, tetraOnly, params, g::vec2(geometry.z, geometry.w),
+                                             color, ndc, triangle, axes);
         glm::vec4& dst = image.at(x, y);
         dst = src + (1.0f - src.a) * dst;
       }

@@ -1,7 +1,6 @@
 #include "engine/render/gpu_renderer.h"
 
 #include <algorithm>
-#include <bit>
 #include <chrono>
 #include <cstring>
 
@@ -130,14 +129,15 @@ struct GpuRenderer::Impl {
   CellFrame frame;
   int width, height;
   gpu::ComputePipeline project, projectTetra, scan;
-  // The raster pass: per colour method its own pipeline (blend.frag's
-  // specialization constant 0), made when a frame first draws with it, so
-  // that the fragment stage holds that method's code only (lavapipe runs
-  // every side of a branch its lanes might take: the cell walk's code alone
-  // tripled thick-exact's raster time). The sets are made from floor's
-  // layout, which is defined identically.
-  // Per colour method, per tetrahedra-only frame or not (constant 1).
-  std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, 8> blends;
+  // The raster pass: a pipeline per colour method (blend.frag's
+  // specialization constant 0) and per tetrahedra-only frame or not
+  // (constant 1), made when a frame first draws with it, so that the
+  // fragment stage holds only that code (lavapipe runs every side of a
+  // branch its lanes might take: the cell walk's code alone tripled
+  // thick-exact's raster time). The sets are made from floor's layout,
+  // which is defined identically.
+  static constexpr size_t kColorMethods = std::size(Methods<ColorMethod>::entries);
+  std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, kColorMethods> blends;
   gpu::GraphicsPipeline floor;
   // Shared by the slots: the GPU's own output (frames run one after the
   // other on the queue: each begins with a barrier on everything before),
@@ -269,7 +269,7 @@ struct GpuRenderer::Impl {
   // The CPU's share of the layout (cpuLayout): a tetrahedron's triangles
   // follow from its arrows (class 2 has 4, the others 3), and with the
   // per-pixel methods every cell's from its front faces
-  // (cell_overlay.h frontFaceTriangles). complete: every count is known, so
+  // (cell_overlay.h recordFrontTriangles). complete: every count is known, so
   // cpuLayout holds the offsets; returns the total then.
   uint32_t layoutOnCpu(bool complete, bool perPixel) {
     const uint32_t cellCount = frame.constants.cellCount;
@@ -277,10 +277,8 @@ struct GpuRenderer::Impl {
     uint32_t running = 0;
     for (uint32_t k = 0; k < cellCount; ++k) {
       const uint32_t r = frame.drawn[k];
-      const g::uvec4 info = frame.records[r].info;
-      const uint32_t count = !perPixel    ? frame.tetTriangles[r]
-                             : info.x == 4u ? uint32_t(std::popcount(info.w & 15u))
-                                            : uint32_t(g::frontFaceTriangles(g::decodeCellFaces(info)));
+      const uint32_t count =
+          perPixel ? uint32_t(g::recordFrontTriangles(frame.records[r].info)) : frame.tetTriangles[r];
       cpuLayout[k] = complete ? running : count;
       running += count;
     }
@@ -433,7 +431,8 @@ struct GpuRenderer::Impl {
     slot.hasOther = frame.otherCells > 0;
     slot.hasTetra = frame.otherCells < slot.cellCount;
     slot.tetraOnly = !slot.hasOther;
-    slot.cpuLaidOut = slot.tetraOnly || glsl::colorPerPixel(int(color));
+    const bool perPixel = glsl::colorPerPixel(int(color));
+    slot.cpuLaidOut = slot.tetraOnly || perPixel;
     slot.constants = frame.constants;
     slot.view = frame.view;
     slot.clippedNearPlane = frame.clippedNearPlane;
@@ -446,7 +445,7 @@ struct GpuRenderer::Impl {
     slot.sortMs = frame.sortMs;
     slot.sortParts = frame.sortParts;
     fitRecords(slot, frame.points.size(), frame.records.size(), slot.cellCount);
-    slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, glsl::colorPerPixel(int(color)));
+    slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, perPixel);
     if (slot.cpuLaidOut) growTo(slot.cpuTotal);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
     if (slot.cellCount > 0) {

@@ -145,6 +145,16 @@ CELLPROJ_FN uint emitProfileVertex(ProjectionParams params, vec2 ndc, vec2 attri
   return emitCornerVertex(screenPieceVertex(params, ndc, attributes, attributes), corner);
 }
 
+// The fan triangle (thick, a, b) over outline edge A -> B, thick vertex at
+// T; turn: the outline's orientation. A triangle that turns against the
+// outline (T a rounding error across the edge) is emitted empty (all three
+// vertices thick): the fan's others then cover the outline once, where it
+// would cover a sliver twice.
+CELLPROJ_FN void emitFanTriangle(uint thick, uint a, uint b, vec2 T, vec2 A, vec2 B, float turn) {
+  bool keep = cross2(A - T, B - T) * turn > 0.0f;
+  emitTriangle(thick, keep ? a : thick, keep ? b : thick);
+}
+
 CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint frontMask) {
   vec2 ndc0 = projectToNdc(params, cell.points[0]);
   vec2 ndc1 = projectToNdc(params, cell.points[1]);
@@ -175,21 +185,15 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
     float wz = area != 0.0f ? cross2(Y - X, A - X) / area : 1.0f / 3.0f;
     vec2 onFace = aX + wy * (aY - aX) + wz * (aZ - aX);
     // Each triangle lies between the lone face and the face through its
-    // outline edge and the apex. A triangle that turns against the outline
-    // (the apex a rounding error across one of its edges) is drawn empty:
-    // the other two then cover the outline once, where three would cover a
-    // sliver twice.
+    // outline edge and the apex (emitFanTriangle).
     uint thick = emitVertex(screenPieceVertex(params, A, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
     uint x = emitProfileVertex(params, X, aX, cX);
     uint y = emitProfileVertex(params, Y, aY, cY);
     uint z = emitProfileVertex(params, Z, aZ, cZ);
     float turn = cross2(Y - X, Z - X);
-    bool keepXY = cross2(X - A, Y - A) * turn > 0.0f;
-    bool keepYZ = cross2(Y - A, Z - A) * turn > 0.0f;
-    bool keepZX = cross2(Z - A, X - A) * turn > 0.0f;
-    emitTriangle(thick, keepXY ? x : thick, keepXY ? y : thick);
-    emitTriangle(thick, keepYZ ? y : thick, keepYZ ? z : thick);
-    emitTriangle(thick, keepZX ? z : thick, keepZX ? x : thick);
+    emitFanTriangle(thick, x, y, A, X, Y, turn);
+    emitFanTriangle(thick, y, z, A, Y, Z, turn);
+    emitFanTriangle(thick, z, x, A, Z, X, turn);
     return;
   }
   // Class 2: the front faces share the edge (p, q), the back faces (r, s):
@@ -227,17 +231,12 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   uint vs = emitProfileVertex(params, S, aS, s);
   // Outline (p, r, q, s): each edge lies in one front and one back face:
   // the front faces are (p, q, r) and (p, q, s), the back ones (p, r, s)
-  // and (q, r, s). As in class 1, a triangle that turns against the
-  // outline is drawn empty.
+  // and (q, r, s).
   float turn = cross2(R - P, Q - P) + cross2(Q - P, S - P);  // the outline's orientation
-  bool keepPR = cross2(P - I, R - I) * turn > 0.0f;
-  bool keepRQ = cross2(R - I, Q - I) * turn > 0.0f;
-  bool keepQS = cross2(Q - I, S - I) * turn > 0.0f;
-  bool keepSP = cross2(S - I, P - I) * turn > 0.0f;
-  emitTriangle(thick, keepPR ? vp : thick, keepPR ? vr : thick);
-  emitTriangle(thick, keepRQ ? vr : thick, keepRQ ? vq : thick);
-  emitTriangle(thick, keepQS ? vq : thick, keepQS ? vs : thick);
-  emitTriangle(thick, keepSP ? vs : thick, keepSP ? vp : thick);
+  emitFanTriangle(thick, vp, vr, I, P, R, turn);
+  emitFanTriangle(thick, vr, vq, I, R, Q, turn);
+  emitFanTriangle(thick, vq, vs, I, Q, S, turn);
+  emitFanTriangle(thick, vs, vp, I, S, P, turn);
 }
 
 // The per-pixel colour methods need of a cell only the pixels its ray
@@ -248,11 +247,11 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
 // corner. The dilation makes the coverage conservative: the rasterizer's
 // snapping, and the float rounding between a face's projection and the
 // walk's ray, can no longer leave a pixel whose ray enters the cell with no
-// fragment (measured: isolated pixels up to 0.02 off on the default shell,
+// fragment (measured: isolated pixels up to 0.07 off on the default shell,
 // faces seen nearly edge-on). A pixel near the edge between two front
-// faces then has a fragment of each; the walk keeps the one whose face the
-// ray enters through, so each pixel counts each cell once, also where a
-// warped cell's front faces overlap.
+// faces then has a fragment of each; the walk counts only the one whose
+// face's undilated projection holds the pixel (cell_walk.h ownsPixel), so
+// each pixel counts each cell once.
 const float kFaceDilation = 1.0f / 32.0f;
 
 CELLPROJ_FN int frontFaceTriangles(CellFaces faces) {
@@ -263,6 +262,14 @@ CELLPROJ_FN int frontFaceTriangles(CellFaces faces) {
     triangles += faces.corners[f].w >= 0 ? 2 : 1;
   }
   return triangles;
+}
+
+// frontFaceTriangles of a cell record (what emitFrontFaces emits for it),
+// a tetrahedron's without decoding its faces (the CPU lays out every
+// record of a frame with this).
+CELLPROJ_FN int recordFrontTriangles(uvec4 info) {
+  if (info.x == 4u) return bitCount(info.w & 15u);
+  return frontFaceTriangles(decodeCellFaces(info));
 }
 
 CELLPROJ_FN uint emitNdcVertex(vec2 ndc) {
@@ -314,8 +321,7 @@ CELLPROJ_FN void emitFrontFaces(ProjectionParams params, CellGeometry cell, Cell
     vec2 p1 = projectToNdc(params, cell.points[c.y]) * toPixels;
     vec2 p2 = projectToNdc(params, cell.points[c.z]) * toPixels;
     vec2 p3 = quad ? projectToNdc(params, cell.points[c.w]) * toPixels : p2;
-    float area = cross2(p1 - p0, p2 - p0) + (quad ? cross2(p2 - p0, p3 - p0) : 0.0f);
-    float orientation = area >= 0.0f ? 1.0f : -1.0f;
+    float orientation = faceOrientation(p0, p1, p2, p3, quad);
     setTriangleFace(faceCornerWord(c));
     vec2 d0 = dilatedCorner(quad ? p3 : p2, p0, p1, orientation, kFaceDilation);
     vec2 d1 = dilatedCorner(p0, p1, p2, orientation, kFaceDilation);

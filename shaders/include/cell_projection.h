@@ -121,6 +121,13 @@ CELLPROJ_FN vec4 polygonBox(Polygon2 polygon) {
 
 CELLPROJ_FN float cross2(vec2 a, vec2 b) { return a.x * b.y - a.y * b.x; }
 
+// +1 where the face polygon (p0, p1, p2[, p3 if quad]) runs counter-
+// clockwise, else -1 (zero area counts as +1).
+CELLPROJ_FN float faceOrientation(vec2 p0, vec2 p1, vec2 p2, vec2 p3, bool quad) {
+  float area = cross2(p1 - p0, p2 - p0) + (quad ? cross2(p2 - p0, p3 - p0) : 0.0f);
+  return area >= 0.0f ? 1.0f : -1.0f;
+}
+
 CELLPROJ_FN float signedArea2(Polygon2 polygon) {
   float area = 0.0f;
   for (int k = 0; k < kMaxPolygon; ++k) {

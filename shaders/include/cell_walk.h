@@ -71,6 +71,9 @@ CELLPROJ_SHARED_BEGIN
 const int kSplitEntryWords = 8;
 const int kSplitEntries = 2 + 8 + 64;
 
+// A tetrahedron record's one tetrahedron: its local vertices 0-3.
+const uint kWholeTetra = 0x03020100u;
+
 CELLPROJ_FN uint splitEntry(uint vertexCount, uint mask) {
   if (vertexCount == 5u) return mask;
   if (vertexCount == 6u) return 2u + mask;
@@ -229,8 +232,7 @@ CELLPROJ_FN bool ownsPixel(ProjectionParams params, CellPoints cell, uint face, 
   vec2 p1 = cornerNdc(params, cell, (face >> 8u) & 255u);
   vec2 p2 = cornerNdc(params, cell, (face >> 16u) & 255u);
   vec2 p3 = quad ? cornerNdc(params, cell, face >> 24u) : p0;
-  float area = cross2(p1 - p0, p2 - p0) + (quad ? cross2(p2 - p0, p3 - p0) : 0.0f);
-  float orientation = area >= 0.0f ? 1.0f : -1.0f;
+  float orientation = faceOrientation(p0, p1, p2, p3, quad);
   bool inside = ownsEdgePixel(p0, p1, edgeSide(p0, p1, ndc), orientation) &&
                 ownsEdgePixel(p1, p2, edgeSide(p1, p2, ndc), orientation);
   if (quad) {
@@ -268,12 +270,12 @@ CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams para
   vec3 direction = rayDirection(params, ndc);
   float rayLength = length(direction);
   if (tetraOnly) {
-    SegmentOptics one = spanOptics(method, axes, cellTetraSpan(points, 0x03020100u, origin, direction), rayLength);
+    SegmentOptics one = spanOptics(method, axes, cellTetraSpan(points, kWholeTetra, origin, direction), rayLength);
     return vec4(one.rgb, one.alpha);
   }
   uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(cell.info.x, recordDiagonalMask(cell.info));
   uint tetCount = tetra ? 1u : splitWord(entry);
-  vec4 a = cellTetraSpan(points, tetra ? 0x03020100u : splitWord(entry + 1u), origin, direction);
+  vec4 a = cellTetraSpan(points, tetra ? kWholeTetra : splitWord(entry + 1u), origin, direction);
   vec4 b = transparent, c = transparent, d = transparent, e = transparent, f = transparent;
   if (tetCount > 1u) {
     b = cellTetraSpan(points, splitWord(entry + 2u), origin, direction);

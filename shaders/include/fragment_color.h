@@ -15,11 +15,10 @@
 CELLPROJ_SHARED_BEGIN
 
 // depths and color: the interpolated RasterVertex attributes (geometry.zw,
-// color); ndc: the pixel centre; triangle: the triangle's record and face
-// (cell_walk.h), and
-// axes: the preintegration table's (colorPerPixel methods only: the ray
-// walks the cell, cell_walk.h).
-// tetraOnly: the frame's cells are all tetrahedra (cellWalkColor).
+// color); ndc: the pixel centre. The colorPerPixel methods only (the ray
+// walks the cell, cell_walk.h): triangle, the triangle's record and face;
+// axes, the preintegration table's; tetraOnly, the frame's cells are all
+// tetrahedra.
 CELLPROJ_FN vec4 fragmentColor(int method, bool tetraOnly, ProjectionParams params, vec2 depths, vec4 color, vec2 ndc,
                                uvec2 triangle, PreintegrationAxes axes) {
   if (method == kColorAverage) return vec4(vec3(color) * color.w, color.w);

@@ -59,8 +59,8 @@ inline int findLSB(uint value) { return value == 0u ? -1 : __builtin_ctz(value);
 #define CELLPROJ_SHARED_BEGIN namespace cellproj::glsl {
 #define CELLPROJ_SHARED_END }
 #define CELLPROJ_FN inline
-// GLSL's `precise` (no fused multiply-add); the C++ build contracts none
-// (x86-64 without -mfma).
+// GLSL's `precise` (no fused multiply-add); the C++ build fuses none
+// (-ffp-contract=off, CMakeLists.txt).
 #define CELLPROJ_PRECISE
 
 #else  // GLSL

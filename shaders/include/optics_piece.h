@@ -143,9 +143,10 @@ CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptic
 // Taken in steps short enough for the series (seriesPieceWeights: each
 // step's ends at most kPieceSeriesBound deep), composited front to back,
 // until the light left is below kPieceOpaque (the rest adds less than
-// that to rgb and alpha; the transmittance is the closed form's): a shader then runs one
-// polynomial per step where linearPieceWeights' three closed forms would
-// all run (a SIMD device executes every branch some lane takes). A thin
+// that to rgb and alpha; the transmittance is the closed form's). A shader
+// then runs one polynomial per step where linearPieceWeights' three closed
+// forms would all run (a SIMD device executes every branch some lane
+// takes). A thin
 // piece is one step; a piece D deep takes at most about 2 D steps, and no
 // more than 2 ln(1 / kPieceOpaque) + 1 before it is opaque.
 const float kPieceOpaque = 1e-7f;

@@ -5,8 +5,8 @@
 // (shaders/preintegrate.comp, one invocation per entry, and its C++ twin)
 // and the fragment stage's lookup (fragment_color.h).
 //
-// Each entry is integrateTransfer's exact closed form (transfer_eval.h) at
-// a grid point: premultiplied rgb and alpha. The lookup interpolates the 8
+// Each entry is integrateTransfer (transfer_eval.h, pixel-exact's integral)
+// at a grid point: premultiplied rgb and alpha. The lookup interpolates the 8
 // entries around (sf, sb, l) linearly; the error is the table's only one
 // (stated and measured in tests/render: the resolution below).
 //
