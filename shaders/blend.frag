@@ -15,31 +15,28 @@ layout(push_constant) uniform Push { FrameConstants frame; };
 // 1 where the frame's cells are all tetrahedra (cell_walk.h).
 layout(constant_id = 0) const int kMethod = 0;
 layout(constant_id = 1) const int kTetraOnly = 0;
-// kRasterVertices is the vertex stage's (blend.vert).
-layout(std430, binding = kRasterTransfer) readonly buffer Transfer { TransferTable table; };
-// The per-pixel methods: per triangle, its cell record (project_output.h).
-layout(std430, binding = kRasterTriangleRecords) readonly buffer TriangleRecords { uvec2 triangleRecords[]; };
+// Constants 2 on: the transfer function (transfer_constants.h).
+#include "transfer_constants.h"
+// kRasterVertices, kRasterPoints and kRasterCells are the vertex stage's
+// (blend.vert).
 // Preintegrated: the table's axes, then its entries (preintegrate.comp).
 layout(std430, binding = kRasterPreintegration) readonly buffer Preintegrated { vec4 preintegratedAxes; vec4 preintegratedEntries[]; };
-// The per-pixel methods' walk (cell_walk.h): the frame's camera-space
-// points and cell records (the projection shaders' bindings 0 and 1), and
-// the zoo's split table.
-layout(std430, binding = kRasterPoints) readonly buffer Points { vec4 points[]; };
-layout(std430, binding = kRasterCells) readonly buffer Cells { CellRecord cells[]; };
+// The per-pixel methods' walk (cell_walk.h): the zoo's split table.
 layout(std430, binding = kRasterSplits) readonly buffer Splits { uint splitWords[]; };
 
-int transferCount() { return table.count.x; }
-vec4 transferNode(int node) { return table.nodes[node]; }
-float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
 vec4 preintegratedEntry(int index) { return preintegratedEntries[index]; }
-CellRecord walkRecord(uint record) { return cells[record]; }
-vec4 walkPoint(uint index) { return points[index]; }
 uint splitWord(uint index) { return splitWords[index]; }
 #include "transfer_eval.h"
 #include "fragment_color.h"
 
 layout(location = 0) noperspective in vec2 depths;
 layout(location = 1) noperspective in vec4 color;
+// blend.vert's WalkInputs, field by field.
+layout(location = 2) flat in uvec4 walkInfo;
+layout(location = 3) flat in uint walkFace;
+layout(location = 4) flat in float walkOrientation;
+layout(location = 5) flat in vec4 walkCorners[2];
+layout(location = 7) flat in vec4 walkPoints[8];
 layout(location = 0) out vec4 result;
 
 void main() {
@@ -48,6 +45,13 @@ void main() {
   vec2 ndc = vec2(gl_FragCoord.x * frame.ndcPerPixelX - 1.0, 1.0 - gl_FragCoord.y * frame.ndcPerPixelY);
   PreintegrationAxes axes;
   axes.range = kMethod == kColorPreintegrated ? preintegratedAxes : vec4(0.0, 1.0, 1.0, 1.0);
-  uvec2 triangle = colorPerPixel(kMethod) ? triangleRecords[gl_PrimitiveID] : uvec2(0u);
-  result = fragmentColor(kMethod, kTetraOnly != 0, params, depths, color, ndc, triangle, axes);
+  WalkInputs walk;
+  walk.info = walkInfo;
+  walk.face = walkFace;
+  walk.orientation = walkOrientation;
+  walk.corners01 = walkCorners[0];
+  walk.corners23 = walkCorners[1];
+  walk.points = CellPoints(walkPoints[0], walkPoints[1], walkPoints[2], walkPoints[3], walkPoints[4], walkPoints[5],
+                           walkPoints[6], walkPoints[7]);
+  result = fragmentColor(kMethod, kTetraOnly != 0, params, depths, color, ndc, walk, axes);
 }

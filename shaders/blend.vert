@@ -2,16 +2,41 @@
 // submission (back-to-front) order, drawn indexed (a fan's shared vertex is
 // shaded once). Screen-linear (noperspective) interpolation:
 // cell_projection.h stores the depths so that it is exact.
+//
+// The per-pixel colour methods: each vertex names its cell record and face
+// (RasterVertex.color), and this stage gathers what the fragments' walk
+// needs (walk_inputs.h) into flat attributes. Every vertex of a triangle
+// carries the same, so which one is provoking does not matter.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
 #include "cell_projection.h"
+#include "frame_constants.h"
 #include "raster_bindings.h"
+#include "transfer_table.h"
+#include "zoo_faces.h"
 
+layout(push_constant) uniform Push { FrameConstants frame; };
+// blend.frag's constants 0 and 1 (the colour method; 1 where the frame's
+// cells are all tetrahedra).
+layout(constant_id = 0) const int kMethod = 0;
+layout(constant_id = 1) const int kTetraOnly = 0;
 layout(std430, binding = kRasterVertices) readonly buffer Vertices { RasterVertex vertices[]; };
+layout(std430, binding = kRasterPoints) readonly buffer Points { vec4 points[]; };
+layout(std430, binding = kRasterCells) readonly buffer Cells { CellRecord cells[]; };
+
+CellRecord walkRecord(uint record) { return cells[record]; }
+vec4 walkPoint(uint index) { return points[index]; }
+#include "walk_gather.h"
 
 layout(location = 0) noperspective out vec2 depths;
 layout(location = 1) noperspective out vec4 color;
+// WalkInputs, field by field (blend.frag reassembles it).
+layout(location = 2) flat out uvec4 walkInfo;
+layout(location = 3) flat out uint walkFace;
+layout(location = 4) flat out float walkOrientation;
+layout(location = 5) flat out vec4 walkCorners[2];
+layout(location = 7) flat out vec4 walkPoints[8];
 
 void main() {
   RasterVertex v = vertices[gl_VertexIndex];
@@ -20,4 +45,20 @@ void main() {
   gl_Position = vec4(v.geometry.x, v.geometry.y, 0.5, 1.0);
   depths = v.geometry.zw;
   color = v.color;
+  WalkInputs walk = noWalkInputs();
+  if (colorPerPixel(kMethod))
+    walk = walkInputs(frameProjection(frame), kTetraOnly != 0, floatBitsToUint(v.color.x), floatBitsToUint(v.color.y));
+  walkInfo = walk.info;
+  walkFace = walk.face;
+  walkOrientation = walk.orientation;
+  walkCorners[0] = walk.corners01;
+  walkCorners[1] = walk.corners23;
+  walkPoints[0] = walk.points.q0;
+  walkPoints[1] = walk.points.q1;
+  walkPoints[2] = walk.points.q2;
+  walkPoints[3] = walk.points.q3;
+  walkPoints[4] = walk.points.q4;
+  walkPoints[5] = walk.points.q5;
+  walkPoints[6] = walk.points.q6;
+  walkPoints[7] = walk.points.q7;
 }

@@ -420,7 +420,6 @@ void Context::createDevice() {
   optionalFeatures_.multiDrawIndirect = available.multiDrawIndirect;
   optionalFeatures_.vertexPipelineStoresAndAtomics = available.vertexPipelineStoresAndAtomics;
   optionalFeatures_.fragmentStoresAndAtomics = available.fragmentStoresAndAtomics;
-  optionalFeatures_.geometryShader = available.geometryShader;
 
   auto features13 = vkStruct<VkPhysicalDeviceVulkan13Features>(VK_STRUCTURE_TYPE_PHYSICAL_DEVICE_VULKAN_1_3_FEATURES);
   features13.dynamicRendering = VK_TRUE;
@@ -430,7 +429,6 @@ void Context::createDevice() {
   features.features.multiDrawIndirect = available.multiDrawIndirect;
   features.features.vertexPipelineStoresAndAtomics = available.vertexPipelineStoresAndAtomics;
   features.features.fragmentStoresAndAtomics = available.fragmentStoresAndAtomics;
-  features.features.geometryShader = available.geometryShader;
 
   const float priority = 1.0f;
   auto queueInfo = vkStruct<VkDeviceQueueCreateInfo>(VK_STRUCTURE_TYPE_DEVICE_QUEUE_CREATE_INFO);

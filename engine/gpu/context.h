@@ -79,7 +79,6 @@ struct OptionalFeatures {
   bool multiDrawIndirect = false;               // drawIndirect with drawCount > 1
   bool vertexPipelineStoresAndAtomics = false;  // vertex shaders writing storage buffers (status words)
   bool fragmentStoresAndAtomics = false;        // fragment shaders writing storage buffers (status words)
-  bool geometryShader = false;                  // also what lets a fragment shader read gl_PrimitiveID
 };
 
 class Context {

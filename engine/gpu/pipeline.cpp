@@ -80,14 +80,17 @@ GraphicsPipeline::GraphicsPipeline(Context& context, const GraphicsPipelineDesc&
   VkPipelineShaderStageCreateInfo stages[] = {stageInfo(VK_SHADER_STAGE_VERTEX_BIT, vertex),
                                               stageInfo(VK_SHADER_STAGE_FRAGMENT_BIT, fragment)};
   std::vector<VkSpecializationMapEntry> entries;
-  for (uint32_t k = 0; k < desc.fragmentConstants.size(); ++k)
+  for (uint32_t k = 0; k < desc.constants.size(); ++k)
     entries.push_back({k, uint32_t(k * sizeof(int32_t)), sizeof(int32_t)});
   VkSpecializationInfo specialization{};
   specialization.mapEntryCount = uint32_t(entries.size());
   specialization.pMapEntries = entries.data();
-  specialization.dataSize = desc.fragmentConstants.size_bytes();
-  specialization.pData = desc.fragmentConstants.data();
-  if (!entries.empty()) stages[1].pSpecializationInfo = &specialization;
+  specialization.dataSize = desc.constants.size_bytes();
+  specialization.pData = desc.constants.data();
+  if (!entries.empty()) {
+    stages[0].pSpecializationInfo = &specialization;
+    stages[1].pSpecializationInfo = &specialization;
+  }
 
   auto vertexInput = vkStruct<VkPipelineVertexInputStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_VERTEX_INPUT_STATE_CREATE_INFO);
   auto assembly = vkStruct<VkPipelineInputAssemblyStateCreateInfo>(VK_STRUCTURE_TYPE_PIPELINE_INPUT_ASSEMBLY_STATE_CREATE_INFO);

@@ -86,10 +86,10 @@ struct GraphicsPipelineDesc {
   uint32_t storageBufferCount = 0;  // visible to the vertex and fragment stages
   uint32_t pushConstantBytes = 0;   // visible to the vertex and fragment stages
   Blend blend = Blend::PremultipliedOver;
-  // The fragment stage's specialization constants: constant_id i = value i
-  // (32-bit ints), so that a pipeline holds only the code its constants
-  // select.
-  std::span<const int32_t> fragmentConstants{};
+  // Both stages' specialization constants: constant_id i = word i (a
+  // 32-bit int, or a float's bits), so that a pipeline holds only the code
+  // its constants select. A stage ignores the ids it does not declare.
+  std::span<const int32_t> constants{};
   std::string debugName{};
 };
 

@@ -6,6 +6,7 @@
 #include "engine/core/error.h"
 #include "cell_overlay.h"
 #include "cell_walk.h"
+#include "walk_gather.h"
 #include "zoo_faces.h"
 
 namespace cellproj {
@@ -54,7 +55,7 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
     for (int k = 0; k < 3 * triangles; ++k) {
       g::ProjectedVertex v = projected.vertices[k];
       if (g::colorPerPixel(frame.constants.colorMethod)) {
-        v.color = g::vec4(0.0f);
+        v.color = g::perPixelVertexColor(projected.records[size_t(k / 3)].x, projected.records[size_t(k / 3)].y);
       } else {
         const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
         v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);
@@ -110,6 +111,10 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
       const glm::dvec2 d = (b - a) * sign;
       return (d.y == 0.0 && d.x > 0.0) || d.y < 0.0;  // top or left edge (y down)
     };
+    // What blend.vert gathers for the triangle's vertices.
+    const g::WalkInputs walkInputs = g::colorPerPixel(constants.colorMethod)
+                                         ? g::walkInputs(params, tetraOnly, records[t / 3].x, records[t / 3].y)
+                                         : g::noWalkInputs();
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const glm::dvec2 c(x + 0.5, y + 0.5);
@@ -120,9 +125,8 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
         const g::vec4 geometry = b0 * vertices[t].geometry + b1 * vertices[t + 1].geometry + b2 * vertices[t + 2].geometry;
         const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
-        const g::uvec2 triangle = t / 3 < records.size() ? records[t / 3] : g::uvec2(0u);
         const g::vec4 src = g::fragmentColor(constants.colorMethod, tetraOnly, params, g::vec2(geometry.z, geometry.w),
-                                             color, ndc, triangle, axes);
+                                             color, ndc, walkInputs, axes);
         glm::vec4& dst = image.at(x, y);
         dst = src + (1.0f - src.a) * dst;
       }

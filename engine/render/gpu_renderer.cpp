@@ -1,6 +1,8 @@
 #include "engine/render/gpu_renderer.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <chrono>
 #include <cstring>
 
@@ -42,10 +44,10 @@ struct Status {
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
 // blend.vert/frag and floor.frag: raster_bindings.h. The projection
-// shaders: project_output.h's 11 bindings; preintegrate.comp: the transfer
+// shaders: project_output.h's 10 bindings; preintegrate.comp: the transfer
 // table and its output.
 constexpr uint32_t kBlendBindings = uint32_t(g::kRasterBindingCount);
-constexpr uint32_t kProjectBindings = 11;
+constexpr uint32_t kProjectBindings = 10;
 constexpr uint32_t kPreintegrateBindings = 2;
 constexpr uint32_t kPreintegrateGroup = 64;  // local_size_x of preintegrate.comp
 
@@ -138,11 +140,15 @@ struct GpuRenderer::Impl {
   // which is defined identically.
   static constexpr size_t kColorMethods = std::size(Methods<ColorMethod>::entries);
   std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, kColorMethods> blends;
+  // blend.frag's constants: its two, then the transfer function's
+  // (transfer_constants.h), these filled once from the table.
+  static constexpr size_t kBlendConstants = 3 + 5 * size_t(g::kMaxTransferNodes);
+  std::array<int32_t, kBlendConstants> transferConstants{};
   gpu::GraphicsPipeline floor;
   // Shared by the slots: the GPU's own output (frames run one after the
   // other on the queue: each begins with a barrier on everything before),
   // and what never changes.
-  gpu::Buffer pointTransfer, vertices, indices, triangleRecords, transfer, indirect, image;
+  gpu::Buffer pointTransfer, vertices, indices, transfer, indirect, image;
   // The zoo's split table (splitTableWords), for the fragments' cell walk.
   gpu::Buffer splits;
   // color = preintegrated: the table (its axes, then its entries), built on
@@ -187,8 +193,6 @@ struct GpuRenderer::Impl {
                  std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(g::RasterVertex), "vertices"),
         indices(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(uint32_t),
                 "indices"),
-        triangleRecords(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * sizeof(g::uvec2),
-                        "triangleRecords"),
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
         indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
@@ -207,6 +211,11 @@ struct GpuRenderer::Impl {
     splits.writeValues(std::span<const uint32_t>(splitWords));
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
+    transferConstants[2] = table.count.x;
+    for (int k = 0; k < g::kMaxTransferNodes; ++k) {
+      for (int c = 0; c < 4; ++c) transferConstants[size_t(3 + 4 * k + c)] = std::bit_cast<int32_t>(table.nodes[k][c]);
+      transferConstants[size_t(3 + 4 * g::kMaxTransferNodes + k)] = std::bit_cast<int32_t>(table.scalars[k / 4][k % 4]);
+    }
     std::vector<g::vec4> transferAtPoints(scalar.size());
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
@@ -229,8 +238,6 @@ struct GpuRenderer::Impl {
   // cells: the frame slot's.
   void bindRasterSet(gpu::DescriptorSet& set, const gpu::Buffer& points, const gpu::Buffer& cells) {
     set.bindStorageBuffer(g::kRasterVertices, vertices);
-    set.bindStorageBuffer(g::kRasterTransfer, transfer);
-    set.bindStorageBuffer(g::kRasterTriangleRecords, triangleRecords);
     set.bindStorageBuffer(g::kRasterPreintegration, preintegration);
     set.bindStorageBuffer(g::kRasterPoints, points);
     set.bindStorageBuffer(g::kRasterCells, cells);
@@ -239,9 +246,9 @@ struct GpuRenderer::Impl {
 
   void bindSets(FrameSlot& slot) {
     slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
-                                        &slot.status, &indices, &pointTransfer, &slot.drawn, &triangleRecords});
+                                        &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
-                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn, &triangleRecords});
+                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
     bindRasterSet(slot.blendSet, slot.points, slot.cells);
   }
@@ -293,10 +300,8 @@ struct GpuRenderer::Impl {
     const VkDeviceSize count = VkDeviceSize(triangles) * 3 * 3 / 2;
     vertices.ensureSize(count * sizeof(g::RasterVertex));
     indices.ensureSize(count * sizeof(uint32_t));
-    triangleRecords.ensureSize(count / 3 * sizeof(g::uvec2));
-    capacityTriangles = uint32_t(std::min({indices.size() / (3 * sizeof(uint32_t)),
-                                           vertices.size() / (3 * sizeof(g::RasterVertex)),
-                                           triangleRecords.size() / sizeof(g::uvec2)}));
+    capacityTriangles = uint32_t(
+        std::min(indices.size() / (3 * sizeof(uint32_t)), vertices.size() / (3 * sizeof(g::RasterVertex))));
     for (auto& slot : slots) bindSets(*slot);
     bindRasterSets();
   }
@@ -305,7 +310,9 @@ struct GpuRenderer::Impl {
     CELLPROJ_CHECK(method >= 0 && size_t(method) < blends.size(), "colour method out of range");
     auto& pipeline = blends[size_t(method)][tetraOnly ? 1 : 0];
     if (!pipeline) {
-      const int32_t constants[] = {method, tetraOnly ? 1 : 0};
+      std::array<int32_t, kBlendConstants> constants = transferConstants;
+      constants[0] = method;
+      constants[1] = tetraOnly ? 1 : 0;
       pipeline = std::make_unique<gpu::GraphicsPipeline>(
           context, gpu::GraphicsPipelineDesc{spirv_blend_vert, spirv_blend_frag, kBlendBindings,
                                              sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver, constants,

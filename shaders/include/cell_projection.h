@@ -48,12 +48,21 @@ struct ProjectedVertex {
 // position, the two depths the fragment stage needs for the thickness
 // (perspective (1/zf, 1/zb), orthographic (zf, zb): screen-linear, so
 // noperspective interpolation is exact on planar surfaces) and the colour.
-// The per-pixel colour methods (colorPerPixel) read neither: their
-// fragments walk the triangle's cell (cell_walk.h).
+// The per-pixel colour methods (colorPerPixel) read neither depths nor
+// colour: their fragments walk the triangle's cell (cell_walk.h), and the
+// colour's bits name the cell and face instead (perPixelVertexColor).
 struct RasterVertex {
   vec4 geometry;  // xy: ndc; zw: depths as above
-  vec4 color;     // as ProjectedVertex.color; 0 for the per-pixel methods
+  vec4 color;     // as ProjectedVertex.color; the per-pixel methods' as below
 };
+
+// The colour of a per-pixel method's vertex: x holds the bits of its cell
+// record's index, y those of its face (faceCornerWord, zoo_faces.h), which
+// blend.vert reads back with floatBitsToUint. The bits are only moved,
+// never computed on (a record index is a denormal float).
+CELLPROJ_FN vec4 perPixelVertexColor(uint record, uint face) {
+  return vec4(uintBitsToFloat(record), uintBitsToFloat(face), 0.0f, 0.0f);
+}
 
 CELLPROJ_FN RasterVertex rasterVertex(ProjectedVertex v) {
   RasterVertex r;

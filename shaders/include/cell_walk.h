@@ -15,15 +15,16 @@
 // walk replaces them, one code path). The cell's front faces
 // (cell_overlay.h emitFrontFaces) then only say which pixels it covers.
 //
-// Each triangle carries (the projection shaders' triangle records, uvec2)
-// the index of its cell record and the face it lies in (faceCornerWord,
-// zoo_faces.h). The fragment counts the cell only where the pixel lies in
-// that face's projection (coverage is conservative: cell_overlay.h
-// emitFrontFaces). It reads the record, the frame's
-// camera-space points and the split table through three accessors:
-// walkRecord(record), walkPoint(index) (camera space xyz, w = scalar) and
-// splitWord(index) (splitTableWords, engine/render/cell_frame.h). GLSL: the
-// shader defines them over its buffers before including this file. C++: the
+// Each vertex of a triangle carries the index of its cell record and the
+// face it lies in (faceCornerWord, zoo_faces.h; RasterVertex.color). The
+// vertex stage gathers what the walk needs (walkInputs), the fragment
+// counts the cell only where the pixel lies in that face's projection
+// (coverage is conservative: cell_overlay.h emitFrontFaces). The record,
+// the frame's camera-space points and the split table are read through
+// three accessors: walkRecord(record) and walkPoint(index) (camera space
+// xyz, w = scalar) by walkInputs, splitWord(index) (splitTableWords,
+// engine/render/cell_frame.h) by the walk. GLSL: the shader defines those
+// it uses over its buffers before including this file. C++: the
 // thread-local currentCellWalk, set by CellWalkScope.
 #ifndef CELLPROJ_CELL_WALK_H
 #define CELLPROJ_CELL_WALK_H
@@ -33,34 +34,8 @@
 #include "optics_piece.h"
 #include "preintegration.h"
 #include "transfer_eval.h"
+#include "walk_inputs.h"
 #include "zoo_faces.h"
-
-#ifdef __cplusplus
-#include <span>
-#include <stdexcept>
-namespace cellproj::glsl {
-struct CellWalkSource {
-  std::span<const vec4> points;
-  std::span<const CellRecord> records;
-  std::span<const uint> splitWords;
-};
-inline thread_local const CellWalkSource* currentCellWalk = nullptr;
-inline const CellWalkSource& cellWalkSource() {
-  if (!currentCellWalk) throw std::logic_error("cell_walk.h: a whole cell's fragment without its CellWalkScope");
-  return *currentCellWalk;
-}
-inline CellRecord walkRecord(uint record) { return cellWalkSource().records[record]; }
-inline vec4 walkPoint(uint index) { return cellWalkSource().points[index]; }
-inline uint splitWord(uint index) { return cellWalkSource().splitWords[index]; }
-struct CellWalkScope {
-  explicit CellWalkScope(const CellWalkSource& source) : previous(currentCellWalk) { currentCellWalk = &source; }
-  ~CellWalkScope() { currentCellWalk = previous; }
-  CellWalkScope(const CellWalkScope&) = delete;
-  CellWalkScope& operator=(const CellWalkScope&) = delete;
-  const CellWalkSource* previous;
-};
-}  // namespace cellproj::glsl
-#endif
 
 CELLPROJ_SHARED_BEGIN
 
@@ -151,38 +126,6 @@ CELLPROJ_FN SegmentOptics spanOptics(int method, PreintegrationAxes axes, vec4 s
   return integrateTransfer(span.y, span.w, thickness);
 }
 
-// A cell's camera-space points (w: scalar), read once per fragment: in
-// named fields picked by a select chain, not an indexed array (which
-// lavapipe keeps in memory).
-struct CellPoints {
-  vec4 q0, q1, q2, q3, q4, q5, q6, q7;
-};
-
-CELLPROJ_FN CellPoints cellPoints(CellRecord cell, bool tetra) {
-  CellPoints c;
-  c.q0 = walkPoint(cell.pointsLow.x);
-  c.q1 = walkPoint(cell.pointsLow.y);
-  c.q2 = walkPoint(cell.pointsLow.z);
-  c.q3 = walkPoint(cell.pointsLow.w);
-  c.q4 = vec4(0.0f);
-  c.q5 = vec4(0.0f);
-  c.q6 = vec4(0.0f);
-  c.q7 = vec4(0.0f);
-  if (tetra) return c;
-  uint n = cell.info.x;
-  c.q4 = walkPoint(cell.pointsHigh.x);
-  if (n > 5u) c.q5 = walkPoint(cell.pointsHigh.y);
-  if (n > 6u) c.q6 = walkPoint(cell.pointsHigh.z);
-  if (n > 7u) c.q7 = walkPoint(cell.pointsHigh.w);
-  return c;
-}
-
-CELLPROJ_FN vec4 cellPoint(CellPoints c, uint local) {
-  vec4 low = local < 2u ? (local == 0u ? c.q0 : c.q1) : (local == 2u ? c.q2 : c.q3);
-  vec4 high = local < 6u ? (local == 4u ? c.q4 : c.q5) : (local == 6u ? c.q6 : c.q7);
-  return local < 4u ? low : high;
-}
-
 // The span of the cell's tetrahedron `word` (4 local vertices, a byte
 // each).
 CELLPROJ_FN vec4 cellTetraSpan(CellPoints points, uint word, vec3 origin, vec3 direction) {
@@ -192,12 +135,6 @@ CELLPROJ_FN vec4 cellTetraSpan(CellPoints points, uint word, vec3 origin, vec3 d
   vec4 q3 = cellPoint(points, word >> 24u);
   return tetraSpan(vec3(q0) - origin, vec3(q1) - origin, vec3(q2) - origin, vec3(q3) - origin,
                    vec4(q0.w, q1.w, q2.w, q3.w), direction);
-}
-
-// The cell's local vertex's ndc (its camera-space point projected as the
-// projection shaders project it, bit for bit).
-CELLPROJ_FN vec2 cornerNdc(ProjectionParams params, CellPoints points, uint local) {
-  return projectToNdc(params, vec3(cellPoint(points, local)));
 }
 
 // Twice the signed area of (a, b) seen from p: antisymmetric in a and b bit
@@ -220,19 +157,20 @@ CELLPROJ_FN bool ownsEdgePixel(vec2 a, vec2 b, float side, float orientation) {
   return d.y > 0.0f || (d.y == 0.0f && d.x > 0.0f);
 }
 
-// The pixel belongs to the triangle's face (faceCornerWord; kNoFace: to
-// every triangle): it lies in the face's projected polygon, decided in
-// float on the undilated corners (emitFrontFaces dilates what is drawn).
-// Front faces that meet share corners bit for bit, so they partition the
-// cell's projection exactly: each pixel counts each cell once.
-CELLPROJ_FN bool ownsPixel(ProjectionParams params, CellPoints cell, uint face, vec2 ndc) {
-  if (face == kNoFace) return true;
-  bool quad = (face >> 24u) != 255u;
-  vec2 p0 = cornerNdc(params, cell, face & 255u);
-  vec2 p1 = cornerNdc(params, cell, (face >> 8u) & 255u);
-  vec2 p2 = cornerNdc(params, cell, (face >> 16u) & 255u);
-  vec2 p3 = quad ? cornerNdc(params, cell, face >> 24u) : p0;
-  float orientation = faceOrientation(p0, p1, p2, p3, quad);
+// The pixel belongs to the triangle's face (kNoFace: to every triangle):
+// it lies in the face's projected polygon, decided in float on the
+// undilated corners (emitFrontFaces dilates what is drawn). Front faces
+// that meet share corners bit for bit, so they partition the cell's
+// projection exactly: each pixel counts each cell once. tetraOnly: every
+// face is a triangle.
+CELLPROJ_FN bool ownsPixel(WalkInputs inputs, bool tetraOnly, vec2 ndc) {
+  if (inputs.face == kNoFace) return true;
+  bool quad = !tetraOnly && (inputs.face >> 24u) != 255u;
+  vec2 p0 = vec2(inputs.corners01);
+  vec2 p1 = vec2(inputs.corners01.z, inputs.corners01.w);
+  vec2 p2 = vec2(inputs.corners23);
+  vec2 p3 = vec2(inputs.corners23.z, inputs.corners23.w);
+  float orientation = inputs.orientation;
   bool inside = ownsEdgePixel(p0, p1, edgeSide(p0, p1, ndc), orientation) &&
                 ownsEdgePixel(p1, p2, edgeSide(p1, p2, ndc), orientation);
   if (quad) {
@@ -251,21 +189,20 @@ CELLPROJ_FN bool spanBefore(vec4 a, vec4 b) {
   return !aEmpty && (bEmpty || a.x < b.x);
 }
 
-// Premultiplied (rgb, alpha) of the pixel's ray through cell
-// `triangle.x` (method: pixel-exact or preintegrated), counted by the
-// fragment of the front face the pixel lies in (ownsPixel; `triangle.y`
-// the triangle's face) and transparent for the others. tetraOnly: the
+// Premultiplied (rgb, alpha) of the pixel's ray through the cell of
+// `inputs` (method: pixel-exact or preintegrated), counted by the fragment
+// of the front face the pixel lies in (ownsPixel) and transparent for the
+// others. tetraOnly: the
 // frame has no other cells (the stage then holds no code for them: lavapipe
 // runs every side of a branch its lanes might take). A zoo cell's spans are
 // kept in six variables and ordered by a fixed network, not in an indexed
 // array (which lavapipe keeps in memory).
-CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams params, vec2 ndc, uvec2 triangle,
+CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams params, vec2 ndc, WalkInputs inputs,
                                PreintegrationAxes axes) {
-  CellRecord cell = walkRecord(triangle.x);
-  bool tetra = tetraOnly || cell.info.x == 4u;
-  CellPoints points = cellPoints(cell, tetra);
+  bool tetra = tetraOnly || inputs.info.x == 4u;
+  CellPoints points = inputs.points;
   vec4 transparent = vec4(0.0f);
-  if (!ownsPixel(params, points, triangle.y, ndc)) return transparent;
+  if (!ownsPixel(inputs, tetraOnly, ndc)) return transparent;
   vec3 origin = rayOrigin(params, ndc);
   vec3 direction = rayDirection(params, ndc);
   float rayLength = length(direction);
@@ -273,7 +210,7 @@ CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams para
     SegmentOptics one = spanOptics(method, axes, cellTetraSpan(points, kWholeTetra, origin, direction), rayLength);
     return vec4(one.rgb, one.alpha);
   }
-  uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(cell.info.x, recordDiagonalMask(cell.info));
+  uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(inputs.info.x, recordDiagonalMask(inputs.info));
   uint tetCount = tetra ? 1u : splitWord(entry);
   vec4 a = cellTetraSpan(points, tetra ? kWholeTetra : splitWord(entry + 1u), origin, direction);
   vec4 b = transparent, c = transparent, d = transparent, e = transparent, f = transparent;

@@ -16,13 +16,13 @@ CELLPROJ_SHARED_BEGIN
 
 // depths and color: the interpolated RasterVertex attributes (geometry.zw,
 // color); ndc: the pixel centre. The colorPerPixel methods only (the ray
-// walks the cell, cell_walk.h): triangle, the triangle's record and face;
-// axes, the preintegration table's; tetraOnly, the frame's cells are all
-// tetrahedra.
+// walks the cell, cell_walk.h): walk, the triangle's cell and face
+// (walkInputs); axes, the preintegration table's; tetraOnly, the frame's
+// cells are all tetrahedra.
 CELLPROJ_FN vec4 fragmentColor(int method, bool tetraOnly, ProjectionParams params, vec2 depths, vec4 color, vec2 ndc,
-                               uvec2 triangle, PreintegrationAxes axes) {
+                               WalkInputs walk, PreintegrationAxes axes) {
   if (method == kColorAverage) return vec4(vec3(color) * color.w, color.w);
-  if (colorPerPixel(method)) return cellWalkColor(method, tetraOnly, params, ndc, triangle, axes);
+  if (colorPerPixel(method)) return cellWalkColor(method, tetraOnly, params, ndc, walk, axes);
   float alpha = 1.0f - exp(-color.w * pixelThickness(params, depths, ndc));
   return vec4(vec3(color) * alpha, alpha);
 }

@@ -41,6 +41,7 @@ using glm::clamp;
 using glm::cross;
 using glm::dot;
 using glm::exp;
+using glm::floatBitsToUint;
 using glm::floor;
 using glm::isinf;
 using glm::isnan;
@@ -51,6 +52,7 @@ using glm::min;
 using glm::mix;
 using glm::normalize;
 using glm::sqrt;
+using glm::uintBitsToFloat;
 inline int bitCount(uint value) { return __builtin_popcount(value); }
 inline int findLSB(uint value) { return value == 0u ? -1 : __builtin_ctz(value); }
 

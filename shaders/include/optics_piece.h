@@ -52,12 +52,14 @@ CELLPROJ_FN SegmentOptics transparentSegment() {
   return s;
 }
 
-// Where both ends have tau * length <= this, the series is used; above it
-// the erfcx/Dawson forms lose at most a factor 10 to cancellation.
-const float kPieceSeriesBound = 1.0f;
-// Terms of the series: within the bound the coefficients fall at least as
-// fast as those of exp(u + u²/2), below 1e-8 relative after 16.
-const int kPieceSeriesTerms = 16;
+// The deepest end of a series step (tau * length), and the series' terms:
+// within the bound the weights' truncation error is below 3e-6 relative
+// after 8 terms. Why so thin: a shader runs every term for every step, and
+// on the default shell 99.5 % of the pixel-exact steps are already below
+// 1/4 deep (85 % below 1/16), so a quarter and 8 terms cost half of 1 and
+// 16 for the same error; the rare deep piece takes more steps.
+const float kPieceSeriesBound = 0.25f;
+const int kPieceSeriesTerms = 8;
 
 // The weights of linearPieceWeights (below) for a thin piece, both ends'
 // tau * length (a, b) in [0, kPieceSeriesBound]: exp(-T(u)) = Σ c_m u^m
@@ -137,57 +139,94 @@ CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptic
   return s;
 }
 
+// Series steps (seriesPieceWeights: each step's ends at most
+// kPieceSeriesBound deep) until the light left is below kPieceOpaque: what
+// follows adds less than that to rgb and alpha. A shader then runs one
+// polynomial per step where linearPieceWeights' three closed forms would all
+// run (a SIMD device executes every branch some lane takes). A thin piece
+// is one step. A full step is at least kPieceSeriesBound / 2 deep (its
+// deeper end is at the bound), so a piece is opaque after at most
+// 2 ln(1 / kPieceOpaque) / kPieceSeriesBound + 1 = 130 steps.
+const float kPieceOpaque = 1e-7f;
+const int kMaxPieceSteps = 136;
+
+// A stretch of a ray segment segmentLength world units long, on which
+// colour and extinction (rgb, tau per world unit) run linearly in u, the
+// fraction of the segment: `start` at u = `from`, changing by `perU` per
+// unit of u, up to u = `to`.
+struct LinearStretch {
+  vec4 start;
+  vec4 perU;
+  float from;
+  float to;
+};
+
+// The stretch from v0 at u0 to v1 at u1 (u1 >= u0; an empty one is
+// constant).
+CELLPROJ_FN LinearStretch linearStretch(vec4 v0, vec4 v1, float u0, float u1) {
+  LinearStretch stretch;
+  stretch.start = v0;
+  stretch.perU = u1 > u0 ? (v1 - v0) / (u1 - u0) : vec4(0.0f);
+  stretch.from = u0;
+  stretch.to = u1;
+  return stretch;
+}
+
+// One series step of a stretch (shared by integrateLinearPiece and
+// integrateTransfer): from u to `end`, as far as the series bound allows
+// (each end at most kPieceSeriesBound deep) and at most to the stretch's
+// end (forced there where `last`).
+struct SeriesStep {
+  SegmentOptics optics;
+  float end;
+};
+
+CELLPROJ_FN SeriesStep seriesStep(LinearStretch stretch, float segmentLength, float u, bool last) {
+  vec4 here = stretch.start + stretch.perU * (u - stretch.from);
+  // Depth per unit of u at u, and its rate of change.
+  float rate = max(segmentLength * here.w, 0.0f);
+  float slope = segmentLength * stretch.perU.w;
+  // The step h from u: (rate + slope h) h <= bound where the rate rises,
+  // rate h <= bound where it falls (the root below is bound / rate then);
+  // the rest of the stretch if that is shorter.
+  float bound = kPieceSeriesBound;
+  float root = rate + sqrt(rate * rate + 4.0f * max(slope, 0.0f) * bound);
+  float h = root > 0.0f ? 2.0f * bound / root : 3.0e38f;
+  SeriesStep step;
+  step.end = last ? stretch.to : min(u + h, stretch.to);
+  h = step.end - u;
+  vec4 there = stretch.start + stretch.perU * (step.end - stretch.from);
+  PieceWeights w = seriesPieceWeights(rate * h, max(segmentLength * there.w, 0.0f) * h);
+  step.optics.rgb = vec3(here) * w.front + vec3(there) * w.back;
+  step.optics.alpha = w.alpha;
+  step.optics.transmittance = w.transmittance;
+  return step;
+}
+
 // The piece of length pieceLength (world units) with extinction tauFront,
 // tauBack (per world unit) and colours colorFront, colorBack (not
 // premultiplied) at its ends, front = nearer the eye; each varies linearly.
-// Taken in steps short enough for the series (seriesPieceWeights: each
-// step's ends at most kPieceSeriesBound deep), composited front to back,
-// until the light left is below kPieceOpaque (the rest adds less than
-// that to rgb and alpha; the transmittance is the closed form's). A shader
-// then runs one polynomial per step where linearPieceWeights' three closed
-// forms would all run (a SIMD device executes every branch some lane
-// takes). A thin
-// piece is one step; a piece D deep takes at most about 2 D steps, and no
-// more than 2 ln(1 / kPieceOpaque) + 1 before it is opaque.
-const float kPieceOpaque = 1e-7f;
-const int kMaxPieceSteps = 40;
-
+// In series steps, composited front to back, until the light left is below
+// kPieceOpaque; the transmittance is the closed form's (exact where the
+// steps stopped early: what lies behind an opaque piece keeps its true
+// weight).
 CELLPROJ_FN SegmentOptics integrateLinearPiece(float tauFront, float tauBack, vec3 colorFront,
                                                vec3 colorBack, float pieceLength) {
   float len = max(pieceLength, 0.0f);
-  float a = max(tauFront * len, 0.0f);  // depth per unit of u at u = 0 and u = 1
-  float b = max(tauBack * len, 0.0f);
-  float slope = b - a;
+  vec4 front = vec4(colorFront, max(tauFront, 0.0f));
+  vec4 back = vec4(colorBack, max(tauBack, 0.0f));
+  LinearStretch stretch = linearStretch(front, back, 0.0f, 1.0f);
   SegmentOptics total = transparentSegment();
   float u = 0.0f;
   // A loop that leaves at the end of its body (one that tests first runs
   // its body once more, for no lane, on a SIMD device).
-  for (int step = 0; step < kMaxPieceSteps; ++step) {
-    // The step h from u: (A(u) + slope h) h <= bound where the depth rate
-    // rises, A(u) h <= bound where it falls; the rest of the piece if
-    // that is shorter.
-    float rate = a + slope * u;
-    float h = 1.0f - u;
-    float bound = kPieceSeriesBound;
-    if (slope > 0.0f) {
-      h = min(h, 2.0f * bound / (rate + sqrt(rate * rate + 4.0f * slope * bound)));
-    } else if (rate > 0.0f) {
-      h = min(h, bound / rate);
-    }
-    float uEnd = step == kMaxPieceSteps - 1 ? 1.0f : min(u + h, 1.0f);
-    h = uEnd - u;
-    PieceWeights w = seriesPieceWeights(rate * h, (a + slope * uEnd) * h);
-    SegmentOptics piece;
-    piece.rgb = mix(colorFront, colorBack, u) * w.front + mix(colorFront, colorBack, uEnd) * w.back;
-    piece.alpha = w.alpha;
-    piece.transmittance = w.transmittance;
-    total = compositeFrontToBack(total, piece);
-    u = uEnd;
+  for (int k = 0; k < kMaxPieceSteps; ++k) {
+    SeriesStep step = seriesStep(stretch, len, u, k == kMaxPieceSteps - 1);
+    total = compositeFrontToBack(total, step.optics);
+    u = step.end;
     if (!(u < 1.0f) || total.transmittance < kPieceOpaque) break;
   }
-  // The light left, in closed form: exact where the steps stopped early
-  // (what lies behind an opaque piece keeps its true weight).
-  total.transmittance = exp(-0.5f * (a + b));
+  total.transmittance = exp(-0.5f * (front.w * len + back.w * len));
   return total;
 }
 

@@ -27,10 +27,6 @@ layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]
 // The drawn cells back to front: the k-th is cells[drawn[k]] (the records
 // stay in the CPU's build order; only these indices are sorted).
 layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
-// The per-pixel colour methods: per triangle slot, its cell record's index
-// (into cells) and its face (faceCornerWord), which the fragment stage
-// reads by gl_PrimitiveID to walk the cell (cell_walk.h).
-layout(std430, binding = 10) writeonly buffer TriangleRecords { uvec2 triangleRecords[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 
@@ -69,11 +65,12 @@ uint storeVertex(ProjectedVertex v) {
   return local;
 }
 
-// Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it; the
-// per-pixel methods need no colour (RasterVertex).
+// Colours the vertex (DESIGN.md §3, transfer_eval.h) and stores it; for
+// the per-pixel methods its colour names its cell record and face
+// (RasterVertex).
 uint emitVertex(ProjectedVertex v) {
   if (colorPerPixel(frame.colorMethod)) {
-    v.color = vec4(0.0);
+    v.color = perPixelVertexColor(cellRecord, cellFace);
     return storeVertex(v);
   }
   PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
@@ -101,7 +98,6 @@ void emitTriangle(uint a, uint b, uint c) {
     atomicAdd(droppedTriangles, 1u);
     return;
   }
-  if (colorPerPixel(frame.colorMethod)) triangleRecords[slot] = uvec2(cellRecord, cellFace);
   uint base = 3u * outputBase;
   indices[3u * slot] = base + a;
   indices[3u * slot + 1u] = base + b;

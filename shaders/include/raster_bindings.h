@@ -8,14 +8,14 @@
 
 CELLPROJ_SHARED_BEGIN
 
-const int kRasterVertices = 0;         // RasterVertex per vertex (blend.vert)
-const int kRasterTransfer = 1;         // the transfer table
-const int kRasterTriangleRecords = 2;  // per triangle: record and face (cell_walk.h)
-const int kRasterPreintegration = 3;   // the preintegrated table (axes, entries)
-const int kRasterPoints = 4;           // the frame's camera-space points (the walk's)
-const int kRasterCells = 5;            // the frame's cell records (the walk's)
-const int kRasterSplits = 6;           // the zoo's split table (splitTableWords)
-const int kRasterBindingCount = 7;
+// The transfer function is blend.frag's specialization constants
+// (transfer_constants.h).
+const int kRasterVertices = 0;        // RasterVertex per vertex (blend.vert)
+const int kRasterPreintegration = 1;  // the preintegrated table (axes, entries)
+const int kRasterPoints = 2;          // the frame's camera-space points (walk_gather.h, blend.vert)
+const int kRasterCells = 3;           // the frame's cell records (walk_gather.h, blend.vert)
+const int kRasterSplits = 4;          // the zoo's split table (splitTableWords, cell_walk.h)
+const int kRasterBindingCount = 5;
 
 CELLPROJ_SHARED_END
 

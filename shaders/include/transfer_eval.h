@@ -60,13 +60,17 @@ CELLPROJ_FN vec4 transferInInterval(float s, int above, int count) {
 
 // The segment of `segmentLength` world units along which s runs linearly
 // from sFront to sBack: split at every breakpoint strictly between them,
-// each piece integrated in closed form (optics_piece.h) and composited
-// front to back. One pass over the nodes finds the breakpoints between the
-// ends (the scalars are sorted), so a segment costs O(nodes) compares plus
-// one closed form per piece; the pixel-exact fragment stage runs this per
-// pixel. At a repeated scalar (a jump in the transfer function) the piece
-// arriving takes the value on its own side and the next one starts from
-// the other.
+// each piece integrated in series steps (seriesStep, optics_piece.h) and
+// composited front to back, until the light left is below kPieceOpaque. One
+// pass over the nodes finds the breakpoints between the ends (the scalars
+// are sorted); then one loop takes a step per iteration, within the
+// current piece or into the next, so that a SIMD device runs as many
+// iterations as its busiest lane needs steps, not as many pieces times as
+// many steps (the pixel-exact fragment stage runs this per pixel). At a
+// repeated scalar (a jump in the transfer function) the piece arriving
+// takes the value on its own side and the next one starts from the other.
+// The transmittance is that of the steps taken (below kPieceOpaque where
+// they stopped early).
 CELLPROJ_FN SegmentOptics integrateTransfer(float sFront, float sBack, float segmentLength) {
   SegmentOptics total = transparentSegment();
   if (!(segmentLength > 0.0f)) return total;
@@ -87,28 +91,44 @@ CELLPROJ_FN SegmentOptics integrateTransfer(float sFront, float sBack, float seg
   vec4 atLow = transferInInterval(low, atOrBelowLow, count);
   vec4 atHigh = transferInInterval(high, atOrBelowHigh, count);
   float span = sBack - sFront;
-  float previousS = sFront;
-  vec4 previous = rising ? atLow : atHigh;
   int between = belowHigh - atOrBelowLow;  // breakpoints strictly inside (low, high)
+  vec4 atBack = rising ? atHigh : atLow;
+  // The current piece, from the front or the last breakpoint passed to
+  // the next breakpoint or the back (u: the fraction of the segment from
+  // its front); `piece` counts the breakpoints passed.
+  int piece = 0;
+  vec4 v0 = rising ? atLow : atHigh;
+  float u1 = 1.0f;
+  vec4 v1 = atBack;
+  if (between > 0) {
+    int node = rising ? atOrBelowLow : belowHigh - 1;
+    u1 = clamp((transferScalar(node) - sFront) / span, 0.0f, 1.0f);
+    v1 = transferNode(node);
+  }
+  LinearStretch stretch = linearStretch(v0, v1, 0.0f, u1);
+  float u = 0.0f;
   // A loop that leaves at the end of its body: on a SIMD device (lavapipe)
   // a loop whose exit is tested first runs its body once more, for no lane.
-  for (int step = 0; step <= kMaxTransferNodes; ++step) {
-    float nextS = sBack;
-    vec4 next = rising ? atHigh : atLow;
-    if (step < between) {
-      int node = rising ? atOrBelowLow + step : belowHigh - 1 - step;
-      nextS = transferScalar(node);
-      next = transferNode(node);
+  for (int k = 0; k < kMaxPieceSteps + kMaxTransferNodes; ++k) {
+    SeriesStep step = seriesStep(stretch, segmentLength, u, false);
+    total = compositeFrontToBack(total, step.optics);
+    u = step.end;
+    if (!(u < stretch.to)) {
+      // Into the next piece, which ends at the next breakpoint or at the
+      // segment's back.
+      piece += 1;
+      float u0 = stretch.to;
+      v0 = v1;
+      u1 = 1.0f;
+      v1 = atBack;
+      if (piece < between) {
+        int node = rising ? atOrBelowLow + piece : belowHigh - 1 - piece;
+        u1 = clamp((transferScalar(node) - sFront) / span, u0, 1.0f);
+        v1 = transferNode(node);
+      }
+      stretch = linearStretch(v0, v1, u0, u1);
     }
-    float fraction = abs(span) > 0.0f ? (nextS - previousS) / span : 1.0f;
-    if (fraction > 0.0f) {
-      SegmentOptics piece =
-          integrateLinearPiece(previous.w, next.w, vec3(previous), vec3(next), fraction * segmentLength);
-      total = compositeFrontToBack(total, piece);
-    }
-    previousS = nextS;
-    previous = next;
-    if (step >= between) break;
+    if (piece > between || total.transmittance < kPieceOpaque) break;
   }
   return total;
 }

@@ -12,6 +12,7 @@
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
 #include "engine/render/cpu_twin.h"
+#include "walk_gather.h"
 #include "engine/render/gpu_renderer.h"
 #include "engine/render/scene_render.h"
 #include "support/meshes.h"
@@ -172,8 +173,7 @@ TEST(FrameTwin, EachPixelCountsEachCellOnce) {
           const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
           auto& entry = counts[uint64_t(y * width + x) << 32 | records[t / 3].x];
           entry.first += 1;
-          const g::CellRecord& record = frame.records[records[t / 3].x];
-          entry.second += g::ownsPixel(params, g::cellPoints(record, record.info.x == 4u), records[t / 3].y, ndc);
+          entry.second += g::ownsPixel(g::walkInputs(params, false, records[t / 3].x, records[t / 3].y), false, ndc);
         }
     }
     uint64_t duplicates = 0, lost = 0, counted = 0;
@@ -183,7 +183,8 @@ TEST(FrameTwin, EachPixelCountsEachCellOnce) {
       const g::vec2 ndc(float(2.0 * (x + 0.5) / width - 1.0), float(1.0 - 2.0 * (y + 0.5) / height));
       const uint32_t record = uint32_t(key & 0xFFFFFFFFu);
       const float alpha =
-          g::cellWalkColor(g::kColorPixelExact, false, params, ndc, g::uvec2(record, g::kNoFace), {}).a;
+          g::cellWalkColor(g::kColorPixelExact, false, params, ndc, g::walkInputs(params, false, record, g::kNoFace), {})
+              .a;
       duplicates += value.second > 1;
       if (value.second == 0 && alpha > 0.0f) {
         lost += 1;
@@ -204,3 +205,4 @@ TEST(FrameTwin, EachPixelCountsEachCellOnce) {
 
 }  // namespace
 }  // namespace cellproj
+

@@ -386,9 +386,11 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   ASSERT_EQ(gpuVertices.size(), vertices.size());
   size_t differing = 0;
   for (size_t k = 0; k < vertices.size(); ++k) {
-    const g::vec4 d = glm::abs(gpuVertices[k].geometry - vertices[k].geometry) + glm::abs(gpuVertices[k].color - vertices[k].color);
-    const float scale = 1e-4f * (1.0f + glm::length(vertices[k].geometry) + glm::length(vertices[k].color));
-    differing += d.x + d.y + d.z + d.w > scale;
+    const g::vec4 d = glm::abs(gpuVertices[k].geometry - vertices[k].geometry);
+    const float scale = 1e-4f * (1.0f + glm::length(vertices[k].geometry));
+    // The colour's bits name the vertex's record and face (perPixelVertexColor).
+    differing += d.x + d.y + d.z + d.w > scale ||
+                 glm::floatBitsToUint(gpuVertices[k].color) != glm::floatBitsToUint(vertices[k].color);
   }
   EXPECT_EQ(differing, 0u);
   const ImageErrors e =
