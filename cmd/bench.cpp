@@ -98,6 +98,7 @@ int runBench(const std::vector<std::string>& args) {
   // statistics are the scene camera's.
   renderer.render(scene.camera, setup.color, false, &stats, nullptr);
   const FrameViewStats home = stats.view;
+  const uint32_t homeSortPasses = stats.sortPasses;
   std::vector<double> subdivided, restored;
   for (int frame = 0; frame < frames; ++frame) {
     GpuFrameTimings t, f;
@@ -144,7 +145,8 @@ int runBench(const std::vector<std::string>& args) {
                 "\"gather\": %.3f}, "
                 "\"shader_ms\": {\"count\": %.3f, \"scan\": %.3f, \"write\": %.3f, \"raster\": %.3f}, "
                 "\"floor_ms\": %.3f, \"total_over_floor\": %.3f, \"cells\": %llu, \"problem_faces\": %llu, "
-                "\"problem_cells\": %llu, \"always_subdivided\": %llu, \"subdivided_cells\": %llu, "
+                "\"problem_cells\": %llu, \"fold_conflict_cells\": %llu, \"cycle_cells\": %llu, \"sort_passes\": %u, "
+                "\"always_subdivided\": %llu, \"subdivided_cells\": %llu, "
                 "\"pool_cells\": %llu, \"subdivided_per_frame\": %.1f, \"restored_per_frame\": %.1f, "
                 "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, \"sort_edges\": %llu, "
                 "\"cycles_broken\": %llu, \"gap_edges\": %llu, \"exterior_fragments\": %llu, "
@@ -156,7 +158,8 @@ int runBench(const std::vector<std::string>& args) {
                 median(sortGaps), median(sortOrder), median(sortGather), median(countMs), median(scanMs), median(writeMs),
                 median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,
                 (unsigned long long)sceneMesh.loaded.mesh.cellCount(), (unsigned long long)home.problemFaces,
-                (unsigned long long)home.problemCells, (unsigned long long)home.alwaysSubdivided,
+                (unsigned long long)home.problemCells, (unsigned long long)home.foldConflictCells,
+                (unsigned long long)home.cycleCells, homeSortPasses, (unsigned long long)home.alwaysSubdivided,
                 (unsigned long long)home.subdividedCells, (unsigned long long)home.poolCells, median(subdivided),
                 median(restored), (unsigned long long)(stats.view.poolAllocations - home.poolAllocations),
                 (unsigned long long)home.exactArrows, (unsigned long long)stats.sortEdges,

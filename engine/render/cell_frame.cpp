@@ -605,10 +605,15 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   const size_t cellCount = mesh_.cellCount();
   const std::vector<uint8_t>& problems = view_.problemCells();
   const std::vector<uint8_t>& always = view_.alwaysSubdivide();
+  const std::vector<uint8_t>& conflicts = view_.foldConflicts();
+  const bool problemMode = mode_ == SubdivideMode::Problem;
   for (size_t cell = 0; cell < cellCount; ++cell) {
     wanted_[cell] = mode_ == SubdivideMode::Tets   ? 1
                     : mode_ == SubdivideMode::None ? 0
                                                    : uint8_t(problems[cell] | always[cell]);
+    // `problem` also subdivides, for the sort, the cells with a fold seen
+    // from both sides (and, below, those on visibility cycles).
+    if (problemMode) wanted_[cell] |= conflicts[cell];
   }
   if (anyBehind) {
     // A cell across the near plane is drawn as the clipped parts of its
@@ -624,7 +629,41 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       wanted_[cell] = front && behind;
     }
   }
+  const double aspect = double(camera.width) / double(camera.height);
+  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
+  glsl::FrameConstants& c = frame->constants;
+  c.tanHalfX = float(tanHalf * aspect);
+  c.tanHalfY = float(tanHalf);
+  c.halfX = float(camera.orthoHeight / 2 * aspect);
+  c.halfY = float(camera.orthoHeight / 2);
+  c.ortho = camera.ortho ? 1 : 0;
+  static_assert(int(ColorMethod::Average) == glsl::kColorAverage && int(ColorMethod::PixelExp) == glsl::kColorPixelExp &&
+                int(ColorMethod::ThickExact) == glsl::kColorThickExact &&
+                int(ColorMethod::Preintegrated) == glsl::kColorPreintegrated &&
+                int(ColorMethod::PixelExact) == glsl::kColorPixelExact);
+  c.colorMethod = int(color);
+  c.pass = 0;
+  c.ndcPerPixelX = float(2.0 / camera.width);
+  c.ndcPerPixelY = float(2.0 / camera.height);
+  frame->viewMs = frame->sortMs = 0;
+  frame->sortParts = {};
+  frame->sortPasses = 0;
+  frame->view.cycleCells = 0;
+  uint64_t subdividedThisFrame = 0, restoredThisFrame = 0;
+  CellFrame::SortParts& parts = frame->sortParts;
+  Timer part;
+  auto lap = [&part](double* ms) {
+    *ms += part.elapsedMs();
+    part.restart();
+  };
+  // Passes: the second and later only where `problem`'s sort met a cycle
+  // whose whole cells it then subdivides (markCycleCells).
+  for (int pass = 0;; ++pass) {
+  frame->sortPasses = uint32_t(pass + 1);
+  if (pass > 0) timer.restart();
   const PoolUpdate update = pool_.update(wanted_);
+  subdividedThisFrame += update.subdivided;
+  restoredThisFrame += update.restored;
 
   unsorted_.clear();
   tetBackBits_.clear();
@@ -669,41 +708,20 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   stats.alwaysSubdivided = viewStats.alwaysSubdivided;
   stats.subdividedCells = pool_.subdividedCount();
   stats.poolCells = unsorted_.size();
-  stats.subdivided = update.subdivided;
-  stats.restored = update.restored;
+  stats.foldConflictCells = viewStats.foldConflictCells;
+  stats.subdivided = subdividedThisFrame;
+  stats.restored = restoredThisFrame;
   stats.exactArrows = viewStats.exactFallbacks + exact;
   stats.onPlaneArrows = viewStats.onPlane;
   stats.poolAllocations = pool_.allocations();
-  frame->viewMs = timer.elapsedMs();
-  const double aspect = double(camera.width) / double(camera.height);
-  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
-  glsl::FrameConstants& c = frame->constants;
-  c.tanHalfX = float(tanHalf * aspect);
-  c.tanHalfY = float(tanHalf);
-  c.halfX = float(camera.orthoHeight / 2 * aspect);
-  c.halfY = float(camera.orthoHeight / 2);
-  c.ortho = camera.ortho ? 1 : 0;
-  static_assert(int(ColorMethod::Average) == glsl::kColorAverage && int(ColorMethod::PixelExp) == glsl::kColorPixelExp &&
-                int(ColorMethod::ThickExact) == glsl::kColorThickExact &&
-                int(ColorMethod::Preintegrated) == glsl::kColorPreintegrated &&
-                int(ColorMethod::PixelExact) == glsl::kColorPixelExact);
-  c.colorMethod = int(color);
-  c.pass = 0;
-  c.ndcPerPixelX = float(2.0 / camera.width);
-  c.ndcPerPixelY = float(2.0 / camera.height);
+  frame->viewMs += timer.elapsedMs();
 
   timer.restart();
   // Perspective: distance to the eye (squared: the same order);
   // orthographic: depth along the view axis. Cells behind the near plane
   // (NaN) sort last and are not drawn.
   frame->sortEdges = frame->cycleBreaks = frame->gapEdges = frame->exteriorFragments = 0;
-  CellFrame::SortParts& parts = frame->sortParts;
-  parts = {};
-  Timer part;
-  auto lap = [&part](double* ms) {
-    *ms = part.elapsedMs();
-    part.restart();
-  };
+  part.restart();
   if (sort_ != SortMode::Centroid) {
     // The slots depend on the pool only: made again when it changed.
     if (!adjacencyValid_ || update.subdivided + update.restored > 0) {
@@ -764,6 +782,14 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     sorter_.sortBackToFront(depths_, &order_);
     lap(&parts.centroid);
   }
+  frame->sortMs += timer.elapsedMs();
+  const size_t marked = problemMode && sort_ != SortMode::Centroid && frame->cycleBreaks > 0 && pass < kCyclePasses
+                            ? markCycleCells(wholeCells)
+                            : 0;
+  if (marked == 0) break;
+  frame->view.cycleCells += marked;
+  }
+  timer.restart();
   // The sort has read the tetrahedra's own faces and arrows (the graph,
   // sxmpvo's exterior faces); only now do the clipped ones become their
   // parts beyond the near plane. A part of a convex cell keeps the cell's
@@ -789,7 +815,22 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   std::swap(frame->records, unsorted_);
   std::swap(frame->tetTriangles, tetTriangles_);
   lap(&parts.gather);
-  frame->sortMs = timer.elapsedMs();
+  frame->sortMs += timer.elapsedMs();
+}
+
+size_t CellFrameBuilder::markCycleCells(size_t wholeCells) {
+  // The graph the sort read (mpvonc's is the behind relation: the same
+  // components). Whole renderables come first in unsorted_.
+  const bool merged = sort_ == SortMode::Sxmpvo;
+  components_.find(uint32_t(unsorted_.size()), merged ? mergedOffsets_ : edgeOffsets_, merged ? mergedEdges_ : edges_);
+  size_t marked = 0;
+  for (uint32_t r = 0; r < wholeCells; ++r) {
+    if (components_.size(components_.component(r)) < 2) continue;
+    const uint32_t cell = slotCell_[r];
+    marked += !wanted_[cell];
+    wanted_[cell] = 1;
+  }
+  return marked;
 }
 
 }  // namespace cellproj

@@ -27,6 +27,7 @@
 #include "engine/sort/centroid_sort.h"
 #include "engine/sort/mpvo.h"
 #include "engine/sort/sxmpvo.h"
+#include "engine/sort/strong_components.h"
 #include "engine/view/cell_pool.h"
 #include "engine/view/view_state.h"
 #include "frame_constants.h"
@@ -37,6 +38,10 @@ namespace cellproj {
 // What the view and the pool did this frame (bench --json).
 struct FrameViewStats {
   uint64_t problemFaces = 0, problemCells = 0, alwaysSubdivided = 0;
+  // `problem`'s subdivisions for the sort: cells with a fold seen from both
+  // sides (ViewState::foldConflicts), and whole cells that lay on a
+  // visibility cycle (CellFrameBuilder::markCycleCells).
+  uint64_t foldConflictCells = 0, cycleCells = 0;
   uint64_t subdividedCells = 0;  // cells in the pool as tetrahedra
   uint64_t poolCells = 0;        // renderable cells: whole cells plus tetrahedra
   uint64_t subdivided = 0, restored = 0;  // this frame
@@ -63,6 +68,7 @@ struct CellFrame {
   // Graph sorts: the visibility graph's edges; cycles broken (mpvo, sxmpvo:
   // cells emitted on a cycle; mpvonc: back edges not followed).
   uint64_t sortEdges = 0, cycleBreaks = 0;
+  uint32_t sortPasses = 0;  // 1, or more where `problem` subdivided cells on cycles and sorted again
   uint64_t gapEdges = 0, exteriorFragments = 0;  // sxmpvo: edges across gaps, exterior (pixel, face) samples
   FrameViewStats view;
   double viewMs = 0, sortMs = 0;
@@ -91,6 +97,15 @@ class CellFrameBuilder {
                    double warpTolerance = std::numeric_limits<double>::infinity());
 
   void build(const Camera& camera, ColorMethod color, CellFrame* frame);
+
+  // `problem`: a visibility cycle has no back-to-front order, and breaking
+  // it draws some pixel's cells out of order. So a frame whose sort broke a
+  // cycle subdivides the whole cells on every cycle (the graph's strong
+  // components) and sorts again, at most kCyclePasses more times. A frame
+  // depends on its view alone (no cells kept from earlier frames): on the
+  // default shell's orbit, cells kept for 16 frames made half the frames
+  // sort twice all the same, and their expiry churned 5,000 cells at once.
+  static constexpr int kCyclePasses = 3;
 
   uint64_t cellCount() const { return mesh_.cellCount(); }
   // Cell faces (a quad counted once per cell) split for their warp.
@@ -121,6 +136,10 @@ class CellFrameBuilder {
   // sxmpvo: the face graph with the gap edges merged in (mergedOffsets_,
   // mergedEdges_).
   void mergeGapEdges();
+  // The whole cells among the first wholeCells renderables that lie on a
+  // cycle of the graph just sorted: marked wanted (and cycleAge_ set);
+  // returns how many were not wanted already.
+  size_t markCycleCells(size_t wholeCells);
   // The renderable across half `half` of `cell`'s local face: the whole
   // neighbour, or the neighbour's tetrahedron on that half; UINT32_MAX on
   // the exterior.
@@ -134,6 +153,7 @@ class CellFrameBuilder {
   ViewState view_;
   CellPool pool_;
   std::vector<uint8_t> wanted_;
+  StrongComponents components_;
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
   std::vector<uint8_t> warpedQuads_;  // per cell: bit f, quad face f warped past the tolerance
   uint64_t warpedQuadSlots_ = 0;

@@ -100,6 +100,7 @@ struct FrameSlot {
   g::FrameConstants constants{};
   FrameViewStats view;
   uint64_t clippedNearPlane = 0, culledNearPlane = 0, sortEdges = 0, cycleBreaks = 0, gapEdges = 0, exteriorFragments = 0;
+  uint32_t sortPasses = 0;
   double viewMs = 0, sortMs = 0, uploadMs = 0;
   CellFrame::SortParts sortParts;
   Timer started;    // build start
@@ -446,6 +447,7 @@ struct GpuRenderer::Impl {
     slot.culledNearPlane = frame.culledNearPlane;
     slot.sortEdges = frame.sortEdges;
     slot.cycleBreaks = frame.cycleBreaks;
+    slot.sortPasses = frame.sortPasses;
     slot.gapEdges = frame.gapEdges;
     slot.exteriorFragments = frame.exteriorFragments;
     slot.viewMs = frame.viewMs;
@@ -495,6 +497,7 @@ struct GpuRenderer::Impl {
       stats->culledNearPlane = slot.culledNearPlane;
       stats->sortEdges = slot.sortEdges;
       stats->cycleBreaks = slot.cycleBreaks;
+      stats->sortPasses = slot.sortPasses;
       stats->gapEdges = slot.gapEdges;
       stats->exteriorFragments = slot.exteriorFragments;
       stats->triangles = result.totalTriangles;

@@ -33,6 +33,7 @@ struct GpuFrameStats {
   uint64_t overflowCells = 0;     // cells whose pieces needed more than kMaxCellTriangles
   uint64_t regrownFrames = 0;     // frames drawn twice because the vertex buffer grew
   uint64_t sortEdges = 0, cycleBreaks = 0;  // mpvo
+  uint32_t sortPasses = 0;                  // CellFrame::sortPasses
   uint64_t gapEdges = 0, exteriorFragments = 0;  // sxmpvo
 };
 

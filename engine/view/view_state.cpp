@@ -206,6 +206,7 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
   }
   alwaysSubdivide_ = cellsReflexAtCellEdges(mesh);
   problemCells_.assign(cellCount, 0);
+  foldConflicts_.assign(cellCount, 0);
   exteriorConvex_ = checkExteriorConvex();
 }
 
@@ -313,14 +314,17 @@ void ViewState::update(const Camera& camera) {
   const size_t cellCount = mesh_.cellCount();
   const PixelProjector projector(camera);
   for (uint32_t cell = 0; cell < cellCount; ++cell) {
-    uint8_t problem = 0;
+    uint8_t problem = 0, conflict = 0;
     for (uint8_t folds = reflexFolds_[cell]; folds != 0 && !problem; folds &= uint8_t(folds - 1)) {
       const int f = __builtin_ctz(folds);
       if (arrow(cell, f, 0) == arrow(cell, f, 1)) continue;
       stats.foldsSeenFromBothSides += 1;
+      conflict = 1;
       problem = foldSliverHoldsPixel(cell, f, projector);
     }
     problemCells_[cell] = problem;
+    foldConflicts_[cell] = conflict;
+    stats.foldConflictCells += conflict;
     stats.problemCells += problem;
     stats.alwaysSubdivided += alwaysSubdivide_[cell];
   }

@@ -56,6 +56,7 @@ struct ViewStats {
   uint64_t problemFaces = 0;    // quadrilaterals whose halves' arrows differ
   uint64_t foldsSeenFromBothSides = 0;  // reflex folds whose halves' arrows differ (tested for pixels)
   uint64_t problemCells = 0;    // cells with such a fold whose sliver holds a pixel centre
+  uint64_t foldConflictCells = 0;  // cells with such a fold (foldConflicts)
   uint64_t alwaysSubdivided = 0;  // cells reflex at one of their own edges
 };
 
@@ -88,6 +89,13 @@ class ViewState {
   }
   // Per cell: 1 if it is a problem cell this frame.
   const std::vector<uint8_t>& problemCells() const { return problemCells_; }
+  // Per cell: 1 if one of its reflex folds is seen from both sides this
+  // frame, whether or not a pixel centre lies in the sliver. Its
+  // neighbour across then lies partly in front of it and partly behind, so
+  // the two have no order while both are whole (the visibility graph gives
+  // the face no edge): `subdivide = problem` subdivides these too, for the
+  // sort (a superset of problemCells).
+  const std::vector<uint8_t>& foldConflicts() const { return foldConflicts_; }
   // Per cell: 1 if it is reflex at one of its own edges (every frame).
   const std::vector<uint8_t>& alwaysSubdivide() const { return alwaysSubdivide_; }
   // Bit f: the lowest-index diagonal of local quadrilateral face f is a
@@ -117,7 +125,7 @@ class ViewState {
   // bit 1: the cell's half order is the other of the face's, bit 0: the
   // cell sees the face reversed (its arrow is the negation).
   std::vector<uint32_t> cellFaceRefs_;
-  std::vector<uint8_t> reflexFolds_, alwaysSubdivide_, problemCells_;
+  std::vector<uint8_t> reflexFolds_, alwaysSubdivide_, problemCells_, foldConflicts_;
   bool exteriorConvex_ = false;
   ViewStats stats_;
 };

@@ -6,13 +6,13 @@
 #include <map>
 
 #include "cell_walk.h"
+#include "walk_gather.h"
 #include "engine/io/generators.h"
 #include "engine/io/scene.h"
 #include "engine/optics/segment_integral.h"
 #include "engine/reference/reference.h"
 #include "engine/reference/tet_mesh.h"
 #include "engine/render/cpu_twin.h"
-#include "walk_gather.h"
 #include "engine/render/gpu_renderer.h"
 #include "engine/render/scene_render.h"
 #include "support/meshes.h"
@@ -206,3 +206,50 @@ TEST(FrameTwin, EachPixelCountsEachCellOnce) {
 }  // namespace
 }  // namespace cellproj
 
+
+
+namespace cellproj {
+namespace {
+
+TEST(FrameTwin, ProblemIsAsExactAsTetsOnTheShell) {
+  // issue 11: `problem` + pixel-exact on the default shell within 1.2 times
+  // tets' largest error and 1.5 times its mean. The walk is exact in every
+  // cell; what was left was the order: cells whose fold is seen from both
+  // sides have no order while whole (0.0079 off), and broken visibility
+  // cycles draw some pixel's cells out of order. `problem` subdivides both
+  // (ViewState::foldConflicts, CellFrameBuilder::markCycleCells).
+  const Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml", {});
+  const SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  std::vector<std::array<double, 5>> rows;
+  for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
+  const Image truth = linearReferenceImage(setup.renderMesh, setup.scalar, scene.camera, rows);
+  for (SortMode sort : {SortMode::Sxmpvo, SortMode::Mpvonc}) {
+    ImageErrors errors[2];
+    for (SubdivideMode mode : {SubdivideMode::Tets, SubdivideMode::Problem}) {
+      CellFrameBuilder builder(setup.renderMesh, setup.scalar, mode, sort);
+      CellFrame frame;
+      builder.build(scene.camera, ColorMethod::PixelExact, &frame);
+      std::vector<g::uvec2> records;
+      const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, setup.transfer, &records);
+      const Image image =
+          rasterizeOnCpu(frame, vertices, setup.transfer, scene.camera.width, scene.camera.height, records);
+      const ImageErrors e = compareImages(image, truth);
+      errors[mode == SubdivideMode::Problem] = e;
+      std::printf("%s, %s: mean %.2e max %.2e; %llu records, %u sort passes, %llu cycles broken, "
+                  "%llu fold-conflict cells, %llu cycle cells\n",
+                  methodName(mode).data(), methodName(sort).data(), e.mean, e.max,
+                  (unsigned long long)frame.records.size(), frame.sortPasses, (unsigned long long)frame.cycleBreaks,
+                  (unsigned long long)frame.view.foldConflictCells, (unsigned long long)frame.view.cycleCells);
+      if (mode == SubdivideMode::Problem) {
+        EXPECT_GT(frame.view.cycleCells, 0u);  // the shell has cycles to remove
+        EXPECT_LT(frame.records.size(), 114000u * 3 / 5);  // and stays far from all tetrahedra
+      }
+    }
+    EXPECT_LE(errors[1].max, 1.2 * errors[0].max) << methodName(sort);
+    EXPECT_LE(errors[1].mean, 1.5 * errors[0].mean) << methodName(sort);
+  }
+}
+
+}  // namespace
+}  // namespace cellproj
