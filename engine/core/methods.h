@@ -41,7 +41,8 @@ struct Methods<SubdivideMode> {
   static constexpr MethodEntry<SubdivideMode> entries[] = {
       {"none", SubdivideMode::None, true, "nothing subdivided: problem cells drawn as if convex"},
       {"problem", SubdivideMode::Problem, true,
-       "the paper's: only problem cells into tetrahedra, quads shared with them split"},
+       "the paper's: problem cells into tetrahedra (and, for the sort, folds seen from both sides and cycles), "
+       "quads shared with them split"},
       {"faces", SubdivideMode::Faces, true, "as problem, and every other quad split into its two triangles"},
       {"tets", SubdivideMode::Tets, true, "every cell into tetrahedra"},
   };

@@ -606,7 +606,8 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   const std::vector<uint8_t>& problems = view_.problemCells();
   const std::vector<uint8_t>& always = view_.alwaysSubdivide();
   const std::vector<uint8_t>& conflicts = view_.foldConflicts();
-  const bool problemMode = mode_ == SubdivideMode::Problem;
+  // `faces` is `problem` with every other quadrilateral split.
+  const bool problemMode = mode_ == SubdivideMode::Problem || mode_ == SubdivideMode::Faces;
   for (size_t cell = 0; cell < cellCount; ++cell) {
     wanted_[cell] = mode_ == SubdivideMode::Tets   ? 1
                     : mode_ == SubdivideMode::None ? 0

@@ -98,7 +98,7 @@ class CellFrameBuilder {
 
   void build(const Camera& camera, ColorMethod color, CellFrame* frame);
 
-  // `problem`: a visibility cycle has no back-to-front order, and breaking
+  // `problem` and `faces`: a visibility cycle has no back-to-front order, and breaking
   // it draws some pixel's cells out of order. So a frame whose sort broke a
   // cycle subdivides the whole cells on every cycle (the graph's strong
   // components) and sorts again, at most kCyclePasses more times. A frame

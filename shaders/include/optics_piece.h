@@ -52,38 +52,39 @@ CELLPROJ_FN SegmentOptics transparentSegment() {
   return s;
 }
 
-// The deepest end of a series step (tau * length), and the series' terms:
-// within the bound the weights' truncation error is below 3e-6 relative
-// after 8 terms. Why so thin: a shader runs every term for every step, and
-// on the default shell 99.5 % of the pixel-exact steps are already below
-// 1/4 deep (85 % below 1/16), so a quarter and 8 terms cost half of 1 and
-// 16 for the same error; the rare deep piece takes more steps.
-const float kPieceSeriesBound = 0.25f;
-const int kPieceSeriesTerms = 8;
+// The deepest end of a step (tau * length). Within it stepWeights is
+// within 5.3e-6 of the weights, relative, each of them.
+const float kPieceSeriesBound = 1.0f;
 
-// The weights of linearPieceWeights (below) for a thin piece, both ends'
-// tau * length (a, b) in [0, kPieceSeriesBound]: exp(-T(u)) = Σ c_m u^m
-// with (m+1) c_{m+1} = -a c_m - 2d c_{m-1} (from f' = -(a + 2du) f),
-// integrated term by term against (1-u) tau(u) and u tau(u). Every weight
-// starts with its exact, positive, first-order term, so nothing cancels as
-// the depth -> 0. Polynomial only: no branch, no special function.
+// One Gauss–Legendre node's share of a step's weights: u in [0, 1] along
+// the step, weight the node's (summing to 1 over [0, 1]).
+CELLPROJ_FN vec2 gaussNodeWeights(float a, float d, float u, float weight) {
+  float tau = a + 2.0f * d * u;
+  float share = weight * tau * exp(-(a + d * u) * u);
+  return vec2((1.0f - u) * share, u * share);
+}
+
+// The weights of linearPieceWeights (below) for a step whose ends are at
+// most kPieceSeriesBound deep, both ends' tau * length (a, b): front =
+// ∫ (1-u) tau(u) exp(-T(u)) du and back = ∫ u tau(u) exp(-T(u)) du, T(u) =
+// a u + d u², by 4-point Gauss–Legendre quadrature. Every node's share is
+// positive, so nothing cancels as the depth -> 0; no branch, no special
+// function. Why a quadrature (4 exps a step), not the series in u (16
+// terms, or 8 at a quarter of the depth): a shader runs every term for
+// every step, and the quadrature takes the series' time at a quarter of
+// the depth with four times the reach (deep cells take a quarter of the
+// steps: measured in the commit that chose it).
 CELLPROJ_FN PieceWeights seriesPieceWeights(float a, float b) {
   float d = 0.5f * (b - a);
+  vec2 sum = gaussNodeWeights(a, d, 0.0694318442029737f, 0.1739274225687269f) +
+             gaussNodeWeights(a, d, 0.3300094782075719f, 0.3260725774312731f) +
+             gaussNodeWeights(a, d, 0.6699905217924281f, 0.3260725774312731f) +
+             gaussNodeWeights(a, d, 0.9305681557970263f, 0.1739274225687269f);
   PieceWeights w;
-  w.front = 0.0f;
-  w.back = 0.0f;
-  w.transmittance = exp(-0.5f * (a + b));
-  float previous = 0.0f;
-  float c = 1.0f;
-  for (int m = 0; m < kPieceSeriesTerms; ++m) {
-    float fm = float(m);
-    w.front += c * (a / ((fm + 1.0f) * (fm + 2.0f)) + 2.0f * d / ((fm + 2.0f) * (fm + 3.0f)));
-    w.back += c * (a / (fm + 2.0f) + 2.0f * d / (fm + 3.0f));
-    float next = -(a * c + 2.0f * d * previous) / (fm + 1.0f);
-    previous = c;
-    c = next;
-  }
+  w.front = sum.x;
+  w.back = sum.y;
   w.alpha = w.front + w.back;  // GLSL has no expm1; this sum is as accurate
+  w.transmittance = exp(-0.5f * (a + b));
   return w;
 }
 
@@ -146,9 +147,9 @@ CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptic
 // run (a SIMD device executes every branch some lane takes). A thin piece
 // is one step. A full step is at least kPieceSeriesBound / 2 deep (its
 // deeper end is at the bound), so a piece is opaque after at most
-// 2 ln(1 / kPieceOpaque) / kPieceSeriesBound + 1 = 130 steps.
+// 2 ln(1 / kPieceOpaque) / kPieceSeriesBound + 1 = 33 steps.
 const float kPieceOpaque = 1e-7f;
-const int kMaxPieceSteps = 136;
+const int kMaxPieceSteps = 40;
 
 // A stretch of a ray segment segmentLength world units long, on which
 // colour and extinction (rgb, tau per world unit) run linearly in u, the
