@@ -200,7 +200,9 @@ TEST_F(GpuFrame, PixelExactIsExactOnEveryZooTypeWithBreakpoints) {
       EXPECT_LE(table.mean, 1e-3) << c.name << " " << mode;
       EXPECT_LE(table.max, 2e-2) << c.name << " " << mode;
       // The case is hard enough that the paper's interpolated colour is off.
-      if (c.name == "box") EXPECT_GT(paper.max, 4.0 * exact.max) << mode;
+      if (c.name == "box") {
+        EXPECT_GT(paper.max, 4.0 * exact.max) << mode;
+      }
     }
   }
 }
@@ -230,7 +232,9 @@ TEST_F(GpuFrame, CellsAcrossTheNearPlaneAreClippedThere) {
       EXPECT_GT(stats.culledNearPlane, 0u);
       EXPECT_LE(e.mean, 1e-4) << mode << " " << sort;
       // The centroid order of tetrahedra is not exact (measured 6e-3 max).
-      if (sort == SortMode::Mpvo) EXPECT_LE(e.max, 1.0 / 255.0) << mode;
+      if (sort == SortMode::Mpvo) {
+        EXPECT_LE(e.max, 1.0 / 255.0) << mode;
+      }
     }
 }
 

@@ -68,7 +68,7 @@ TEST_F(Subdivision, FacesAndTetsAreWatertightOnATwistedBox) {
       const Image image = renderer.render(camera, ColorMethod::PixelExp, true, &stats, nullptr);
       const AlphaErrors e = alphaErrors(image, truth);
       std::printf("%s %s: alpha mean %.2e max %.2e over 1e-3 %.4f (problem cells %llu)\n", ortho ? "ortho" : "persp",
-                  std::string(methodName(mode)), e.mean, e.max, e.fractionOver, (unsigned long long)stats.view.problemCells);
+                  methodName(mode).data(), e.mean, e.max, e.fractionOver, (unsigned long long)stats.view.problemCells);
       RecordProperty(std::string(ortho ? "ortho_" : "persp_") + std::string(methodName(mode)) + "_alpha_max",
                      std::to_string(e.max));
       meanOf[int(mode)] = e.mean;
@@ -158,7 +158,7 @@ TEST_F(Subdivision, ExtremeTwistStaysWatertightInFacesAndTets) {
                          camera.height, mode);
     GpuFrameStats stats;
     const AlphaErrors e = alphaErrors(renderer.render(camera, ColorMethod::PixelExp, true, &stats, nullptr), truth);
-    std::printf("%s: alpha mean %.2e max %.2e; problem %llu, always %llu\n", std::string(methodName(mode)), e.mean, e.max,
+    std::printf("%s: alpha mean %.2e max %.2e; problem %llu, always %llu\n", methodName(mode).data(), e.mean, e.max,
                 (unsigned long long)stats.view.problemCells, (unsigned long long)stats.view.alwaysSubdivided);
     EXPECT_GT(stats.view.alwaysSubdivided, 0u);
     if (mode != SubdivideMode::Problem) {
