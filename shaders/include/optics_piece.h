@@ -53,8 +53,8 @@ CELLPROJ_FN SegmentOptics transparentSegment() {
 }
 
 // The deepest end of a step (tau * length). Within it stepWeights is
-// within 5.3e-6 of the weights, relative, each of them.
-const float kPieceSeriesBound = 1.0f;
+// within 1.3e-6 of the weights, relative, each of them.
+const float kPieceSeriesBound = 2.0f;
 
 // One Gauss–Legendre node's share of a step's weights: u in [0, 1] along
 // the step, weight the node's (summing to 1 over [0, 1]).
@@ -67,19 +67,21 @@ CELLPROJ_FN vec2 gaussNodeWeights(float a, float d, float u, float weight) {
 // The weights of linearPieceWeights (below) for a step whose ends are at
 // most kPieceSeriesBound deep, both ends' tau * length (a, b): front =
 // ∫ (1-u) tau(u) exp(-T(u)) du and back = ∫ u tau(u) exp(-T(u)) du, T(u) =
-// a u + d u², by 4-point Gauss–Legendre quadrature. Every node's share is
+// a u + d u², by 5-point Gauss–Legendre quadrature. Every node's share is
 // positive, so nothing cancels as the depth -> 0; no branch, no special
-// function. Why a quadrature (4 exps a step), not the series in u (16
-// terms, or 8 at a quarter of the depth): a shader runs every term for
-// every step, and the quadrature takes the series' time at a quarter of
-// the depth with four times the reach (deep cells take a quarter of the
-// steps: measured in the commit that chose it).
+// function. Why a quadrature, not the series in u (16 terms up to depth 1,
+// or 8 up to 1/4): a shader runs every term for every step, and 5 nodes up
+// to depth 2 cost no more on thin steps and take half the steps of 4 nodes
+// up to depth 1 in deep cells (measured on lavapipe: the default shell's tets 2 % faster
+// than 4 nodes up to depth 1, box_linear's 27 %; 6 nodes up to depth 3:
+// the shell 5 % slower).
 CELLPROJ_FN PieceWeights seriesPieceWeights(float a, float b) {
   float d = 0.5f * (b - a);
-  vec2 sum = gaussNodeWeights(a, d, 0.0694318442029737f, 0.1739274225687269f) +
-             gaussNodeWeights(a, d, 0.3300094782075719f, 0.3260725774312731f) +
-             gaussNodeWeights(a, d, 0.6699905217924281f, 0.3260725774312731f) +
-             gaussNodeWeights(a, d, 0.9305681557970263f, 0.1739274225687269f);
+  vec2 sum = gaussNodeWeights(a, d, 0.0469100770306680f, 0.1184634425280945f) +
+             gaussNodeWeights(a, d, 0.2307653449471585f, 0.2393143352496832f) +
+             gaussNodeWeights(a, d, 0.5f, 0.2844444444444444f) +
+             gaussNodeWeights(a, d, 0.7692346550528415f, 0.2393143352496832f) +
+             gaussNodeWeights(a, d, 0.9530899229693320f, 0.1184634425280945f);
   PieceWeights w;
   w.front = sum.x;
   w.back = sum.y;
@@ -147,7 +149,7 @@ CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptic
 // run (a SIMD device executes every branch some lane takes). A thin piece
 // is one step. A full step is at least kPieceSeriesBound / 2 deep (its
 // deeper end is at the bound), so a piece is opaque after at most
-// 2 ln(1 / kPieceOpaque) / kPieceSeriesBound + 1 = 33 steps.
+// 2 ln(1 / kPieceOpaque) / kPieceSeriesBound + 1 = 17 steps.
 const float kPieceOpaque = 1e-7f;
 const int kMaxPieceSteps = 40;
 
