@@ -70,47 +70,6 @@ CELLPROJ_FN uint recordDiagonalMask(uvec4 info) {
   return mask;
 }
 
-// A tetrahedron's span of the ray t * direction (points relative to the
-// ray's origin): x = (tIn, sIn, tOut, sOut) with tIn >= 0, empty where
-// tIn >= tOut. Barycentric l is f_l(t) / f_l(p_l), f_l the outward face
-// function of the face opposite vertex l (affine in t along the ray); the
-// scalar is their combination, clamped to the corners' range against a
-// nearly flat tetrahedron's rounding.
-CELLPROJ_FN vec4 tetraSpan(vec3 p0, vec3 p1, vec3 p2, vec3 p3, vec4 s, vec3 direction) {
-  float tIn = 0.0f;
-  float tOut = 3.0e38f;
-  float sAt0 = 0.0f;  // the scalar along the line: sAt0 + t * sSlope
-  float sSlope = 0.0f;
-  bool empty = false;
-  for (int l = 0; l < 4; ++l) {
-    // Vertex l and the face (a, b, c) opposite it.
-    vec3 pl = l == 0 ? p0 : l == 1 ? p1 : l == 2 ? p2 : p3;
-    vec3 a = l == 0 ? p1 : p0;
-    vec3 b = l <= 1 ? p2 : p1;
-    vec3 c = l <= 2 ? p3 : p2;
-    float sl = l == 0 ? s.x : l == 1 ? s.y : l == 2 ? s.z : s.w;
-    vec3 n = cross(b - a, c - a);
-    float h = dot(n, pl - a);
-    if (h == 0.0f) return vec4(0.0f);  // flat: no volume
-    if (h > 0.0f) {
-      n = -n;
-      h = -h;
-    }
-    // f(t) = dot(n, t d - a) <= 0 inside; f(p_l) = h < 0.
-    float f0 = -dot(n, a);
-    float slope = dot(n, direction);
-    if (slope < 0.0f) tIn = max(tIn, -f0 / slope);
-    if (slope > 0.0f) tOut = min(tOut, -f0 / slope);
-    if (slope == 0.0f && f0 > 0.0f) empty = true;
-    sAt0 += sl * f0 / h;
-    sSlope += sl * slope / h;
-  }
-  if (empty || !(tIn < tOut)) return vec4(0.0f);
-  float sLow = min(min(s.x, s.y), min(s.z, s.w));
-  float sHigh = max(max(s.x, s.y), max(s.z, s.w));
-  return vec4(tIn, clamp(sAt0 + tIn * sSlope, sLow, sHigh), tOut, clamp(sAt0 + tOut * sSlope, sLow, sHigh));
-}
-
 // A span's optics (method: pixel-exact or preintegrated).
 CELLPROJ_FN SegmentOptics spanOptics(int method, PreintegrationAxes axes, vec4 span, float rayLength) {
   float thickness = (span.z - span.x) * rayLength;
@@ -133,8 +92,7 @@ CELLPROJ_FN vec4 cellTetraSpan(CellPoints points, uint word, vec3 origin, vec3 d
   vec4 q1 = cellPoint(points, (word >> 8u) & 255u);
   vec4 q2 = cellPoint(points, (word >> 16u) & 255u);
   vec4 q3 = cellPoint(points, word >> 24u);
-  return tetraSpan(vec3(q0) - origin, vec3(q1) - origin, vec3(q2) - origin, vec3(q3) - origin,
-                   vec4(q0.w, q1.w, q2.w, q3.w), direction);
+  return planesSpan(tetraPlanes(q0, q1, q2, q3), origin, direction);
 }
 
 // Twice the signed area of (a, b) seen from p: antisymmetric in a and b bit
@@ -207,7 +165,7 @@ CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams para
   vec3 direction = rayDirection(params, ndc);
   float rayLength = length(direction);
   if (tetraOnly) {
-    SegmentOptics one = spanOptics(method, axes, cellTetraSpan(points, kWholeTetra, origin, direction), rayLength);
+    SegmentOptics one = spanOptics(method, axes, planesSpan(unpackTetraPlanes(points), origin, direction), rayLength);
     return vec4(one.rgb, one.alpha);
   }
   uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(inputs.info.x, recordDiagonalMask(inputs.info));

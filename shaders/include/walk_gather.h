@@ -33,7 +33,7 @@ CELLPROJ_FN CellPoints cellPoints(CellRecord cell, bool tetra) {
 }
 
 // The walk's inputs for triangles of `record` in `face` (tetraOnly: the
-// frame's cells are all tetrahedra). Every corner is projected as the
+// frame's cells are all tetrahedra, whose planes it then carries). Every corner is projected as the
 // projection shaders project it, bit for bit, in one function, so that two
 // faces that share an edge see the same corners.
 CELLPROJ_FN WalkInputs walkInputs(ProjectionParams params, bool tetraOnly, uint record, uint face) {
@@ -41,13 +41,14 @@ CELLPROJ_FN WalkInputs walkInputs(ProjectionParams params, bool tetraOnly, uint 
   CellRecord cell = walkRecord(record);
   inputs.info = cell.info;
   inputs.face = face;
-  inputs.points = cellPoints(cell, tetraOnly || cell.info.x == 4u);
+  CellPoints points = cellPoints(cell, tetraOnly || cell.info.x == 4u);
+  inputs.points = tetraOnly ? packTetraPlanes(tetraPlanes(points.q0, points.q1, points.q2, points.q3)) : points;
   if (face == kNoFace) return inputs;
   bool quad = (face >> 24u) != 255u;
-  vec2 p0 = cornerNdc(params, inputs.points, face & 255u);
-  vec2 p1 = cornerNdc(params, inputs.points, (face >> 8u) & 255u);
-  vec2 p2 = cornerNdc(params, inputs.points, (face >> 16u) & 255u);
-  vec2 p3 = quad ? cornerNdc(params, inputs.points, face >> 24u) : p0;
+  vec2 p0 = cornerNdc(params, points, face & 255u);
+  vec2 p1 = cornerNdc(params, points, (face >> 8u) & 255u);
+  vec2 p2 = cornerNdc(params, points, (face >> 16u) & 255u);
+  vec2 p3 = quad ? cornerNdc(params, points, face >> 24u) : p0;
   inputs.orientation = faceOrientation(p0, p1, p2, p3, quad);
   inputs.corners01 = vec4(p0, p1);
   inputs.corners23 = vec4(p2, p3);
