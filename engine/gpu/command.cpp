@@ -1,5 +1,8 @@
 #include "engine/gpu/command.h"
 
+#include <unistd.h>
+
+#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 #include <utility>
@@ -301,6 +304,30 @@ void Fence::wait(std::chrono::nanoseconds timeout) const {
   submitted_ = false;
 }
 
+void Fence::wait() const {
+  VkFence handle = fence_.get();
+  constexpr uint64_t kSliceNs = 1'000'000'000;
+  const auto start = std::chrono::steady_clock::now();
+  const bool terminal = isatty(fileno(stderr)) != 0;
+  bool reported = false;
+  for (;;) {
+    const VkResult result = vkWaitForFences(fence_.device(), 1, &handle, VK_TRUE, kSliceNs);
+    if (result == VK_SUCCESS) break;
+    if (result == VK_ERROR_DEVICE_LOST)
+      throw GpuError("vkWaitForFences", result,
+                     "the GPU device was lost (VK_ERROR_DEVICE_LOST) while its work ran; nothing it was doing "
+                     "can finish (a driver reset or a crash; the system log may say which)");
+    if (result != VK_TIMEOUT) CELLPROJ_VK(result);
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (terminal && seconds >= 2.0) {
+      std::fprintf(stderr, "\rcellproj: waiting for the GPU, %.0f s", seconds);
+      reported = true;
+    }
+  }
+  if (reported) std::fputc('\n', stderr);
+  submitted_ = false;
+}
+
 void Fence::reset() {
   VkFence handle = fence_.get();
   CELLPROJ_VK(vkResetFences(fence_.device(), 1, &handle));
@@ -322,6 +349,11 @@ void submit(Context& context, const CommandBuffer& commands, Fence& fence) {
   info.pCommandBufferInfos = &bufferInfo;
   context.submit(info, fence.handle());
   fence.markSubmitted();
+}
+
+void submitAndWait(Context& context, const CommandBuffer& commands) {
+  Fence fence = submit(context, commands);
+  fence.wait();
 }
 
 void submitAndWait(Context& context, const CommandBuffer& commands, std::chrono::nanoseconds timeout) {

@@ -198,8 +198,15 @@ class Fence {
   // Non-blocking.
   bool signaled() const;
   // Blocks until signaled; throws GpuError (VK_TIMEOUT, naming
-  // vkWaitForFences) when that takes longer than `timeout`.
+  // vkWaitForFences) when that takes longer than `timeout`: a hang
+  // detector, for waits that must be short.
   void wait(std::chrono::nanoseconds timeout) const;
+  // Blocks until signaled however long the work takes (a frame of a large
+  // mesh on a slow device is not a hang; a fixed 30 s once failed renders
+  // on a loaded machine). From 2 s on, while stderr is a terminal, a line
+  // there counts the seconds. Throws GpuError when the device is lost
+  // (VK_ERROR_DEVICE_LOST), with a message that says so.
+  void wait() const;
   void reset();
 
   // Marks the fence as handed to a queue submission (submit() does it).
@@ -217,9 +224,10 @@ class Fence {
 // The same with a fence of the caller's, which is reset first (it must not
 // be pending).
 void submit(Context& context, const CommandBuffer& commands, Fence& fence);
+// Submits and waits as long as the work takes (Fence::wait()).
+void submitAndWait(Context& context, const CommandBuffer& commands);
 // Submits and waits; GpuError (VK_TIMEOUT) when the GPU takes longer than
 // `timeout`: the GPU state is then unknown and the Context should go.
-void submitAndWait(Context& context, const CommandBuffer& commands,
-                   std::chrono::nanoseconds timeout = std::chrono::seconds(60));
+void submitAndWait(Context& context, const CommandBuffer& commands, std::chrono::nanoseconds timeout);
 
 }  // namespace cellproj::gpu

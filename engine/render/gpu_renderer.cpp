@@ -12,6 +12,7 @@
 #include "engine/gpu/command.h"
 #include "engine/gpu/context.h"
 #include "engine/gpu/descriptor.h"
+#include "engine/gpu/error.h"
 #include "engine/gpu/pipeline.h"
 #include "engine/gpu/render_target.h"
 #include "engine/gpu/timestamps.h"
@@ -225,9 +226,16 @@ struct GpuRenderer::Impl {
   }
 
   ~Impl() {
-    // Buffers may not be destroyed under a pending frame.
-    for (auto& slot : slots)
-      if (slot->pending) slot->fence.wait(std::chrono::seconds(10));
+    // Buffers may not be destroyed under a pending frame, however long it
+    // takes. A lost device finishes nothing: its fences' own destructors
+    // then leak them.
+    for (auto& slot : slots) {
+      if (!slot->pending) continue;
+      try {
+        slot->fence.wait();
+      } catch (const gpu::GpuError&) {
+      }
+    }
   }
 
   // The floor pass's set (kBlendBindings; floor.frag reads none of the
@@ -471,7 +479,7 @@ struct GpuRenderer::Impl {
   // triangles than the buffers held is drawn again once they have grown
   // (its slot still holds its input).
   void finishSlot(FrameSlot& slot, GpuFrameStats* stats, GpuFrameTimings* timings) {
-    slot.fence.wait(std::chrono::seconds(30));
+    slot.fence.wait();
     slot.pending = false;
     double gpuMs = slot.submitted.elapsedMs();
     Status result = slot.status.readValues<Status>(1)[0];
@@ -480,7 +488,7 @@ struct GpuRenderer::Impl {
     if (result.droppedTriangles > 0) {
       growTo(result.totalTriangles);
       submitSlot(slot);
-      slot.fence.wait(std::chrono::seconds(30));
+      slot.fence.wait();
       slot.pending = false;
       gpuMs = slot.submitted.elapsedMs();
       result = slot.status.readValues<Status>(1)[0];

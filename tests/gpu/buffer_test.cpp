@@ -43,7 +43,9 @@ TEST_F(GpuBuffer, UploadCopyReadbackRoundTrip) {
   commands.barrier(gpu::kTransferWriteToHostRead);
   commands.end();
   gpu::Fence fence = gpu::submit(context(), commands);
-  fence.wait(std::chrono::seconds(30));
+  // The wait without a limit returns once the copies are done (the values
+  // below are theirs).
+  fence.wait();
   EXPECT_TRUE(fence.signaled());
 
   const std::vector<uint32_t> back = readback.readValues<uint32_t>(kCount / 2);
