@@ -81,12 +81,14 @@ BENCHMARK(BM_FrameBuild)->Arg(1)->Arg(7)->Unit(benchmark::kMillisecond)->UseReal
 // The sort stage alone (frame.sortMs) for each sort, the pool as `problem`
 // or `tets` makes it: state.range(0) scales the shell as above,
 // state.range(1): 0 centroid, 1 mpvo, 2 mpvonc, 3 sxmpvo; state.range(2):
-// 0 problem, 1 tets.
+// 0 problem, 1 tets, 2 none (whole cells: a pool with cycles, the graph
+// sorts' cycle breaks).
 void BM_Sort(benchmark::State& state) {
   const LoadedMesh mesh = shell(int(state.range(0)));
   const SortMode sorts[4] = {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo};
   const SortMode sort = sorts[state.range(1)];
-  const SubdivideMode mode = state.range(2) ? SubdivideMode::Tets : SubdivideMode::Problem;
+  const SubdivideMode modes[3] = {SubdivideMode::Problem, SubdivideMode::Tets, SubdivideMode::None};
+  const SubdivideMode mode = modes[state.range(2)];
   CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), mode, sort);
   CellFrame frame;
   const Camera camera = shellCamera();
@@ -125,6 +127,7 @@ void BM_Sort(benchmark::State& state) {
 BENCHMARK(BM_Sort)
     ->ArgsProduct({{1, 3, 7}, {0, 1, 2, 3}, {0}})
     ->ArgsProduct({{1, 3}, {0, 1, 2, 3}, {1}})
+    ->ArgsProduct({{7}, {1, 3}, {2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(5);
