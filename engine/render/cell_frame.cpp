@@ -660,135 +660,135 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   // Passes: the second and later only where `problem`'s sort met a cycle
   // whose whole cells it then subdivides (markCycleCells).
   for (int pass = 0;; ++pass) {
-  frame->sortPasses = uint32_t(pass + 1);
-  if (pass > 0) timer.restart();
-  const PoolUpdate update = pool_.update(wanted_);
-  subdividedThisFrame += update.subdivided;
-  restoredThisFrame += update.restored;
+    frame->sortPasses = uint32_t(pass + 1);
+    if (pass > 0) timer.restart();
+    const PoolUpdate update = pool_.update(wanted_);
+    subdividedThisFrame += update.subdivided;
+    restoredThisFrame += update.restored;
 
-  unsorted_.clear();
-  tetBackBits_.clear();
-  tetTriangles_.clear();
-  otherDrawn_ = 0;
-  depths_.clear();
-  const std::vector<uint8_t>& subdivided = pool_.subdivided();
-  wholeIndex_.resize(cellCount);
-  for (uint32_t cell = 0; cell < cellCount; ++cell) {
-    wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : uint32_t(unsorted_.size());
-    if (!subdivided[cell]) addWholeCell(cell, *frame, camera.ortho);
-  }
-  const size_t wholeCells = unsorted_.size();
-  uint64_t exact = 0;
-  blockFirst_.resize(pool_.blocks().size());
-  for (size_t b = 0; b < pool_.blocks().size(); ++b) {
-    const CellPool::Block& block = pool_.blocks()[b];
-    blockFirst_[b] = uint32_t(unsorted_.size());
-    if (block.cell == UINT32_MAX) continue;
-    for (int t = 0; t < block.tetCount; ++t) addTetra(block.tets[t], camera, &exact);
-  }
-  const float nearZ = frame->nearZ;
-  clipped_.clear();
-  for (size_t r = wholeCells; r < unsorted_.size(); ++r) {
-    const glsl::uvec4& ids = unsorted_[r].pointsLow;
-    glsl::vec3 centroid(0.0f);
-    int inFront = 0;
-    for (int k = 0; k < 4; ++k) {
-      const glsl::vec4& p = frame->points[ids[k]];
-      inFront += p.z > nearZ;
-      centroid += glsl::vec3(p);
+    unsorted_.clear();
+    tetBackBits_.clear();
+    tetTriangles_.clear();
+    otherDrawn_ = 0;
+    depths_.clear();
+    const std::vector<uint8_t>& subdivided = pool_.subdivided();
+    wholeIndex_.resize(cellCount);
+    for (uint32_t cell = 0; cell < cellCount; ++cell) {
+      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : uint32_t(unsorted_.size());
+      if (!subdivided[cell]) addWholeCell(cell, *frame, camera.ortho);
     }
-    centroid *= 0.25f;
-    depths_[r] = inFront == 0 ? std::nanf("") : camera.ortho ? centroid.z : glm::dot(centroid, centroid);
-    if (inFront > 0 && inFront < 4) clipped_.push_back(uint32_t(r));
-  }
-  frame->clippedNearPlane = clipped_.size();
-  const ViewStats& viewStats = view_.stats();
-  FrameViewStats& stats = frame->view;
-  stats.problemFaces = viewStats.problemFaces;
-  stats.problemCells = viewStats.problemCells;
-  stats.alwaysSubdivided = viewStats.alwaysSubdivided;
-  stats.subdividedCells = pool_.subdividedCount();
-  stats.poolCells = unsorted_.size();
-  stats.foldConflictCells = viewStats.foldConflictCells;
-  stats.subdivided = subdividedThisFrame;
-  stats.restored = restoredThisFrame;
-  stats.exactArrows = viewStats.exactFallbacks + exact;
-  stats.onPlaneArrows = viewStats.onPlane;
-  stats.poolAllocations = pool_.allocations();
-  frame->viewMs += timer.elapsedMs();
+    const size_t wholeCells = unsorted_.size();
+    uint64_t exact = 0;
+    blockFirst_.resize(pool_.blocks().size());
+    for (size_t b = 0; b < pool_.blocks().size(); ++b) {
+      const CellPool::Block& block = pool_.blocks()[b];
+      blockFirst_[b] = uint32_t(unsorted_.size());
+      if (block.cell == UINT32_MAX) continue;
+      for (int t = 0; t < block.tetCount; ++t) addTetra(block.tets[t], camera, &exact);
+    }
+    const float nearZ = frame->nearZ;
+    clipped_.clear();
+    for (size_t r = wholeCells; r < unsorted_.size(); ++r) {
+      const glsl::uvec4& ids = unsorted_[r].pointsLow;
+      glsl::vec3 centroid(0.0f);
+      int inFront = 0;
+      for (int k = 0; k < 4; ++k) {
+        const glsl::vec4& p = frame->points[ids[k]];
+        inFront += p.z > nearZ;
+        centroid += glsl::vec3(p);
+      }
+      centroid *= 0.25f;
+      depths_[r] = inFront == 0 ? std::nanf("") : camera.ortho ? centroid.z : glm::dot(centroid, centroid);
+      if (inFront > 0 && inFront < 4) clipped_.push_back(uint32_t(r));
+    }
+    frame->clippedNearPlane = clipped_.size();
+    const ViewStats& viewStats = view_.stats();
+    FrameViewStats& stats = frame->view;
+    stats.problemFaces = viewStats.problemFaces;
+    stats.problemCells = viewStats.problemCells;
+    stats.alwaysSubdivided = viewStats.alwaysSubdivided;
+    stats.subdividedCells = pool_.subdividedCount();
+    stats.poolCells = unsorted_.size();
+    stats.foldConflictCells = viewStats.foldConflictCells;
+    stats.subdivided = subdividedThisFrame;
+    stats.restored = restoredThisFrame;
+    stats.exactArrows = viewStats.exactFallbacks + exact;
+    stats.onPlaneArrows = viewStats.onPlane;
+    stats.poolAllocations = pool_.allocations();
+    frame->viewMs += timer.elapsedMs();
 
-  timer.restart();
-  // Perspective: distance to the eye (squared: the same order);
-  // orthographic: depth along the view axis. Cells behind the near plane
-  // (NaN) sort last and are not drawn.
-  frame->sortEdges = frame->cycleBreaks = frame->gapEdges = frame->exteriorFragments = 0;
-  part.restart();
-  if (sort_ != SortMode::Centroid) {
-    // The slots depend on the pool only: made again when it changed.
-    if (!adjacencyValid_ || update.subdivided + update.restored > 0) {
-      buildAdjacency();
-      adjacencyValid_ = true;
-    }
-    buildVisibilityGraph(sort_ == SortMode::Mpvonc ? Side::Negative : Side::Positive);
-    lap(&parts.graph);
-    const uint32_t nodes = uint32_t(unsorted_.size());
-    // MPVO's fallback that breaks cycles: the centroid order, made only
-    // when a cycle needs it.
-    auto centroidOrder = [&]() {
-      Timer centroid;
-      sorter_.sortBackToFront(depths_, &fallback_);
-      parts.centroid = centroid.elapsedMs();
-      return std::span<const uint32_t>(fallback_);
-    };
-    const FallbackOrder fallback = fallbackOrder(centroidOrder);
-    MpvoStats stats;
-    if (sort_ == SortMode::Sxmpvo) {
-      GapSampling sampling;
-      sampling.width = camera.width;
-      sampling.height = camera.height;
-      sampling.ortho = camera.ortho;
-      sampling.nearZ = nearZ;
-      sampling.tanHalfX = c.tanHalfX;
-      sampling.tanHalfY = c.tanHalfY;
-      sampling.halfX = c.halfX;
-      sampling.halfY = c.halfY;
-      const GapStats gapStats = gapBuilder_.build(frame->points, exteriorFaces_, sampling, &gaps_);
-      frame->gapEdges = gapStats.gapEdges;
-      frame->exteriorFragments = gapStats.fragments;
-      mergeGapEdges();
-      lap(&parts.gaps);
-      stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, inDegree_, fallback, &order_);
-    } else if (sort_ == SortMode::Mpvo) {
-      stats = mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, inDegree_, fallback, &order_);
+    timer.restart();
+    // Perspective: distance to the eye (squared: the same order);
+    // orthographic: depth along the view axis. Cells behind the near plane
+    // (NaN) sort last and are not drawn.
+    frame->sortEdges = frame->cycleBreaks = frame->gapEdges = frame->exteriorFragments = 0;
+    part.restart();
+    if (sort_ != SortMode::Centroid) {
+      // The slots depend on the pool only: made again when it changed.
+      if (!adjacencyValid_ || update.subdivided + update.restored > 0) {
+        buildAdjacency();
+        adjacencyValid_ = true;
+      }
+      buildVisibilityGraph(sort_ == SortMode::Mpvonc ? Side::Negative : Side::Positive);
+      lap(&parts.graph);
+      const uint32_t nodes = uint32_t(unsorted_.size());
+      // MPVO's fallback that breaks cycles: the centroid order, made only
+      // when a cycle needs it.
+      auto centroidOrder = [&]() {
+        Timer centroid;
+        sorter_.sortBackToFront(depths_, &fallback_);
+        parts.centroid = centroid.elapsedMs();
+        return std::span<const uint32_t>(fallback_);
+      };
+      const FallbackOrder fallback = fallbackOrder(centroidOrder);
+      MpvoStats stats;
+      if (sort_ == SortMode::Sxmpvo) {
+        GapSampling sampling;
+        sampling.width = camera.width;
+        sampling.height = camera.height;
+        sampling.ortho = camera.ortho;
+        sampling.nearZ = nearZ;
+        sampling.tanHalfX = c.tanHalfX;
+        sampling.tanHalfY = c.tanHalfY;
+        sampling.halfX = c.halfX;
+        sampling.halfY = c.halfY;
+        const GapStats gapStats = gapBuilder_.build(frame->points, exteriorFaces_, sampling, &gaps_);
+        frame->gapEdges = gapStats.gapEdges;
+        frame->exteriorFragments = gapStats.fragments;
+        mergeGapEdges();
+        lap(&parts.gaps);
+        stats = mpvo_.sortBackToFront(nodes, mergedOffsets_, mergedEdges_, inDegree_, fallback, &order_);
+      } else if (sort_ == SortMode::Mpvo) {
+        stats = mpvo_.sortBackToFront(nodes, edgeOffsets_, edges_, inDegree_, fallback, &order_);
+      } else {
+        // MPVONC's visits: the exterior cells in centroid order (the only
+        // cells sorted), then the rest as they come.
+        exteriorNodes_.clear();
+        exteriorDepths_.clear();
+        for (uint32_t r = 0; r < nodes; ++r)
+          if (exterior_[r]) {
+            exteriorNodes_.push_back(r);
+            exteriorDepths_.push_back(depths_[r]);
+          }
+        sorter_.sortBackToFront(exteriorDepths_, &fallback_);
+        for (uint32_t& k : fallback_) k = exteriorNodes_[k];
+        lap(&parts.centroid);
+        stats = mpvo_.sortNonConvex(nodes, edgeOffsets_, edges_, fallback_, &order_);
+      }
+      frame->sortEdges = stats.edges;
+      frame->cycleBreaks = stats.cycleBreaks;
+      lap(&parts.order);
+      if (sort_ != SortMode::Mpvonc) parts.order -= parts.centroid;  // made inside the emission
     } else {
-      // MPVONC's visits: the exterior cells in centroid order (the only
-      // cells sorted), then the rest as they come.
-      exteriorNodes_.clear();
-      exteriorDepths_.clear();
-      for (uint32_t r = 0; r < nodes; ++r)
-        if (exterior_[r]) {
-          exteriorNodes_.push_back(r);
-          exteriorDepths_.push_back(depths_[r]);
-        }
-      sorter_.sortBackToFront(exteriorDepths_, &fallback_);
-      for (uint32_t& k : fallback_) k = exteriorNodes_[k];
+      sorter_.sortBackToFront(depths_, &order_);
       lap(&parts.centroid);
-      stats = mpvo_.sortNonConvex(nodes, edgeOffsets_, edges_, fallback_, &order_);
     }
-    frame->sortEdges = stats.edges;
-    frame->cycleBreaks = stats.cycleBreaks;
-    lap(&parts.order);
-    if (sort_ != SortMode::Mpvonc) parts.order -= parts.centroid;  // made inside the emission
-  } else {
-    sorter_.sortBackToFront(depths_, &order_);
-    lap(&parts.centroid);
-  }
-  frame->sortMs += timer.elapsedMs();
-  const size_t marked = problemMode && sort_ != SortMode::Centroid && frame->cycleBreaks > 0 && pass < kCyclePasses
-                            ? markCycleCells(wholeCells)
-                            : 0;
-  if (marked == 0) break;
-  frame->view.cycleCells += marked;
+    frame->sortMs += timer.elapsedMs();
+    const size_t marked = problemMode && sort_ != SortMode::Centroid && frame->cycleBreaks > 0 && pass < kCyclePasses
+                              ? markCycleCells(wholeCells)
+                              : 0;
+    if (marked == 0) break;
+    frame->view.cycleCells += marked;
   }
   timer.restart();
   // The sort has read the tetrahedra's own faces and arrows (the graph,
