@@ -356,9 +356,4 @@ void submitAndWait(Context& context, const CommandBuffer& commands) {
   fence.wait();
 }
 
-void submitAndWait(Context& context, const CommandBuffer& commands, std::chrono::nanoseconds timeout) {
-  Fence fence = submit(context, commands);
-  fence.wait(timeout);
-}
-
 }  // namespace cellproj::gpu

@@ -226,8 +226,5 @@ class Fence {
 void submit(Context& context, const CommandBuffer& commands, Fence& fence);
 // Submits and waits as long as the work takes (Fence::wait()).
 void submitAndWait(Context& context, const CommandBuffer& commands);
-// Submits and waits; GpuError (VK_TIMEOUT) when the GPU takes longer than
-// `timeout`: the GPU state is then unknown and the Context should go.
-void submitAndWait(Context& context, const CommandBuffer& commands, std::chrono::nanoseconds timeout);
 
 }  // namespace cellproj::gpu

@@ -733,11 +733,12 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       lap(&parts.graph);
       const uint32_t nodes = uint32_t(unsorted_.size());
       // MPVO's fallback that breaks cycles: the centroid order, made only
-      // when a cycle needs it.
+      // when a cycle needs it (timed apart from the emission it is made in).
+      double centroidMs = 0;
       auto centroidOrder = [&]() {
         Timer centroid;
         sorter_.sortBackToFront(depths_, &fallback_);
-        parts.centroid = centroid.elapsedMs();
+        centroidMs = centroid.elapsedMs();
         return std::span<const uint32_t>(fallback_);
       };
       const FallbackOrder fallback = fallbackOrder(centroidOrder);
@@ -778,7 +779,8 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       frame->sortEdges = stats.edges;
       frame->cycleBreaks = stats.cycleBreaks;
       lap(&parts.order);
-      if (sort_ != SortMode::Mpvonc) parts.order -= parts.centroid;  // made inside the emission
+      parts.order -= centroidMs;
+      parts.centroid += centroidMs;
     } else {
       sorter_.sortBackToFront(depths_, &order_);
       lap(&parts.centroid);

@@ -137,8 +137,8 @@ class CellFrameBuilder {
   // mergedEdges_).
   void mergeGapEdges();
   // The whole cells among the first wholeCells renderables that lie on a
-  // cycle of the graph just sorted: marked wanted (and cycleAge_ set);
-  // returns how many were not wanted already.
+  // cycle of the graph just sorted: marked wanted; returns how many were
+  // not wanted already.
   size_t markCycleCells(size_t wholeCells);
   // The renderable across half `half` of `cell`'s local face: the whole
   // neighbour, or the neighbour's tetrahedron on that half; UINT32_MAX on

@@ -77,7 +77,8 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
   const g::CellWalkScope walkScope(walk);
   CELLPROJ_CHECK(preintegration || constants.colorMethod != g::kColorPreintegrated,
                  "the preintegrated twin needs its table");
-  CELLPROJ_CHECK(!g::colorPerPixel(constants.colorMethod) || records.size() * 3 >= vertices.size(),
+  const bool perPixel = g::colorPerPixel(constants.colorMethod);
+  CELLPROJ_CHECK(!perPixel || records.size() * 3 >= vertices.size(),
                  "the per-pixel twin needs every triangle's record");
   // Only the preintegrated method reads the table (its scope may stay empty).
   const std::vector<g::vec4> none;
@@ -112,9 +113,8 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
       return (d.y == 0.0 && d.x > 0.0) || d.y < 0.0;  // top or left edge (y down)
     };
     // What blend.vert gathers for the triangle's vertices.
-    const g::WalkInputs walkInputs = g::colorPerPixel(constants.colorMethod)
-                                         ? g::walkInputs(params, tetraOnly, records[t / 3].x, records[t / 3].y)
-                                         : g::noWalkInputs();
+    const g::WalkInputs walkInputs =
+        perPixel ? g::walkInputs(params, tetraOnly, records[t / 3].x, records[t / 3].y) : g::noWalkInputs();
     for (int y = y0; y <= y1; ++y)
       for (int x = x0; x <= x1; ++x) {
         const glm::dvec2 c(x + 0.5, y + 0.5);
@@ -123,7 +123,9 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
         const double sum = w0 + w1 + w2;
         const float b0 = float(w0 / sum), b1 = float(w1 / sum), b2 = float(w2 / sum);
         const g::vec4 geometry = b0 * vertices[t].geometry + b1 * vertices[t + 1].geometry + b2 * vertices[t + 2].geometry;
-        const g::vec4 color = b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
+        // The per-pixel methods' colour is bits, not a colour (perPixelVertexColor).
+        const g::vec4 color = perPixel ? g::vec4(0.0f)
+                                       : b0 * vertices[t].color + b1 * vertices[t + 1].color + b2 * vertices[t + 2].color;
         const g::vec2 ndc(float(2.0 * c.x / width - 1.0), float(1.0 - 2.0 * c.y / height));
         const g::vec4 src = g::fragmentColor(constants.colorMethod, tetraOnly, params, g::vec2(geometry.z, geometry.w),
                                              color, ndc, walkInputs, axes);

@@ -143,9 +143,8 @@ struct GpuRenderer::Impl {
   static constexpr size_t kColorMethods = std::size(Methods<ColorMethod>::entries);
   std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, kColorMethods> blends;
   // blend.frag's constants: its two, then the transfer function's
-  // (transfer_constants.h), these filled once from the table.
-  static constexpr size_t kBlendConstants = 3 + 5 * size_t(g::kMaxTransferNodes);
-  std::array<int32_t, kBlendConstants> transferConstants{};
+  // (transfer_table.h's ids), these filled once from the table.
+  std::array<int32_t, size_t(g::kBlendConstants)> transferConstants{};
   gpu::GraphicsPipeline floor;
   // Shared by the slots: the GPU's own output (frames run one after the
   // other on the queue: each begins with a barrier on everything before),
@@ -213,10 +212,11 @@ struct GpuRenderer::Impl {
     splits.writeValues(std::span<const uint32_t>(splitWords));
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
     transfer.writeValues(std::span<const g::TransferTable>(&table, 1));
-    transferConstants[2] = table.count.x;
+    transferConstants[g::kTransferCountConstant] = table.count.x;
     for (int k = 0; k < g::kMaxTransferNodes; ++k) {
-      for (int c = 0; c < 4; ++c) transferConstants[size_t(3 + 4 * k + c)] = std::bit_cast<int32_t>(table.nodes[k][c]);
-      transferConstants[size_t(3 + 4 * g::kMaxTransferNodes + k)] = std::bit_cast<int32_t>(table.scalars[k / 4][k % 4]);
+      for (int c = 0; c < 4; ++c)
+        transferConstants[size_t(g::kTransferNodeConstants + 4 * k + c)] = std::bit_cast<int32_t>(table.nodes[k][c]);
+      transferConstants[size_t(g::kTransferScalarConstants + k)] = std::bit_cast<int32_t>(table.scalars[k / 4][k % 4]);
     }
     std::vector<g::vec4> transferAtPoints(scalar.size());
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
@@ -319,7 +319,7 @@ struct GpuRenderer::Impl {
     CELLPROJ_CHECK(method >= 0 && size_t(method) < blends.size(), "colour method out of range");
     auto& pipeline = blends[size_t(method)][tetraOnly ? 1 : 0];
     if (!pipeline) {
-      std::array<int32_t, kBlendConstants> constants = transferConstants;
+      std::array<int32_t, size_t(g::kBlendConstants)> constants = transferConstants;
       constants[0] = method;
       constants[1] = tetraOnly ? 1 : 0;
       pipeline = std::make_unique<gpu::GraphicsPipeline>(

@@ -11,9 +11,9 @@
 // Accuracy (tests/optics, against the double closed forms on the same float
 // inputs, for tau from 1e-3 to 1e3 per world unit and optical depths up to
 // 50): relative error below 1e-5 on rgb, alpha and transmittance. Measured
-// worst: rgb and alpha 8e-7 on that grid, the weights 2.4e-6 just above the
-// series bound; transmittance 2e-6, all of it the float rounding of the
-// optical depth (depth * 6e-8) that exp amplifies.
+// worst: rgb and alpha 1.0e-6 on that grid, the weights 1.3e-6 (the
+// quadrature's, within a step); transmittance 2e-6, all of it the float
+// rounding of the optical depth (depth * 6e-8) that exp amplifies.
 #ifndef CELLPROJ_OPTICS_PIECE_H
 #define CELLPROJ_OPTICS_PIECE_H
 
@@ -54,7 +54,7 @@ CELLPROJ_FN SegmentOptics transparentSegment() {
 
 // The deepest end of a step (tau * length). Within it stepWeights is
 // within 1.3e-6 of the weights, relative, each of them.
-const float kPieceSeriesBound = 2.0f;
+const float kPieceStepDepth = 2.0f;
 
 // One Gauss–Legendre node's share of a step's weights: u in [0, 1] along
 // the step, weight the node's (summing to 1 over [0, 1]).
@@ -65,7 +65,7 @@ CELLPROJ_FN vec2 gaussNodeWeights(float a, float d, float u, float weight) {
 }
 
 // The weights of linearPieceWeights (below) for a step whose ends are at
-// most kPieceSeriesBound deep, both ends' tau * length (a, b): front =
+// most kPieceStepDepth deep, both ends' tau * length (a, b): front =
 // ∫ (1-u) tau(u) exp(-T(u)) du and back = ∫ u tau(u) exp(-T(u)) du, T(u) =
 // a u + d u², by 5-point Gauss–Legendre quadrature. Every node's share is
 // positive, so nothing cancels as the depth -> 0; no branch, no special
@@ -75,7 +75,7 @@ CELLPROJ_FN vec2 gaussNodeWeights(float a, float d, float u, float weight) {
 // up to depth 1 in deep cells (measured on lavapipe: the default shell's tets 2 % faster
 // than 4 nodes up to depth 1, box_linear's 27 %; 6 nodes up to depth 3:
 // the shell 5 % slower).
-CELLPROJ_FN PieceWeights seriesPieceWeights(float a, float b) {
+CELLPROJ_FN PieceWeights stepWeights(float a, float b) {
   float d = 0.5f * (b - a);
   vec2 sum = gaussNodeWeights(a, d, 0.0469100770306680f, 0.1184634425280945f) +
              gaussNodeWeights(a, d, 0.2307653449471585f, 0.2393143352496832f) +
@@ -97,7 +97,7 @@ CELLPROJ_FN PieceWeights seriesPieceWeights(float a, float b) {
 // T(u) = a u + d u², d = (b - a) / 2, and E = ∫_0^1 exp(-T(u)) du,
 //   front = 1 - E,   back = E - exp(-T(1)).
 // The closed forms in one step, the float twin of engine/optics' double
-// ones; the shaders integrate in series steps instead
+// ones; the shaders integrate in quadrature steps instead
 // (integrateLinearPiece), and the tests hold both to the double forms.
 CELLPROJ_FN PieceWeights linearPieceWeights(float tauLengthFront, float tauLengthBack) {
   float a = max(tauLengthFront, 0.0f);
@@ -111,7 +111,7 @@ CELLPROJ_FN PieceWeights linearPieceWeights(float tauLengthFront, float tauLengt
   if (opticalDepth <= 0.0f) return w;
   float d = 0.5f * (b - a);
   w.transmittance = exp(-opticalDepth);
-  if (max(a, b) <= kPieceSeriesBound) return seriesPieceWeights(a, b);
+  if (max(a, b) <= kPieceStepDepth) return stepWeights(a, b);
   float meanExp;  // E
   if (abs(d) < 1e-30f) {
     // Constant tau (or a difference GPUs would flush to zero): E = (1 - e^-a) / a.
@@ -142,14 +142,15 @@ CELLPROJ_FN SegmentOptics compositeFrontToBack(SegmentOptics front, SegmentOptic
   return s;
 }
 
-// Series steps (seriesPieceWeights: each step's ends at most
-// kPieceSeriesBound deep) until the light left is below kPieceOpaque: what
+// Quadrature steps (stepWeights: each step's ends at most
+// kPieceStepDepth deep) until the light left is below kPieceOpaque: what
 // follows adds less than that to rgb and alpha. A shader then runs one
-// polynomial per step where linearPieceWeights' three closed forms would all
-// run (a SIMD device executes every branch some lane takes). A thin piece
-// is one step. A full step is at least kPieceSeriesBound / 2 deep (its
+// branch-free quadrature per step where linearPieceWeights' three closed
+// forms would all run (a SIMD device executes every branch some lane
+// takes). A thin piece
+// is one step. A full step is at least kPieceStepDepth / 2 deep (its
 // deeper end is at the bound), so a piece is opaque after at most
-// 2 ln(1 / kPieceOpaque) / kPieceSeriesBound + 1 = 17 steps.
+// 2 ln(1 / kPieceOpaque) / kPieceStepDepth + 1 = 17 steps.
 const float kPieceOpaque = 1e-7f;
 const int kMaxPieceSteps = 40;
 
@@ -175,16 +176,16 @@ CELLPROJ_FN LinearStretch linearStretch(vec4 v0, vec4 v1, float u0, float u1) {
   return stretch;
 }
 
-// One series step of a stretch (shared by integrateLinearPiece and
-// integrateTransfer): from u to `end`, as far as the series bound allows
-// (each end at most kPieceSeriesBound deep) and at most to the stretch's
+// One quadrature step of a stretch (shared by integrateLinearPiece and
+// integrateTransfer): from u to `end`, as far as the step depth allows
+// (each end at most kPieceStepDepth deep) and at most to the stretch's
 // end (forced there where `last`).
-struct SeriesStep {
+struct PieceStep {
   SegmentOptics optics;
   float end;
 };
 
-CELLPROJ_FN SeriesStep seriesStep(LinearStretch stretch, float segmentLength, float u, bool last) {
+CELLPROJ_FN PieceStep pieceStep(LinearStretch stretch, float segmentLength, float u, bool last) {
   vec4 here = stretch.start + stretch.perU * (u - stretch.from);
   // Depth per unit of u at u, and its rate of change.
   float rate = max(segmentLength * here.w, 0.0f);
@@ -192,14 +193,14 @@ CELLPROJ_FN SeriesStep seriesStep(LinearStretch stretch, float segmentLength, fl
   // The step h from u: (rate + slope h) h <= bound where the rate rises,
   // rate h <= bound where it falls (the root below is bound / rate then);
   // the rest of the stretch if that is shorter.
-  float bound = kPieceSeriesBound;
+  float bound = kPieceStepDepth;
   float root = rate + sqrt(rate * rate + 4.0f * max(slope, 0.0f) * bound);
   float h = root > 0.0f ? 2.0f * bound / root : 3.0e38f;
-  SeriesStep step;
+  PieceStep step;
   step.end = last ? stretch.to : min(u + h, stretch.to);
   h = step.end - u;
   vec4 there = stretch.start + stretch.perU * (step.end - stretch.from);
-  PieceWeights w = seriesPieceWeights(rate * h, max(segmentLength * there.w, 0.0f) * h);
+  PieceWeights w = stepWeights(rate * h, max(segmentLength * there.w, 0.0f) * h);
   step.optics.rgb = vec3(here) * w.front + vec3(there) * w.back;
   step.optics.alpha = w.alpha;
   step.optics.transmittance = w.transmittance;
@@ -209,7 +210,7 @@ CELLPROJ_FN SeriesStep seriesStep(LinearStretch stretch, float segmentLength, fl
 // The piece of length pieceLength (world units) with extinction tauFront,
 // tauBack (per world unit) and colours colorFront, colorBack (not
 // premultiplied) at its ends, front = nearer the eye; each varies linearly.
-// In series steps, composited front to back, until the light left is below
+// In quadrature steps, composited front to back, until the light left is below
 // kPieceOpaque; the transmittance is the closed form's (exact where the
 // steps stopped early: what lies behind an opaque piece keeps its true
 // weight).
@@ -224,7 +225,7 @@ CELLPROJ_FN SegmentOptics integrateLinearPiece(float tauFront, float tauBack, ve
   // A loop that leaves at the end of its body (one that tests first runs
   // its body once more, for no lane, on a SIMD device).
   for (int k = 0; k < kMaxPieceSteps; ++k) {
-    SeriesStep step = seriesStep(stretch, len, u, k == kMaxPieceSteps - 1);
+    PieceStep step = pieceStep(stretch, len, u, k == kMaxPieceSteps - 1);
     total = compositeFrontToBack(total, step.optics);
     u = step.end;
     if (!(u < 1.0f) || total.transmittance < kPieceOpaque) break;

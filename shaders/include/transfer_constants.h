@@ -1,8 +1,7 @@
 // The transfer function as specialization constants (GLSL only): blend.frag
 // reads it through transfer_eval.h's accessors from here, not from a
-// buffer. GpuRenderer passes them (transferConstants) after blend.frag's
-// own constants 0 and 1: constant 2 is the node count, 3 + 4 i .. 6 + 4 i
-// node i's (r, g, b, tau), 3 + 4 kMaxTransferNodes + i its scalar.
+// buffer. GpuRenderer passes them after blend.frag's own constants 0 and 1,
+// at the ids transfer_table.h names.
 //
 // Why: lavapipe turns every buffer read into one load per lane, and the
 // pixel-exact fragment reads the table a few dozen times. With constants
@@ -15,46 +14,21 @@
 
 #include "transfer_table.h"
 
-layout(constant_id = 2) const int kTransferCount = 1;
+layout(constant_id = kTransferCountConstant) const int kTransferCount = 1;
 
-#define CELLPROJ_TRANSFER_NODE(i)                                                  \
-  layout(constant_id = 3 + 4 * i) const float kTransferR##i = 0.0;                 \
-  layout(constant_id = 4 + 4 * i) const float kTransferG##i = 0.0;                 \
-  layout(constant_id = 5 + 4 * i) const float kTransferB##i = 0.0;                 \
-  layout(constant_id = 6 + 4 * i) const float kTransferTau##i = 0.0;               \
-  layout(constant_id = 3 + 4 * kMaxTransferNodes + i) const float kTransferS##i = 0.0;
+// X(1) ... X(31): the nodes after the first.
+#define CELLPROJ_LATER_NODES(X)                                                                            \
+  X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16) X(17) X(18) X(19) \
+  X(20) X(21) X(22) X(23) X(24) X(25) X(26) X(27) X(28) X(29) X(30) X(31)
+
+#define CELLPROJ_TRANSFER_NODE(i)                                                                   \
+  layout(constant_id = kTransferNodeConstants + 4 * i) const float kTransferR##i = 0.0;             \
+  layout(constant_id = kTransferNodeConstants + 4 * i + 1) const float kTransferG##i = 0.0;         \
+  layout(constant_id = kTransferNodeConstants + 4 * i + 2) const float kTransferB##i = 0.0;         \
+  layout(constant_id = kTransferNodeConstants + 4 * i + 3) const float kTransferTau##i = 0.0;       \
+  layout(constant_id = kTransferScalarConstants + i) const float kTransferS##i = 0.0;
 CELLPROJ_TRANSFER_NODE(0)
-CELLPROJ_TRANSFER_NODE(1)
-CELLPROJ_TRANSFER_NODE(2)
-CELLPROJ_TRANSFER_NODE(3)
-CELLPROJ_TRANSFER_NODE(4)
-CELLPROJ_TRANSFER_NODE(5)
-CELLPROJ_TRANSFER_NODE(6)
-CELLPROJ_TRANSFER_NODE(7)
-CELLPROJ_TRANSFER_NODE(8)
-CELLPROJ_TRANSFER_NODE(9)
-CELLPROJ_TRANSFER_NODE(10)
-CELLPROJ_TRANSFER_NODE(11)
-CELLPROJ_TRANSFER_NODE(12)
-CELLPROJ_TRANSFER_NODE(13)
-CELLPROJ_TRANSFER_NODE(14)
-CELLPROJ_TRANSFER_NODE(15)
-CELLPROJ_TRANSFER_NODE(16)
-CELLPROJ_TRANSFER_NODE(17)
-CELLPROJ_TRANSFER_NODE(18)
-CELLPROJ_TRANSFER_NODE(19)
-CELLPROJ_TRANSFER_NODE(20)
-CELLPROJ_TRANSFER_NODE(21)
-CELLPROJ_TRANSFER_NODE(22)
-CELLPROJ_TRANSFER_NODE(23)
-CELLPROJ_TRANSFER_NODE(24)
-CELLPROJ_TRANSFER_NODE(25)
-CELLPROJ_TRANSFER_NODE(26)
-CELLPROJ_TRANSFER_NODE(27)
-CELLPROJ_TRANSFER_NODE(28)
-CELLPROJ_TRANSFER_NODE(29)
-CELLPROJ_TRANSFER_NODE(30)
-CELLPROJ_TRANSFER_NODE(31)
+CELLPROJ_LATER_NODES(CELLPROJ_TRANSFER_NODE)
 #undef CELLPROJ_TRANSFER_NODE
 
 // Each chain's links past the node count fold away when the pipeline is
@@ -63,11 +37,6 @@ CELLPROJ_TRANSFER_NODE(31)
   if (i < kTransferCount && node == i) picked = value;
 
 int transferCount() { return kTransferCount; }
-
-// X(1) ... X(31): the nodes after the first.
-#define CELLPROJ_LATER_NODES(X)                                                                            \
-  X(1) X(2) X(3) X(4) X(5) X(6) X(7) X(8) X(9) X(10) X(11) X(12) X(13) X(14) X(15) X(16) X(17) X(18) X(19) \
-  X(20) X(21) X(22) X(23) X(24) X(25) X(26) X(27) X(28) X(29) X(30) X(31)
 
 float transferScalar(int node) {
   float picked = kTransferS0;

@@ -60,7 +60,7 @@ CELLPROJ_FN vec4 transferInInterval(float s, int above, int count) {
 
 // The segment of `segmentLength` world units along which s runs linearly
 // from sFront to sBack: split at every breakpoint strictly between them,
-// each piece integrated in series steps (seriesStep, optics_piece.h) and
+// each piece integrated in quadrature steps (pieceStep, optics_piece.h) and
 // composited front to back, until the light left is below kPieceOpaque. One
 // pass over the nodes finds the breakpoints between the ends (the scalars
 // are sorted); then one loop takes a step per iteration, within the
@@ -110,7 +110,7 @@ CELLPROJ_FN SegmentOptics integrateTransfer(float sFront, float sBack, float seg
   // A loop that leaves at the end of its body: on a SIMD device (lavapipe)
   // a loop whose exit is tested first runs its body once more, for no lane.
   for (int k = 0; k < kMaxPieceSteps + kMaxTransferNodes; ++k) {
-    SeriesStep step = seriesStep(stretch, segmentLength, u, false);
+    PieceStep step = pieceStep(stretch, segmentLength, u, false);
     total = compositeFrontToBack(total, step.optics);
     u = step.end;
     if (!(u < stretch.to)) {

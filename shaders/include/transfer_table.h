@@ -9,6 +9,15 @@ CELLPROJ_SHARED_BEGIN
 
 const int kMaxTransferNodes = 32;
 
+// blend.frag's specialization constants for the table (transfer_constants.h;
+// GpuRenderer fills them): the node count, node i's (r, g, b, tau) at
+// kTransferNodeConstants + 4 i, its scalar at kTransferScalarConstants + i;
+// kBlendConstants in all, after the stage's own 0 and 1.
+const int kTransferCountConstant = 2;
+const int kTransferNodeConstants = 3;
+const int kTransferScalarConstants = kTransferNodeConstants + 4 * kMaxTransferNodes;
+const int kBlendConstants = kTransferScalarConstants + kMaxTransferNodes;
+
 // std140 and std430 alike (vec4 arrays): 32 * 16 + 8 * 16 + 16 = 656 bytes.
 struct TransferTable {
   vec4 nodes[kMaxTransferNodes];        // r, g, b (not premultiplied), tau (per world unit)

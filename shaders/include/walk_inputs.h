@@ -89,7 +89,9 @@ CELLPROJ_FN TetraPlanes tetraPlanes(vec4 q0, vec4 q1, vec4 q2, vec4 q3) {
   t.gradient1 = barycentricGradient(p1, p0, p2, p3);
   t.gradient2 = barycentricGradient(p2, p0, p1, p3);
   t.gradient3 = barycentricGradient(p3, p0, p1, p2);
-  t.isFlat = dot(cross(p1 - p0, p2 - p0), p3 - p0) == 0.0f;
+  // A gradient is 0 only where its vertex's height is (a flat tetrahedron).
+  vec3 zero = vec3(0.0f);
+  t.isFlat = t.gradient0 == zero || t.gradient1 == zero || t.gradient2 == zero || t.gradient3 == zero;
   // The scalar's gradient from the differences to vertex 0 (the
   // gradients sum to 0).
   t.scalar = (q1.w - q0.w) * t.gradient1 + (q2.w - q0.w) * t.gradient2 + (q3.w - q0.w) * t.gradient3;

@@ -6,7 +6,6 @@
 #include <map>
 
 #include "cell_walk.h"
-#include "walk_gather.h"
 #include "engine/io/generators.h"
 #include "engine/io/scene.h"
 #include "engine/optics/segment_integral.h"
@@ -17,6 +16,7 @@
 #include "engine/render/scene_render.h"
 #include "support/meshes.h"
 #include "support/reference_optics.h"
+#include "walk_gather.h"
 
 namespace cellproj {
 namespace {
@@ -202,14 +202,6 @@ TEST(FrameTwin, EachPixelCountsEachCellOnce) {
     EXPECT_LE(maxLost, 1e-4) << mode;
   }
 }
-
-}  // namespace
-}  // namespace cellproj
-
-
-
-namespace cellproj {
-namespace {
 
 TEST(FrameTwin, ProblemIsAsExactAsTetsOnTheShell) {
   // issue 11: `problem` + pixel-exact on the default shell within 1.2 times

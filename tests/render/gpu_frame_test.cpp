@@ -440,8 +440,7 @@ TEST_F(GpuFrame, FlyThroughTheShell) {
     worstProblemMean = std::max(worstProblemMean, p.mean);
     // The bounds: tets' mean and max, and problem's mean (whole
     // cells walk their tetrahedra, cell_walk.h; up to 1.1e-2 when their
-    // scalar was linear between their faces; problem's max is the order's,
-    // on a pool with cycles).
+    // scalar was linear between their faces).
     EXPECT_LE(t.mean, 2e-4) << "frame " << frame;
     EXPECT_LE(t.max, 1e-2) << "frame " << frame;
     EXPECT_LE(p.mean, 1e-3) << "frame " << frame;
