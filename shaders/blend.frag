@@ -21,23 +21,28 @@ layout(constant_id = 1) const int kTetraOnly = 0;
 // (blend.vert).
 // Preintegrated: the table's axes, then its entries (preintegrate.comp).
 layout(std430, binding = kRasterPreintegration) readonly buffer Preintegrated { vec4 preintegratedAxes; vec4 preintegratedEntries[]; };
-// The per-pixel methods' walk (cell_walk.h): the zoo's split table.
-layout(std430, binding = kRasterSplits) readonly buffer Splits { uint splitWords[]; };
 
 vec4 preintegratedEntry(int index) { return preintegratedEntries[index]; }
-uint splitWord(uint index) { return splitWords[index]; }
 #include "transfer_eval.h"
 #include "fragment_color.h"
 
 layout(location = 0) noperspective in vec2 depths;
 layout(location = 1) noperspective in vec4 color;
 // blend.vert's WalkInputs, field by field.
-layout(location = 2) flat in uvec4 walkInfo;
-layout(location = 3) flat in uint walkFace;
-layout(location = 4) flat in float walkOrientation;
-layout(location = 5) flat in vec4 walkCorners[2];
-layout(location = 7) flat in vec4 walkPoints[8];
+layout(location = 2) flat in uvec3 walkInfo;
+layout(location = 3) flat in vec4 walkCorners[2];
+layout(location = 5) flat in vec4 walkReference;
+layout(location = 6) flat in vec4 walkTetras[24];
 layout(location = 0) out vec4 result;
+
+RayTetra walkTetra(int k) {
+  RayTetra tet;
+  tet.lambda0 = walkTetras[4 * k];
+  tet.lambda1 = walkTetras[4 * k + 1];
+  tet.lambda2 = walkTetras[4 * k + 2];
+  tet.scalars = walkTetras[4 * k + 3];
+  return tet;
+}
 
 void main() {
   ProjectionParams params = frameProjection(frame);
@@ -46,12 +51,17 @@ void main() {
   PreintegrationAxes axes;
   axes.range = kMethod == kColorPreintegrated ? preintegratedAxes : vec4(0.0, 1.0, 1.0, 1.0);
   WalkInputs walk;
-  walk.info = walkInfo;
-  walk.face = walkFace;
-  walk.orientation = walkOrientation;
+  walk.face = walkInfo.x;
+  walk.tetraCount = walkInfo.y;
+  walk.orientation = uintBitsToFloat(walkInfo.z);
   walk.corners01 = walkCorners[0];
   walk.corners23 = walkCorners[1];
-  walk.points = CellPoints(walkPoints[0], walkPoints[1], walkPoints[2], walkPoints[3], walkPoints[4], walkPoints[5],
-                           walkPoints[6], walkPoints[7]);
+  walk.reference = walkReference;
+  walk.t0 = walkTetra(0);
+  walk.t1 = walkTetra(1);
+  walk.t2 = walkTetra(2);
+  walk.t3 = walkTetra(3);
+  walk.t4 = walkTetra(4);
+  walk.t5 = walkTetra(5);
   result = fragmentColor(kMethod, kTetraOnly != 0, params, depths, color, ndc, walk, axes);
 }

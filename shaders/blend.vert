@@ -24,19 +24,22 @@ layout(constant_id = 1) const int kTetraOnly = 0;
 layout(std430, binding = kRasterVertices) readonly buffer Vertices { RasterVertex vertices[]; };
 layout(std430, binding = kRasterPoints) readonly buffer Points { vec4 points[]; };
 layout(std430, binding = kRasterCells) readonly buffer Cells { CellRecord cells[]; };
+layout(std430, binding = kRasterSplits) readonly buffer Splits { uint splitWords[]; };
 
 CellRecord walkRecord(uint record) { return cells[record]; }
 vec4 walkPoint(uint index) { return points[index]; }
+uint splitWord(uint index) { return splitWords[index]; }
 #include "walk_gather.h"
 
 layout(location = 0) noperspective out vec2 depths;
 layout(location = 1) noperspective out vec4 color;
-// WalkInputs, field by field (blend.frag reassembles it).
-layout(location = 2) flat out uvec4 walkInfo;
-layout(location = 3) flat out uint walkFace;
-layout(location = 4) flat out float walkOrientation;
-layout(location = 5) flat out vec4 walkCorners[2];
-layout(location = 7) flat out vec4 walkPoints[8];
+// WalkInputs, field by field (blend.frag reassembles it): (face,
+// tetraCount, orientation's bits), the face's corners, the reference,
+// then each RayTetra's four vectors.
+layout(location = 2) flat out uvec3 walkInfo;
+layout(location = 3) flat out vec4 walkCorners[2];
+layout(location = 5) flat out vec4 walkReference;
+layout(location = 6) flat out vec4 walkTetras[24];
 
 void main() {
   RasterVertex v = vertices[gl_VertexIndex];
@@ -48,17 +51,15 @@ void main() {
   WalkInputs walk = noWalkInputs();
   if (colorPerPixel(kMethod))
     walk = walkInputs(frameProjection(frame), kTetraOnly != 0, floatBitsToUint(v.color.x), floatBitsToUint(v.color.y));
-  walkInfo = walk.info;
-  walkFace = walk.face;
-  walkOrientation = walk.orientation;
+  walkInfo = uvec3(walk.face, walk.tetraCount, floatBitsToUint(walk.orientation));
   walkCorners[0] = walk.corners01;
   walkCorners[1] = walk.corners23;
-  walkPoints[0] = walk.points.q0;
-  walkPoints[1] = walk.points.q1;
-  walkPoints[2] = walk.points.q2;
-  walkPoints[3] = walk.points.q3;
-  walkPoints[4] = walk.points.q4;
-  walkPoints[5] = walk.points.q5;
-  walkPoints[6] = walk.points.q6;
-  walkPoints[7] = walk.points.q7;
+  walkReference = walk.reference;
+  RayTetra tetras[6] = RayTetra[6](walk.t0, walk.t1, walk.t2, walk.t3, walk.t4, walk.t5);
+  for (int k = 0; k < 6; ++k) {
+    walkTetras[4 * k] = tetras[k].lambda0;
+    walkTetras[4 * k + 1] = tetras[k].lambda1;
+    walkTetras[4 * k + 2] = tetras[k].lambda2;
+    walkTetras[4 * k + 3] = tetras[k].scalars;
+  }
 }

@@ -8,7 +8,7 @@
 #include "engine/geom/geom.h"
 #include "engine/mesh/zoo.h"
 #include "cell_overlay.h"
-#include "cell_walk.h"
+#include "walk_inputs.h"
 #include "preintegration.h"
 #include "transfer_table.h"
 

@@ -81,8 +81,8 @@ struct CellFrame {
   } sortParts;
 };
 
-// The zoo's split table (engine/mesh/zoo.h splitTable) as the fragment
-// stage reads it (cell_walk.h: kSplitEntries entries of kSplitEntryWords
+// The zoo's split table (engine/mesh/zoo.h splitTable) as the raster
+// vertex stage reads it (walk_inputs.h: kSplitEntries entries of kSplitEntryWords
 // words, splitEntry's order).
 std::vector<uint32_t> splitTableWords();
 

@@ -85,8 +85,8 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
 struct FrameSlot {
   gpu::Buffer points, cells, counts, offsets, status, drawn;
   gpu::DescriptorSet projectSet, projectTetraSet, scanSet;
-  // The raster pass's: its fragments read this slot's points and records
-  // (cell_walk.h).
+  // The raster pass's: its vertex stage reads this slot's points and
+  // records (walk_gather.h).
   gpu::DescriptorSet blendSet;
   gpu::CommandBuffer commands;
   gpu::TimestampPool timestamps;

@@ -17,15 +17,11 @@
 //
 // Each vertex of a triangle carries the index of its cell record and the
 // face it lies in (faceCornerWord, zoo_faces.h; RasterVertex.color). The
-// vertex stage gathers what the walk needs (walkInputs), the fragment
-// counts the cell only where the pixel lies in that face's projection
-// (coverage is conservative: cell_overlay.h emitFrontFaces). The record,
-// the frame's camera-space points and the split table are read through
-// three accessors: walkRecord(record) and walkPoint(index) (camera space
-// xyz, w = scalar) by walkInputs, splitWord(index) (splitTableWords,
-// engine/render/cell_frame.h) by the walk. GLSL: the shader defines those
-// it uses over its buffers before including this file. C++: the
-// thread-local currentCellWalk, set by CellWalkScope.
+// vertex stage gathers what the walk needs (walkInputs, walk_gather.h:
+// the cell's tetrahedra as seen along the camera's rays, RayTetra), the
+// fragment counts the cell only where the pixel lies in that face's
+// projection (coverage is conservative: cell_overlay.h emitFrontFaces)
+// and reads no buffer.
 #ifndef CELLPROJ_CELL_WALK_H
 #define CELLPROJ_CELL_WALK_H
 
@@ -38,37 +34,6 @@
 #include "zoo_faces.h"
 
 CELLPROJ_SHARED_BEGIN
-
-// The split table as words: entry e (splitEntry) is 8 words, the
-// tetrahedron count, then per tetrahedron its 4 local vertices, one byte
-// each (lowest byte first), then one unused word. Pyramids' entries come
-// first (mask 0-1), then wedges' (0-7), then hexahedra's (0-63).
-const int kSplitEntryWords = 8;
-const int kSplitEntries = 2 + 8 + 64;
-
-// A tetrahedron record's one tetrahedron: its local vertices 0-3.
-const uint kWholeTetra = 0x03020100u;
-
-CELLPROJ_FN uint splitEntry(uint vertexCount, uint mask) {
-  if (vertexCount == 5u) return mask;
-  if (vertexCount == 6u) return 2u + mask;
-  return 10u + mask;
-}
-
-// The diagonal mask (engine/mesh/zoo.h, bit q for the q-th quadrilateral)
-// from a record's per-face diagonal bits (CellRecord info.z).
-CELLPROJ_FN uint recordDiagonalMask(uvec4 info) {
-  uint mask = 0u;
-  uint quad = 0u;
-  int faceCount = zooFaceCount(info.x);
-  for (int f = 0; f < 6; ++f) {
-    if (f >= faceCount) break;
-    if (zooFace(info.x, f).w < 0) continue;
-    mask |= ((info.z >> uint(f)) & 1u) << quad;
-    quad += 1u;
-  }
-  return mask;
-}
 
 // A span's optics (method: pixel-exact or preintegrated).
 CELLPROJ_FN SegmentOptics spanOptics(int method, PreintegrationAxes axes, vec4 span, float rayLength) {
@@ -83,16 +48,6 @@ CELLPROJ_FN SegmentOptics spanOptics(int method, PreintegrationAxes axes, vec4 s
     return piece;
   }
   return integrateTransfer(span.y, span.w, thickness);
-}
-
-// The span of the cell's tetrahedron `word` (4 local vertices, a byte
-// each).
-CELLPROJ_FN vec4 cellTetraSpan(CellPoints points, uint word, vec3 origin, vec3 direction) {
-  vec4 q0 = cellPoint(points, word & 255u);
-  vec4 q1 = cellPoint(points, (word >> 8u) & 255u);
-  vec4 q2 = cellPoint(points, (word >> 16u) & 255u);
-  vec4 q3 = cellPoint(points, word >> 24u);
-  return planesSpan(tetraPlanes(q0, q1, q2, q3), origin, direction);
 }
 
 // Twice the signed area of (a, b) seen from p: antisymmetric in a and b bit
@@ -157,27 +112,23 @@ CELLPROJ_FN bool spanBefore(vec4 a, vec4 b) {
 // array (which lavapipe keeps in memory).
 CELLPROJ_FN vec4 cellWalkColor(int method, bool tetraOnly, ProjectionParams params, vec2 ndc, WalkInputs inputs,
                                PreintegrationAxes axes) {
-  bool tetra = tetraOnly || inputs.info.x == 4u;
-  CellPoints points = inputs.points;
   vec4 transparent = vec4(0.0f);
   if (!ownsPixel(inputs, tetraOnly, ndc)) return transparent;
-  vec3 origin = rayOrigin(params, ndc);
-  vec3 direction = rayDirection(params, ndc);
-  float rayLength = length(direction);
+  vec4 reference = inputs.reference;
+  float rayLength = length(rayDirection(params, ndc));
+  vec4 a = rayTetraSpan(inputs.t0, reference, ndc);
   if (tetraOnly) {
-    SegmentOptics one = spanOptics(method, axes, planesSpan(unpackTetraPlanes(points), origin, direction), rayLength);
+    SegmentOptics one = spanOptics(method, axes, a, rayLength);
     return vec4(one.rgb, one.alpha);
   }
-  uint entry = tetra ? 0u : uint(kSplitEntryWords) * splitEntry(inputs.info.x, recordDiagonalMask(inputs.info));
-  uint tetCount = tetra ? 1u : splitWord(entry);
-  vec4 a = cellTetraSpan(points, tetra ? kWholeTetra : splitWord(entry + 1u), origin, direction);
+  uint tetCount = inputs.tetraCount;
   vec4 b = transparent, c = transparent, d = transparent, e = transparent, f = transparent;
   if (tetCount > 1u) {
-    b = cellTetraSpan(points, splitWord(entry + 2u), origin, direction);
-    if (tetCount > 2u) c = cellTetraSpan(points, splitWord(entry + 3u), origin, direction);
-    if (tetCount > 3u) d = cellTetraSpan(points, splitWord(entry + 4u), origin, direction);
-    if (tetCount > 4u) e = cellTetraSpan(points, splitWord(entry + 5u), origin, direction);
-    if (tetCount > 5u) f = cellTetraSpan(points, splitWord(entry + 6u), origin, direction);
+    b = rayTetraSpan(inputs.t1, reference, ndc);
+    if (tetCount > 2u) c = rayTetraSpan(inputs.t2, reference, ndc);
+    if (tetCount > 3u) d = rayTetraSpan(inputs.t3, reference, ndc);
+    if (tetCount > 4u) e = rayTetraSpan(inputs.t4, reference, ndc);
+    if (tetCount > 5u) f = rayTetraSpan(inputs.t5, reference, ndc);
     // Front to back: an odd-even transposition network over the six.
     for (int pass = 0; pass < 3; ++pass) {
       vec4 t;

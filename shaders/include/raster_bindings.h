@@ -14,7 +14,7 @@ const int kRasterVertices = 0;        // RasterVertex per vertex (blend.vert)
 const int kRasterPreintegration = 1;  // the preintegrated table (axes, entries)
 const int kRasterPoints = 2;          // the frame's camera-space points (walk_gather.h, blend.vert)
 const int kRasterCells = 3;           // the frame's cell records (walk_gather.h, blend.vert)
-const int kRasterSplits = 4;          // the zoo's split table (splitTableWords, cell_walk.h)
+const int kRasterSplits = 4;          // the zoo's split table (splitTableWords, walk_gather.h, blend.vert)
 const int kRasterBindingCount = 5;
 
 CELLPROJ_SHARED_END

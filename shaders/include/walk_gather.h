@@ -1,8 +1,9 @@
 // The gathering of WalkInputs (walk_inputs.h): once per vertex in
-// blend.vert, and in the CPU twin. Reads the record and the frame's
-// camera-space points through walkRecord(record) and walkPoint(index)
-// (camera space xyz, w = scalar). GLSL: the shader defines both over its
-// buffers before including this file. C++: CellWalkScope.
+// blend.vert, and in the CPU twin. Reads the record, the frame's
+// camera-space points and the zoo's split table through walkRecord(record),
+// walkPoint(index) (camera space xyz, w = scalar) and splitWord(index)
+// (splitTableWords, engine/render/cell_frame.h). GLSL: the shader defines
+// them over its buffers before including this file. C++: CellWalkScope.
 #ifndef CELLPROJ_WALK_GATHER_H
 #define CELLPROJ_WALK_GATHER_H
 
@@ -32,17 +33,38 @@ CELLPROJ_FN CellPoints cellPoints(CellRecord cell, bool tetra) {
   return c;
 }
 
+// The cell's local tetrahedron `word` (4 local vertices, a byte each).
+CELLPROJ_FN RayTetra cellRayTetra(ProjectionParams params, vec4 reference, CellPoints points, uint word) {
+  return rayTetra(params, reference, cellPoint(points, word & 255u), cellPoint(points, (word >> 8u) & 255u),
+                  cellPoint(points, (word >> 16u) & 255u), cellPoint(points, word >> 24u));
+}
+
 // The walk's inputs for triangles of `record` in `face` (tetraOnly: the
-// frame's cells are all tetrahedra, whose planes it then carries). Every corner is projected as the
-// projection shaders project it, bit for bit, in one function, so that two
-// faces that share an edge see the same corners.
+// frame's cells are all tetrahedra). A zoo cell's tetrahedra are its
+// split's (splitEntry, recordDiagonalMask). Every corner is projected as
+// the projection shaders project it, bit for bit, in one function, so that
+// two faces that share an edge see the same corners.
 CELLPROJ_FN WalkInputs walkInputs(ProjectionParams params, bool tetraOnly, uint record, uint face) {
   WalkInputs inputs = noWalkInputs();
   CellRecord cell = walkRecord(record);
-  inputs.info = cell.info;
   inputs.face = face;
-  CellPoints points = cellPoints(cell, tetraOnly || cell.info.x == 4u);
-  inputs.points = tetraOnly ? packTetraPlanes(tetraPlanes(points.q0, points.q1, points.q2, points.q3)) : points;
+  bool tetra = tetraOnly || cell.info.x == 4u;
+  CellPoints points = cellPoints(cell, tetra);
+  inputs.reference = rayReference(params, vec3(points.q0));
+  if (tetra) {
+    inputs.tetraCount = 1u;
+    inputs.t0 = cellRayTetra(params, inputs.reference, points, kWholeTetra);
+  } else {
+    uint entry = uint(kSplitEntryWords) * splitEntry(cell.info.x, recordDiagonalMask(cell.info));
+    uint count = splitWord(entry);
+    inputs.tetraCount = count;
+    inputs.t0 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 1u));
+    if (count > 1u) inputs.t1 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 2u));
+    if (count > 2u) inputs.t2 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 3u));
+    if (count > 3u) inputs.t3 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 4u));
+    if (count > 4u) inputs.t4 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 5u));
+    if (count > 5u) inputs.t5 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 6u));
+  }
   if (face == kNoFace) return inputs;
   bool quad = (face >> 24u) != 255u;
   vec2 p0 = cornerNdc(params, points, face & 255u);

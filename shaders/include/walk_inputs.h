@@ -1,9 +1,9 @@
 // What the per-pixel colour methods' walk (cell_walk.h) knows of a
 // triangle's cell (WalkInputs), gathered once per vertex (walk_gather.h,
 // blend.vert) and handed to the fragments as flat attributes; shared with
-// the CPU twin. C++: the accessors walk_gather.h and cell_walk.h read
-// through (walkRecord, walkPoint, splitWord) read the thread-local
-// currentCellWalk, set by CellWalkScope.
+// the CPU twin, with the zoo's split table that walk_gather.h reads. C++:
+// the accessors walk_gather.h reads through (walkRecord, walkPoint,
+// splitWord) read the thread-local currentCellWalk, set by CellWalkScope.
 #ifndef CELLPROJ_WALK_INPUTS_H
 #define CELLPROJ_WALK_INPUTS_H
 
@@ -40,6 +40,37 @@ struct CellWalkScope {
 
 CELLPROJ_SHARED_BEGIN
 
+// The split table as words: entry e (splitEntry) is 8 words, the
+// tetrahedron count, then per tetrahedron its 4 local vertices, one byte
+// each (lowest byte first), then one unused word. Pyramids' entries come
+// first (mask 0-1), then wedges' (0-7), then hexahedra's (0-63).
+const int kSplitEntryWords = 8;
+const int kSplitEntries = 2 + 8 + 64;
+
+// A tetrahedron record's one tetrahedron: its local vertices 0-3.
+const uint kWholeTetra = 0x03020100u;
+
+CELLPROJ_FN uint splitEntry(uint vertexCount, uint mask) {
+  if (vertexCount == 5u) return mask;
+  if (vertexCount == 6u) return 2u + mask;
+  return 10u + mask;
+}
+
+// The diagonal mask (engine/mesh/zoo.h, bit q for the q-th quadrilateral)
+// from a record's per-face diagonal bits (CellRecord info.z).
+CELLPROJ_FN uint recordDiagonalMask(uvec4 info) {
+  uint mask = 0u;
+  uint quad = 0u;
+  int faceCount = zooFaceCount(info.x);
+  for (int f = 0; f < 6; ++f) {
+    if (f >= faceCount) break;
+    if (zooFace(info.x, f).w < 0) continue;
+    mask |= ((info.z >> uint(f)) & 1u) << quad;
+    quad += 1u;
+  }
+  return mask;
+}
+
 // A cell's camera-space points (w: scalar), gathered once per vertex: in
 // named fields picked by a select chain, not an indexed array (which
 // lavapipe keeps in memory).
@@ -59,21 +90,6 @@ CELLPROJ_FN vec2 cornerNdc(ProjectionParams params, CellPoints points, uint loca
   return projectToNdc(params, vec3(cellPoint(points, local)));
 }
 
-// A tetrahedron as its barycentric planes, relative to its vertex 0:
-// lambda_l(p) = dot(gradient_l, p - p0) + (l == 0 ? 1 : 0) is vertex l's
-// barycentric coordinate (>= 0 inside); the scalar is s0 + dot(scalar,
-// p - p0); range its corners' lowest and highest scalar. A flat
-// tetrahedron's planes leave every ray outside. Camera space. Relative to
-// a vertex, so that the scalar at the entry point comes from a short
-// vector, not from the plane extrapolated to the eye.
-struct TetraPlanes {
-  vec3 gradient0, gradient1, gradient2, gradient3;
-  vec3 scalar;
-  vec4 origin;  // p0, and its scalar s0
-  vec2 range;
-  bool isFlat;
-};
-
 // Vertex pl's barycentric gradient, (a, b, c) the face opposite it; 0
 // where the tetrahedron is flat.
 CELLPROJ_FN vec3 barycentricGradient(vec3 pl, vec3 a, vec3 b, vec3 c) {
@@ -82,113 +98,199 @@ CELLPROJ_FN vec3 barycentricGradient(vec3 pl, vec3 a, vec3 b, vec3 c) {
   return h == 0.0f ? vec3(0.0f) : n / h;
 }
 
-CELLPROJ_FN TetraPlanes tetraPlanes(vec4 q0, vec4 q1, vec4 q2, vec4 q3) {
+// Where a cell's tetrahedra are seen from (RayReference): a point of the
+// cell on the pixel ray of ndc (x, y), at ray parameter t (camera-space
+// depth), and w = 1 / t for a perspective camera, 0 for an orthographic
+// one. A fragment at ndc (x + x', y + y') takes the ray parameter as t + t'.
+// Its coordinates then come from short vectors: relative to a far eye, a
+// needle's coordinates are large numbers that cancel (measured on the
+// default shell: a crossing 1e-2 off).
+CELLPROJ_FN vec4 rayReference(ProjectionParams params, vec3 point) {
+  vec2 ndc = projectToNdc(params, point);
+  return vec4(ndc, point.z, params.ortho != 0 || !(point.z > 0.0f) ? 0.0f : 1.0f / point.z);
+}
+
+// The camera-space point of a RayReference.
+CELLPROJ_FN vec3 referencePoint(ProjectionParams params, vec4 reference) {
+  if (params.ortho != 0) return vec3(reference.x * params.halfX, reference.y * params.halfY, reference.z);
+  return vec3(reference.z * reference.x * params.tanHalfX, reference.z * reference.y * params.tanHalfY, reference.z);
+}
+
+// A tetrahedron seen along the pixel rays of one camera, from a
+// RayReference: at ndc offset (x', y') and ray parameter offset t', its
+// barycentric coordinates l = 0..2 are lambda_l = at + t' * slope, with q
+// = c.x * x' + c.y * y' for c = lambda_l's vec4, at = c.w + q and slope =
+// c.z + q * reference.w (c.w: lambda_l at the reference point; c.z: its
+// slope along the reference ray). lambda_3 = 1 - the other three. scalars:
+// (s0 - s3, s1 - s3, s2 - s3, s3), so that the scalar is the barycentric
+// combination of the corners'. A flat tetrahedron has lambda_0 = -1
+// everywhere (no ray inside).
+//
+// Why: every pixel of a cell shares these; made once per vertex
+// (rayTetra), a fragment evaluates a tetrahedron's span with a few
+// multiply-adds and four divisions, where computing its planes took five
+// times that (box_linear with whole cells, pixel-exact: the walk's
+// geometry was 60 % of the fragment stage's time).
+struct RayTetra {
+  vec4 lambda0, lambda1, lambda2;
+  vec4 scalars;
+};
+
+CELLPROJ_FN RayTetra emptyRayTetra() {
+  RayTetra tet;
+  tet.lambda0 = vec4(0.0f, 0.0f, 0.0f, -1.0f);
+  tet.lambda1 = vec4(0.0f);
+  tet.lambda2 = vec4(0.0f);
+  tet.scalars = vec4(0.0f);
+  return tet;
+}
+
+// The tetrahedron q0..q3 (camera space, w: scalar) for the frame's camera,
+// from `reference` (rayReference). The coordinate left out (made from the
+// others in the fragment) is that of the largest gradient, so that its sum
+// loses no more than its own rounding.
+CELLPROJ_FN RayTetra rayTetra(ProjectionParams params, vec4 reference, vec4 q0, vec4 q1, vec4 q2, vec4 q3) {
   vec3 p0 = vec3(q0), p1 = vec3(q1), p2 = vec3(q2), p3 = vec3(q3);
-  TetraPlanes t;
-  t.gradient0 = barycentricGradient(p0, p1, p2, p3);
-  t.gradient1 = barycentricGradient(p1, p0, p2, p3);
-  t.gradient2 = barycentricGradient(p2, p0, p1, p3);
-  t.gradient3 = barycentricGradient(p3, p0, p1, p2);
+  vec3 g[4];
+  g[0] = barycentricGradient(p0, p1, p2, p3);
+  g[1] = barycentricGradient(p1, p0, p2, p3);
+  g[2] = barycentricGradient(p2, p0, p1, p3);
+  g[3] = barycentricGradient(p3, p0, p1, p2);
   // A gradient is 0 only where its vertex's height is (a flat tetrahedron).
   vec3 zero = vec3(0.0f);
-  t.isFlat = t.gradient0 == zero || t.gradient1 == zero || t.gradient2 == zero || t.gradient3 == zero;
-  // The scalar's gradient from the differences to vertex 0 (the
-  // gradients sum to 0).
-  t.scalar = (q1.w - q0.w) * t.gradient1 + (q2.w - q0.w) * t.gradient2 + (q3.w - q0.w) * t.gradient3;
-  t.origin = q0;
-  t.range = vec2(min(min(q0.w, q1.w), min(q2.w, q3.w)), max(max(q0.w, q1.w), max(q2.w, q3.w)));
-  return t;
-}
-
-// The tetrahedron's span of the ray origin + t * direction: (tIn, sIn,
-// tOut, sOut) with tIn >= 0, empty where tIn >= tOut. The scalar is
-// clamped to the corners' range against a nearly flat tetrahedron's
-// rounding.
-CELLPROJ_FN vec4 planesSpan(TetraPlanes t, vec3 origin, vec3 direction) {
-  float tIn = 0.0f;
-  float tOut = 3.0e38f;
-  bool empty = t.isFlat;
-  vec3 fromVertex = origin - vec3(t.origin);
+  if (g[0] == zero || g[1] == zero || g[2] == zero || g[3] == zero) return emptyRayTetra();
+  bool ortho = params.ortho != 0;
+  // One ndc unit moves the ray's point at the reference depth by scale.
+  vec2 scale = ortho ? vec2(params.halfX, params.halfY)
+                     : vec2(params.tanHalfX, params.tanHalfY) * reference.z;
+  vec3 at = referencePoint(params, reference);
+  // The reference ray's direction per unit of t.
+  vec3 direction = ortho ? vec3(0.0f, 0.0f, 1.0f)
+                         : vec3(reference.x * params.tanHalfX, reference.y * params.tanHalfY, 1.0f);
+  vec4 lambda[4];
+  float scalar[4];
+  int steepest = 0;
   for (int l = 0; l < 4; ++l) {
-    vec3 gradient = l == 0 ? t.gradient0 : l == 1 ? t.gradient1 : l == 2 ? t.gradient2 : t.gradient3;
-    // lambda_l along the ray: at + t * slope.
-    float at = dot(gradient, fromVertex) + (l == 0 ? 1.0f : 0.0f);
-    float slope = dot(gradient, direction);
-    if (slope > 0.0f) tIn = max(tIn, -at / slope);
-    if (slope < 0.0f) tOut = min(tOut, -at / slope);
-    if (slope == 0.0f && at < 0.0f) empty = true;
+    lambda[l] = vec4(g[l].x * scale.x, g[l].y * scale.y, dot(g[l], direction),
+                     dot(g[l], at - p0) + (l == 0 ? 1.0f : 0.0f));
+    if (dot(g[l], g[l]) > dot(g[steepest], g[steepest])) steepest = l;
   }
-  if (empty || !(tIn < tOut)) return vec4(0.0f);
-  float sIn = t.origin.w + dot(t.scalar, fromVertex + tIn * direction);
-  float sOut = t.origin.w + dot(t.scalar, fromVertex + tOut * direction);
-  return vec4(tIn, clamp(sIn, t.range.x, t.range.y), tOut, clamp(sOut, t.range.x, t.range.y));
+  scalar[0] = q0.w;
+  scalar[1] = q1.w;
+  scalar[2] = q2.w;
+  scalar[3] = q3.w;
+  vec4 swapLambda = lambda[steepest];
+  lambda[steepest] = lambda[3];
+  lambda[3] = swapLambda;
+  float swapScalar = scalar[steepest];
+  scalar[steepest] = scalar[3];
+  scalar[3] = swapScalar;
+  RayTetra tet;
+  tet.lambda0 = lambda[0];
+  tet.lambda1 = lambda[1];
+  tet.lambda2 = lambda[2];
+  tet.scalars = vec4(scalar[0] - scalar[3], scalar[1] - scalar[3], scalar[2] - scalar[3], scalar[3]);
+  return tet;
 }
 
-// A tetrahedra-only frame's WalkInputs carry the tetrahedron's planes in
-// place of its points (walkInputs), so that a fragment computes no plane:
-// q0-q3 the gradients (w: 1 where flat), q4 the scalar's, q5 vertex 0 and
-// its scalar, q6.xy the range.
-CELLPROJ_FN CellPoints packTetraPlanes(TetraPlanes t) {
-  CellPoints c;
-  c.q0 = vec4(t.gradient0, t.isFlat ? 1.0f : 0.0f);
-  c.q1 = vec4(t.gradient1, 0.0f);
-  c.q2 = vec4(t.gradient2, 0.0f);
-  c.q3 = vec4(t.gradient3, 0.0f);
-  c.q4 = vec4(t.scalar, 0.0f);
-  c.q5 = t.origin;
-  c.q6 = vec4(t.range, 0.0f, 0.0f);
-  c.q7 = vec4(0.0f);
+// The ray's interval inside the half-spaces seen so far: [tIn, tOut],
+// empty where a coordinate is negative along the whole ray.
+struct RayClip {
+  float tIn;
+  float tOut;
+  bool empty;
+};
+
+// The clip by lambda = at + t * slope >= 0.
+CELLPROJ_FN RayClip clipByLambda(RayClip clip, float at, float slope) {
+  RayClip c = clip;
+  if (slope > 0.0f) c.tIn = max(c.tIn, -at / slope);
+  if (slope < 0.0f) c.tOut = min(c.tOut, -at / slope);
+  if (slope == 0.0f && at < 0.0f) c.empty = true;
   return c;
 }
 
-CELLPROJ_FN TetraPlanes unpackTetraPlanes(CellPoints c) {
-  TetraPlanes t;
-  t.gradient0 = vec3(c.q0);
-  t.gradient1 = vec3(c.q1);
-  t.gradient2 = vec3(c.q2);
-  t.gradient3 = vec3(c.q3);
-  t.isFlat = c.q0.w != 0.0f;
-  t.scalar = vec3(c.q4);
-  t.origin = c.q5;
-  t.range = vec2(c.q6);
-  return t;
+// (at, slope) of a lambda's vec4 (RayTetra) at the fragment's ndc offset
+// from the reference; perspective: the reference's 1 / t.
+CELLPROJ_FN vec2 lambdaAlongRay(vec4 c, vec2 offset, float perspective) {
+  float q = c.x * offset.x + c.y * offset.y;
+  return vec2(c.w + q, c.z + q * perspective);
 }
 
-// What a per-pixel fragment knows of its cell: the record's info, its
-// camera-space points (w: scalar; in a tetrahedra-only frame its planes,
-// packTetraPlanes), and the face its triangle lies in
+// The scalar where the coordinates are lambda0..2 (each clamped to [0, 1],
+// the result to the corners' range, against a nearly flat tetrahedron's
+// rounding).
+CELLPROJ_FN float scalarAt(vec4 scalars, vec3 lambda) {
+  vec3 l = clamp(lambda, vec3(0.0f), vec3(1.0f));
+  float s = scalars.w + dot(vec3(scalars), l);
+  float low = scalars.w + min(min(0.0f, scalars.x), min(scalars.y, scalars.z));
+  float high = scalars.w + max(max(0.0f, scalars.x), max(scalars.y, scalars.z));
+  return clamp(s, low, high);
+}
+
+// The tetrahedron's span of the pixel's ray: (tIn, sIn, tOut, sOut), t
+// relative to the reference's (so that a thickness is a difference of
+// short numbers), from the ray's start on (t >= 0), empty (0) where tIn
+// >= tOut.
+CELLPROJ_FN vec4 rayTetraSpan(RayTetra tet, vec4 reference, vec2 ndc) {
+  vec2 offset = ndc - vec2(reference);
+  vec2 l0 = lambdaAlongRay(tet.lambda0, offset, reference.w);
+  vec2 l1 = lambdaAlongRay(tet.lambda1, offset, reference.w);
+  vec2 l2 = lambdaAlongRay(tet.lambda2, offset, reference.w);
+  vec2 l3 = vec2(1.0f, 0.0f) - l0 - l1 - l2;
+  RayClip clip;
+  clip.tIn = -reference.z;
+  clip.tOut = 3.0e38f;
+  clip.empty = false;
+  clip = clipByLambda(clip, l0.x, l0.y);
+  clip = clipByLambda(clip, l1.x, l1.y);
+  clip = clipByLambda(clip, l2.x, l2.y);
+  clip = clipByLambda(clip, l3.x, l3.y);
+  if (clip.empty || !(clip.tIn < clip.tOut)) return vec4(0.0f);
+  vec3 at = vec3(l0.x, l1.x, l2.x);
+  vec3 slope = vec3(l0.y, l1.y, l2.y);
+  float sIn = scalarAt(tet.scalars, at + clip.tIn * slope);
+  float sOut = scalarAt(tet.scalars, at + clip.tOut * slope);
+  return vec4(clip.tIn, sIn, clip.tOut, sOut);
+}
+
+// What a per-pixel fragment knows of its cell: its tetrahedra (the cell
+// itself, or the zoo split's, in split-table order; tetraCount of them,
+// the rest empty) as RayTetras, and the face its triangle lies in
 // (faceCornerWord; kNoFace: the whole cell) with that face's projected
 // corners (ndc: p0 p1 in corners01, p2 p3 in corners23, p3 = p0 for a
-// triangle) and orientation. The vertex stage gathers it (walkInputs) and
+// triangle) and orientation, and the point they are seen from
+// (rayReference: the cell's corner 0). The vertex stage gathers it (walkInputs) and
 // hands it on as flat attributes, so that a fragment reads no buffer for
 // it and projects nothing (lavapipe makes a buffer read one load per lane:
-// measured on the default shell, tets, raster 380 -> 340 ms).
+// measured on the default shell, tets, raster 380 -> 340 ms). Named
+// fields, not an array (which lavapipe keeps in memory).
 struct WalkInputs {
-  uvec4 info;
   uint face;
+  uint tetraCount;
   float orientation;
   vec4 corners01;
   vec4 corners23;
-  CellPoints points;
+  vec4 reference;
+  RayTetra t0, t1, t2, t3, t4, t5;
 };
 
 // What the methods that do not walk pass: no cell, the whole of it.
 CELLPROJ_FN WalkInputs noWalkInputs() {
   WalkInputs inputs;
-  inputs.info = uvec4(0u);
   inputs.face = kNoFace;
+  inputs.tetraCount = 0u;
   inputs.orientation = 0.0f;
   inputs.corners01 = vec4(0.0f);
   inputs.corners23 = vec4(0.0f);
-  vec4 zero = vec4(0.0f);
-  inputs.points.q0 = zero;
-  inputs.points.q1 = zero;
-  inputs.points.q2 = zero;
-  inputs.points.q3 = zero;
-  inputs.points.q4 = zero;
-  inputs.points.q5 = zero;
-  inputs.points.q6 = zero;
-  inputs.points.q7 = zero;
+  inputs.reference = vec4(0.0f);
+  RayTetra empty = emptyRayTetra();
+  inputs.t0 = empty;
+  inputs.t1 = empty;
+  inputs.t2 = empty;
+  inputs.t3 = empty;
+  inputs.t4 = empty;
+  inputs.t5 = empty;
   return inputs;
 }
 
