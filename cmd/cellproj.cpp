@@ -1,5 +1,7 @@
 // cellproj: the renderer's command line (DESIGN.md §5). Exit 0 on success,
 // 2 on bad input with one line on stderr naming the file and the problem.
+#include <malloc.h>
+
 #include <cstdio>
 #include <cstring>
 #include <exception>
@@ -40,9 +42,23 @@ std::string usage() {
          methodLines<cellproj::SortMode>() + methodLines<cellproj::ColorMethod>();
 }
 
+// glibc gives the top of its heaps back to the system once more than
+// 128 KB there is free, and grows them again at the next allocation. A
+// driver that allocates and frees its per-frame memory (lavapipe's binned
+// scenes) then pays for fresh zeroed pages every frame, and whether it
+// does depends on the heap's layout at start-up: measured on spx_tet,
+// thick-exact, a frame took 60 or 200 ms from one run to the next (3 to 6
+// s of system time in 30 frames), 37-40 ms every run with these settings.
+// The cost: up to 256 MB of freed heap kept (64 MB more at each growth).
+void keepFreedMemory() {
+  mallopt(M_TOP_PAD, 64 << 20);
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
+  keepFreedMemory();
   if (argc < 2) {
     std::fputs(usage().c_str(), stderr);
     return 2;
