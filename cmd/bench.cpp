@@ -1,4 +1,4 @@
-// `cellproj bench SCENE.toml [--frames N] [--json] [--floor] [--set key=value]... [--device NAME]`
+// `cellproj bench SCENE.toml [--frames N] [--threads N] [--json] [--floor] [--set key=value]... [--device NAME]`
 // Orbits the camera about look_at (around `up`, 2 degrees a frame) and
 // reports the median per stage (DESIGN.md §5). `total` runs from the start
 // of the frame's CPU work to its fence; nothing is read back. The floor is
@@ -13,6 +13,7 @@
 
 #include "cmd/command_line.h"
 #include "engine/core/error.h"
+#include "engine/core/thread_pool.h"
 #include "engine/core/timer.h"
 #include "engine/gpu/context.h"
 #include "engine/io/scene.h"
@@ -37,6 +38,7 @@ int runBench(const std::vector<std::string>& args) {
   std::string scenePath, device;
   std::vector<std::string> overrides;
   int frames = 20;
+  int threads = ThreadPool::hardwareThreads();
   bool json = false;
   for (size_t k = 0; k < args.size(); ++k) {
     const std::string& arg = args[k];
@@ -46,6 +48,8 @@ int runBench(const std::vector<std::string>& args) {
     };
     if (arg == "--frames") {
       frames = int(parseIntOption(command, "--frames", value("a frame count"), 1, 100000));
+    } else if (arg == "--threads") {
+      threads = int(parseIntOption(command, "--threads", value("a thread count"), 1, 256));
     } else if (arg == "--json") {
       json = true;
     } else if (arg == "--floor") {
@@ -73,6 +77,7 @@ int runBench(const std::vector<std::string>& args) {
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
                        setup.subdivide, setup.sort, setup.warpTolerance);
+  renderer.setThreads(threads);
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
 
   // Triangles per cell type, from the CPU twin of the compute stage on the
@@ -137,7 +142,7 @@ int runBench(const std::vector<std::string>& args) {
   }
   const double floorMedian = median(floorMs), totalMedian = median(total);
   if (json) {
-    std::printf("{\"scene\": \"%s\", \"device\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, "
+    std::printf("{\"scene\": \"%s\", \"device\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, \"threads\": %d, "
                 "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", "
                 "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f, "
                 "\"pipelined\": %.3f}, "
@@ -153,7 +158,7 @@ int runBench(const std::vector<std::string>& args) {
                 "\"drawn_cells\": %llu, \"triangles\": %llu, \"clipped_near_plane\": %llu, \"culled_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"warped_quads_split\": %llu, \"cells_by_type\": {",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
-                name(scene.subdivide), name(scene.sort), name(scene.color), median(view), median(sort),
+                renderer.threads(), name(scene.subdivide), name(scene.sort), name(scene.color), median(view), median(sort),
                 median(upload), median(gpuMs), totalMedian, median(periods), median(sortGraph), median(sortCentroid),
                 median(sortGaps), median(sortOrder), median(sortGather), median(countMs), median(scanMs), median(writeMs),
                 median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,

@@ -23,7 +23,7 @@ namespace {
 constexpr const char* kUsage =
     "usage: cellproj check MESH|SCENE.toml [--solution Q] [--cheap]\n"
     "       cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]... [--reference [linear|trilinear]]\n"
-    "       cellproj bench SCENE.toml [--frames N] [--json]\n"
+    "       cellproj bench SCENE.toml [--frames N] [--threads N] [--json]\n"
     "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n";
 
 // The methods a scene's [render] keys take (--set render.KEY=NAME), from the

@@ -1,5 +1,6 @@
 #include "engine/render/cell_frame.h"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -58,6 +59,7 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
       scalar_(std::move(scalar)),
       mode_(mode),
       sort_(sort),
+      threads_(std::make_unique<ThreadPool>(ThreadPool::hardwareThreads())),
       view_(mesh_, topology_),
       pool_(mesh_, initialBlocks(mesh_, mode)),
       wanted_(mesh_.cellCount(), 0) {
@@ -110,7 +112,7 @@ bool projectedQuadConvex(const std::vector<glsl::vec4>& camera, bool ortho, std:
 
 }  // namespace
 
-void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho) {
+bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& frame, bool ortho) {
   const CellType type = mesh_.cellTypes[cell];
   const ZooType& zt = zoo(type);
   auto ids = mesh_.cellVertices(cell);
@@ -154,20 +156,21 @@ void CellFrameBuilder::addWholeCell(uint32_t cell, const CellFrame& frame, bool 
     }
   }
   record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
-  unsorted_.push_back(record);
-  tetBackBits_.push_back(0);
-  tetTriangles_.push_back(record.info.x == 4u ? uint8_t(glsl::tetraTriangleCount(bits)) : 0);
-  otherDrawn_ += record.info.x != 4u && !behind;
-  depths_.push_back(behind ? std::nanf("") : ortho ? centroid.z : glm::dot(centroid, centroid));
+  unsorted_[r] = record;
+  tetBackBits_[r] = 0;
+  tetTriangles_[r] = record.info.x == 4u ? uint8_t(glsl::tetraTriangleCount(bits)) : 0;
+  depths_[r] = behind ? std::nanf("") : ortho ? centroid.z : glm::dot(centroid, centroid);
+  return record.info.x != 4u && !behind;
 }
 
-void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint64_t* exact) {
+uint64_t CellFrameBuilder::setTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint32_t r) {
   // Arrows from the same exact predicate as the view state's: a face shared
   // with a whole neighbour (or another tetrahedron) gets the opposite answer
   // there, whatever the filter does.
   const ZooType& zt = zoo(CellType::Tetra);
   const Vec3 direction = camera.lookAt - camera.eye;
   uint32_t bits = 0, back = 0;
+  uint64_t exact = 0;
   for (int f = 0; f < 4; ++f) {
     const auto& v = zt.faces[f].vertices;
     const Vec3 &a = mesh_.points[ids[v[0]]], &b = mesh_.points[ids[v[1]]], &c = mesh_.points[ids[v[2]]];
@@ -175,7 +178,7 @@ void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera
     bool fallback = false;
     const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &fallback)
                                    : plane.sideOfEye(camera.eye, b, c, &fallback);
-    *exact += fallback;
+    exact += fallback;
     bits |= uint32_t(side == Side::Positive) << f;
     back |= uint32_t(side == Side::Negative) << f;
   }
@@ -183,10 +186,11 @@ void CellFrameBuilder::addTetra(const std::array<uint32_t, 4>& ids, const Camera
   record.pointsLow = glsl::uvec4(ids[0], ids[1], ids[2], ids[3]);
   record.pointsHigh = glsl::uvec4(0u);
   record.info = glsl::uvec4(4u, 0u, 0u, bits);
-  unsorted_.push_back(record);
-  tetBackBits_.push_back(uint8_t(back));
-  tetTriangles_.push_back(uint8_t(glsl::tetraTriangleCount(bits)));
-  depths_.push_back(0.0f);  // set by build(), which has the camera-space points
+  unsorted_[r] = record;
+  tetBackBits_[r] = uint8_t(back);
+  tetTriangles_[r] = uint8_t(glsl::tetraTriangleCount(bits));
+  depths_[r] = 0.0f;  // set by build(), which has the camera-space points
+  return exact;
 }
 
 namespace {
@@ -571,6 +575,10 @@ void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
   ++otherDrawn_;
 }
 
+void CellFrameBuilder::setThreads(int threads) {
+  if (threads != threads_->threads()) threads_ = std::make_unique<ThreadPool>(threads);
+}
+
 void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame* frame) {
   Timer timer;
   const CameraFrame axes = cameraFrame(camera);
@@ -580,13 +588,18 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   // that cross it are clipped there (as tetrahedra), those wholly behind it
   // are culled.
   frame->nearZ = float(camera.nearDepth);
-  float nearestZ = std::numeric_limits<float>::infinity();
-  for (size_t pointIndex = 0; pointIndex < mesh_.pointCount(); ++pointIndex) {
-    const Vec3 d = mesh_.points[pointIndex] - eye;
-    frame->points[pointIndex] = glsl::vec4(float(glm::dot(d, axes.right)), float(glm::dot(d, axes.trueUp)),
-                                           float(glm::dot(d, axes.forward)), float(scalar_[pointIndex]));
-    nearestZ = std::min(nearestZ, frame->points[pointIndex].z);
-  }
+  chunkNearest_.assign(size_t(threads_->threads()), std::numeric_limits<float>::infinity());
+  threads_->parallelFor(mesh_.pointCount(), [&](size_t begin, size_t end, int worker) {
+    float nearest = std::numeric_limits<float>::infinity();
+    for (size_t pointIndex = begin; pointIndex < end; ++pointIndex) {
+      const Vec3 d = mesh_.points[pointIndex] - eye;
+      frame->points[pointIndex] = glsl::vec4(float(glm::dot(d, axes.right)), float(glm::dot(d, axes.trueUp)),
+                                             float(glm::dot(d, axes.forward)), float(scalar_[pointIndex]));
+      nearest = std::min(nearest, frame->points[pointIndex].z);
+    }
+    chunkNearest_[size_t(worker)] = std::min(chunkNearest_[size_t(worker)], nearest);
+  });
+  const float nearestZ = *std::min_element(chunkNearest_.begin(), chunkNearest_.end());
   // A mesh point on the plane (to float rounding) would make clipped parts
   // with coincident corners, which the overlay draws wrongly (measured: 0.12
   // off at the box's centre vertex); the plane is then moved a few parts in
@@ -601,21 +614,23 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   }
   const bool anyBehind = !(nearestZ > frame->nearZ);
   // DESIGN.md §2 steps 1-2: arrows and problem cells, then the pool.
-  view_.update(camera);
+  view_.update(camera, threads_.get());
   const size_t cellCount = mesh_.cellCount();
   const std::vector<uint8_t>& problems = view_.problemCells();
   const std::vector<uint8_t>& always = view_.alwaysSubdivide();
   const std::vector<uint8_t>& conflicts = view_.foldConflicts();
   // `faces` is `problem` with every other quadrilateral split.
   const bool problemMode = mode_ == SubdivideMode::Problem || mode_ == SubdivideMode::Faces;
-  for (size_t cell = 0; cell < cellCount; ++cell) {
-    wanted_[cell] = mode_ == SubdivideMode::Tets   ? 1
-                    : mode_ == SubdivideMode::None ? 0
-                                                   : uint8_t(problems[cell] | always[cell]);
-    // `problem` also subdivides, for the sort, the cells with a fold seen
-    // from both sides (and, below, those on visibility cycles).
-    if (problemMode) wanted_[cell] |= conflicts[cell];
-  }
+  threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
+    for (size_t cell = begin; cell < end; ++cell) {
+      wanted_[cell] = mode_ == SubdivideMode::Tets   ? 1
+                      : mode_ == SubdivideMode::None ? 0
+                                                     : uint8_t(problems[cell] | always[cell]);
+      // `problem` also subdivides, for the sort, the cells with a fold seen
+      // from both sides (and, below, those on visibility cycles).
+      if (problemMode) wanted_[cell] |= conflicts[cell];
+    }
+  });
   if (anyBehind) {
     // A cell across the near plane is drawn as the clipped parts of its
     // tetrahedra (clipTetra), whatever the mode.
@@ -673,19 +688,45 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     depths_.clear();
     const std::vector<uint8_t>& subdivided = pool_.subdivided();
     wholeIndex_.resize(cellCount);
-    for (uint32_t cell = 0; cell < cellCount; ++cell) {
-      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : uint32_t(unsorted_.size());
-      if (!subdivided[cell]) addWholeCell(cell, *frame, camera.ortho);
+    uint32_t wholeCount = 0;
+    for (uint32_t cell = 0; cell < cellCount; ++cell)
+      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : wholeCount++;
+    const size_t wholeCells = wholeCount;
+    unsorted_.resize(wholeCells);
+    tetBackBits_.resize(wholeCells);
+    tetTriangles_.resize(wholeCells);
+    depths_.resize(wholeCells);
+    chunkDrawn_.assign(size_t(threads_->threads()), 0);
+    threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int worker) {
+      uint64_t drawn = 0;
+      for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell)
+        if (wholeIndex_[cell] != UINT32_MAX) drawn += setWholeCell(cell, wholeIndex_[cell], *frame, camera.ortho);
+      chunkDrawn_[size_t(worker)] += drawn;
+    });
+    for (uint64_t drawn : chunkDrawn_) otherDrawn_ += drawn;
+    const std::vector<CellPool::Block>& blocks = pool_.blocks();
+    blockFirst_.resize(blocks.size());
+    uint32_t renderables = uint32_t(wholeCells);
+    for (size_t b = 0; b < blocks.size(); ++b) {
+      blockFirst_[b] = renderables;
+      if (blocks[b].cell != UINT32_MAX) renderables += uint32_t(blocks[b].tetCount);
     }
-    const size_t wholeCells = unsorted_.size();
+    unsorted_.resize(renderables);
+    tetBackBits_.resize(renderables);
+    tetTriangles_.resize(renderables);
+    depths_.resize(renderables);
+    chunkExact_.assign(size_t(threads_->threads()), 0);
+    threads_->parallelFor(blocks.size(), [&](size_t begin, size_t end, int worker) {
+      uint64_t exactHere = 0;
+      for (size_t b = begin; b < end; ++b) {
+        if (blocks[b].cell == UINT32_MAX) continue;
+        for (int t = 0; t < blocks[b].tetCount; ++t)
+          exactHere += setTetra(blocks[b].tets[t], camera, blockFirst_[b] + uint32_t(t));
+      }
+      chunkExact_[size_t(worker)] += exactHere;
+    });
     uint64_t exact = 0;
-    blockFirst_.resize(pool_.blocks().size());
-    for (size_t b = 0; b < pool_.blocks().size(); ++b) {
-      const CellPool::Block& block = pool_.blocks()[b];
-      blockFirst_[b] = uint32_t(unsorted_.size());
-      if (block.cell == UINT32_MAX) continue;
-      for (int t = 0; t < block.tetCount; ++t) addTetra(block.tets[t], camera, &exact);
-    }
+    for (uint64_t n : chunkExact_) exact += n;
     const float nearZ = frame->nearZ;
     clipped_.clear();
     for (size_t r = wholeCells; r < unsorted_.size(); ++r) {

@@ -18,10 +18,12 @@
 #include <array>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "engine/core/camera.h"
 #include "engine/core/methods.h"
+#include "engine/core/thread_pool.h"
 #include "engine/mesh/mesh.h"
 #include "engine/mesh/topology.h"
 #include "engine/sort/centroid_sort.h"
@@ -107,6 +109,11 @@ class CellFrameBuilder {
   // sort twice all the same, and their expiry churned 5,000 cells at once.
   static constexpr int kCyclePasses = 3;
 
+  // The threads the CPU half is split over (default: the hardware's).
+  // A frame is the same for every count.
+  void setThreads(int threads);
+  int threads() const { return threads_->threads(); }
+
   uint64_t cellCount() const { return mesh_.cellCount(); }
   // Cell faces (a quad counted once per cell) split for their warp.
   uint64_t warpedQuadSlots() const { return warpedQuadSlots_; }
@@ -117,8 +124,12 @@ class CellFrameBuilder {
   bool inDegreesMatchEdges() const;
 
  private:
-  void addWholeCell(uint32_t cell, const CellFrame& frame, bool ortho);
-  void addTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint64_t* exact);
+  // Whole cell `cell`'s record, at renderable r (the arrays are sized);
+  // whether it is drawn by project_cells.comp (not a tetrahedron, not behind
+  // the near plane). Cells write disjoint slots: the threads split them.
+  bool setWholeCell(uint32_t cell, uint32_t r, const CellFrame& frame, bool ortho);
+  // The same for a pool tetrahedron; returns its arrows decided exactly.
+  uint64_t setTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint32_t r);
   // Renderable r, a tetrahedron across the near plane: its record becomes
   // its part in front of the plane (a tetrahedron or a wedge).
   void clipTetra(size_t r, CellFrame* frame);
@@ -150,6 +161,10 @@ class CellFrameBuilder {
   std::vector<double> scalar_;
   SubdivideMode mode_;
   SortMode sort_;
+  std::unique_ptr<ThreadPool> threads_;
+  std::vector<float> chunkNearest_;   // build's nearest point depth, per thread
+  std::vector<uint64_t> chunkDrawn_;  // build's whole cells project_cells.comp draws, per thread
+  std::vector<uint64_t> chunkExact_;  // build's pool tetrahedra's exact arrows, per thread
   ViewState view_;
   CellPool pool_;
   std::vector<uint8_t> wanted_;

@@ -547,6 +547,9 @@ GpuRenderer::GpuRenderer(gpu::Context& context, const Mesh& renderMesh, std::vec
 
 GpuRenderer::~GpuRenderer() = default;
 
+void GpuRenderer::setThreads(int threads) { impl_->builder.setThreads(threads); }
+int GpuRenderer::threads() const { return impl_->builder.threads(); }
+
 void GpuRenderer::submit(const Camera& camera, ColorMethod color) { impl_->submitFrame(camera, color, false); }
 
 bool GpuRenderer::finish(GpuFrameStats* stats, GpuFrameTimings* timings) {

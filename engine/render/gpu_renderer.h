@@ -55,6 +55,11 @@ class GpuRenderer {
               SortMode sort = SortMode::Centroid, double warpTolerance = std::numeric_limits<double>::infinity());
   ~GpuRenderer();
 
+  // The threads the CPU half of a frame is split over (CellFrameBuilder;
+  // default: the hardware's).
+  void setThreads(int threads);
+  int threads() const;
+
   // Renders one frame. With readback, returns the image (premultiplied
   // RGBA, row 0 at the top); without, an empty image (benchmarks).
   // renderFloor (below) is the `bench --floor` variant: the triangles of

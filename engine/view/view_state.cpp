@@ -289,46 +289,66 @@ bool ViewState::foldSliverHoldsPixel(uint32_t cell, int f, const PixelProjector&
   return false;
 }
 
-void ViewState::update(const Camera& camera) {
-  ViewStats stats;
+void ViewState::update(const Camera& camera, ThreadPool* pool) {
+  ThreadPool serial(1);
+  ThreadPool& threads = pool ? *pool : serial;
+  // Partial statistics per worker (integer counts: any order sums alike).
+  chunkStats_.assign(size_t(threads.threads()), ViewStats{});
   const size_t faceCount = topology_.faces.size();
   const Vec3 direction = camera.lookAt - camera.eye;
-  for (size_t fi = 0; fi < faceCount; ++fi) {
-    const int planes = topology_.faces[fi].vertexCount == 4 ? 2 : 1;
-    int8_t sides[2] = {0, 0};
-    for (int half = 0; half < planes; ++half) {
-      const size_t p = 2 * fi + half;
-      const std::array<uint32_t, 3>& ids = planeIds_[p];
-      bool exact = false;
-      const Side side = camera.ortho
-                            ? planes_[p].sideOfViewDirection(direction, mesh_.points[ids[1]], mesh_.points[ids[2]], &exact)
-                            : planes_[p].sideOfEye(camera.eye, mesh_.points[ids[1]], mesh_.points[ids[2]], &exact);
-      sides[half] = int8_t(side);
-      arrows_[p] = int8_t(side);
-      stats.exactFallbacks += exact;
-      stats.onPlane += side == Side::OnPlane;
+  threads.parallelFor(faceCount, [&](size_t begin, size_t end, int worker) {
+    ViewStats& stats = chunkStats_[size_t(worker)];
+    for (size_t fi = begin; fi < end; ++fi) {
+      const int planes = topology_.faces[fi].vertexCount == 4 ? 2 : 1;
+      int8_t sides[2] = {0, 0};
+      for (int half = 0; half < planes; ++half) {
+        const size_t p = 2 * fi + half;
+        const std::array<uint32_t, 3>& ids = planeIds_[p];
+        bool exact = false;
+        const Side side = camera.ortho ? planes_[p].sideOfViewDirection(direction, mesh_.points[ids[1]],
+                                                                        mesh_.points[ids[2]], &exact)
+                                       : planes_[p].sideOfEye(camera.eye, mesh_.points[ids[1]], mesh_.points[ids[2]], &exact);
+        sides[half] = int8_t(side);
+        arrows_[p] = int8_t(side);
+        stats.exactFallbacks += exact;
+        stats.onPlane += side == Side::OnPlane;
+      }
+      stats.planes += planes;
+      stats.problemFaces += planes == 2 && sides[0] != sides[1];
     }
-    stats.planes += planes;
-    stats.problemFaces += planes == 2 && sides[0] != sides[1];
-  }
+  });
   const size_t cellCount = mesh_.cellCount();
   const PixelProjector projector(camera);
-  for (uint32_t cell = 0; cell < cellCount; ++cell) {
-    uint8_t problem = 0, conflict = 0;
-    for (uint8_t folds = reflexFolds_[cell]; folds != 0 && !problem; folds &= uint8_t(folds - 1)) {
-      const int f = __builtin_ctz(folds);
-      if (arrow(cell, f, 0) == arrow(cell, f, 1)) continue;
-      stats.foldsSeenFromBothSides += 1;
-      conflict = 1;
-      problem = foldSliverHoldsPixel(cell, f, projector);
+  threads.parallelFor(cellCount, [&](size_t begin, size_t end, int worker) {
+    ViewStats& stats = chunkStats_[size_t(worker)];
+    for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell) {
+      uint8_t problem = 0, conflict = 0;
+      for (uint8_t folds = reflexFolds_[cell]; folds != 0 && !problem; folds &= uint8_t(folds - 1)) {
+        const int f = __builtin_ctz(folds);
+        if (arrow(cell, f, 0) == arrow(cell, f, 1)) continue;
+        stats.foldsSeenFromBothSides += 1;
+        conflict = 1;
+        problem = foldSliverHoldsPixel(cell, f, projector);
+      }
+      problemCells_[cell] = problem;
+      foldConflicts_[cell] = conflict;
+      stats.foldConflictCells += conflict;
+      stats.problemCells += problem;
+      stats.alwaysSubdivided += alwaysSubdivide_[cell];
     }
-    problemCells_[cell] = problem;
-    foldConflicts_[cell] = conflict;
-    stats.foldConflictCells += conflict;
-    stats.problemCells += problem;
-    stats.alwaysSubdivided += alwaysSubdivide_[cell];
+  });
+  ViewStats total;
+  for (const ViewStats& part : chunkStats_) {
+    total.planes += part.planes;
+    total.exactFallbacks += part.exactFallbacks;
+    total.onPlane += part.onPlane;
+    total.problemFaces += part.problemFaces;
+    total.foldsSeenFromBothSides += part.foldsSeenFromBothSides;
+    total.problemCells += part.problemCells;
+    total.foldConflictCells += part.foldConflictCells;
+    total.alwaysSubdivided += part.alwaysSubdivided;
   }
-  stats_ = stats;
+  stats_ = total;
 }
 
 }  // namespace cellproj

@@ -27,6 +27,7 @@
 #include <vector>
 
 #include "engine/core/camera.h"
+#include "engine/core/thread_pool.h"
 #include "engine/geom/geom.h"
 #include "engine/mesh/mesh.h"
 #include "engine/mesh/topology.h"
@@ -68,8 +69,10 @@ class ViewState {
   ViewState(const Mesh& mesh, const FaceTopology& topology);
 
   // camera.width x camera.height is the image whose pixel centres the
-  // problem test samples.
-  void update(const Camera& camera);
+  // problem test samples. pool: the threads the faces' arrows and the
+  // cells' problem tests are split over (null: the caller's alone); the
+  // result is the same either way.
+  void update(const Camera& camera, ThreadPool* pool = nullptr);
 
   // The arrow of local face `localFace` of `cell` (for a quadrilateral, its
   // half `half` in decodeCellFaces' order: diagonal 0-2: (0,1,2), (0,2,3);
@@ -128,6 +131,7 @@ class ViewState {
   std::vector<uint8_t> reflexFolds_, alwaysSubdivide_, problemCells_, foldConflicts_;
   bool exteriorConvex_ = false;
   ViewStats stats_;
+  std::vector<ViewStats> chunkStats_;  // update's partial sums, one per thread
 };
 
 // The local vertices of half `half` of a quadrilateral face given as its

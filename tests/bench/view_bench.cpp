@@ -2,9 +2,10 @@
 // state's arrows and problem cells, then the pool, while the camera orbits
 // 2 degrees a frame (issue targets: <= 2 ms at 19,000 cells, <= 100 ms at
 // about a million). Run: build/tests/bench_view
-// BM_ViewUpdate/N: the twisted shell with N times the default cells along
-// each of two axes (1: 19,000; 7: 931,000). BM_FrameBuild/N: the whole CPU
-// half of a frame (camera-space points, view, pool, records, sort).
+// BM_ViewUpdate/N/T: the twisted shell with N times the default cells along
+// each of two axes (1: 19,000; 7: 931,000). BM_FrameBuild/N/T: the whole CPU
+// half of a frame (camera-space points, view, pool, records, sort) on T
+// threads.
 // BM_Sort/N/S/M: the sort stage (counter sort_ms, the median frame) of
 // centroid (S 0), mpvo (S 1), mpvonc (S 2) and sxmpvo (S 3, at 641x465)
 // over the pool of `problem` (M 0) or `tets` (M 1).
@@ -42,6 +43,7 @@ void BM_ViewUpdate(benchmark::State& state) {
   const LoadedMesh mesh = shell(int(state.range(0)));
   const FaceTopology topology = buildFaceTopology(mesh.mesh);
   ViewState view(mesh.mesh, topology);
+  ThreadPool threads(int(state.range(1)));
   CellPool pool(mesh.mesh, mesh.mesh.cellCount() / 4 + 16);
   const Camera camera = shellCamera();
   // The first frame subdivides every problem cell.
@@ -50,7 +52,7 @@ void BM_ViewUpdate(benchmark::State& state) {
   int frame = 1;
   uint64_t changed = 0, problems = 0, exact = 0;
   for (auto _ : state) {
-    view.update(orbitCamera(camera, 2.0 * frame++));
+    view.update(orbitCamera(camera, 2.0 * frame++), &threads);
     const PoolUpdate update = pool.update(view.problemCells());
     changed += update.subdivided + update.restored;
     problems += view.stats().problemCells;
@@ -63,20 +65,44 @@ void BM_ViewUpdate(benchmark::State& state) {
   state.counters["exact_arrows_per_frame"] = double(exact) / frames;
   state.counters["pool_allocations"] = double(pool.allocations());
 }
-BENCHMARK(BM_ViewUpdate)->Arg(1)->Arg(3)->Arg(7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(1.0);
+// BM_ViewUpdate/N/T: on T threads (the pool update stays serial).
+BENCHMARK(BM_ViewUpdate)
+    ->Args({1, 1})
+    ->Args({3, 1})
+    ->Args({7, 1})
+    ->Args({7, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(1.0);
 
 void BM_FrameBuild(benchmark::State& state) {
   const LoadedMesh mesh = shell(int(state.range(0)));
   CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), SubdivideMode::Problem);
+  builder.setThreads(int(state.range(1)));
   CellFrame frame;
   const Camera camera = shellCamera();
   // The first frame subdivides every problem cell and grows the buffers.
   builder.build(camera, ColorMethod::ThickExact, &frame);
   int n = 1;
-  for (auto _ : state) builder.build(orbitCamera(camera, 2.0 * n++), ColorMethod::ThickExact, &frame);
+  double viewMs = 0, sortMs = 0;
+  for (auto _ : state) {
+    builder.build(orbitCamera(camera, 2.0 * n++), ColorMethod::ThickExact, &frame);
+    viewMs += frame.viewMs;
+    sortMs += frame.sortMs;
+  }
   state.counters["pool_cells"] = double(frame.view.poolCells);
+  state.counters["view_ms"] = viewMs / double(n - 1);
+  state.counters["sort_ms"] = sortMs / double(n - 1);
 }
-BENCHMARK(BM_FrameBuild)->Arg(1)->Arg(7)->Unit(benchmark::kMillisecond)->UseRealTime()->MinTime(2.0);
+// BM_FrameBuild/N/T: T threads (CellFrameBuilder::setThreads).
+BENCHMARK(BM_FrameBuild)
+    ->Args({1, 1})
+    ->Args({1, 2})
+    ->Args({7, 1})
+    ->Args({7, 2})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->MinTime(2.0);
 
 // The sort stage alone (frame.sortMs) for each sort, the pool as `problem`
 // or `tets` makes it: state.range(0) scales the shell as above,

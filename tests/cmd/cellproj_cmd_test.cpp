@@ -175,6 +175,7 @@ TEST(CellprojRender, BadCommandLines) {
   expectBadInput("render " + scene + " --device no-such-device -o /tmp/x.png",
                  "--device: no usable Vulkan device matches \"no-such-device\"");
   expectBadInput("bench " + scene + " --frames 0", "--frames needs 1 to 100000");
+  expectBadInput("bench " + scene + " --threads 0", "--threads needs 1 to 256");
 }
 
 TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
@@ -182,13 +183,14 @@ TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
   // joins them, so only sxmpvo's per-pixel lists see the order, and it is
   // a cycle: reported, broken, and the frame drawn.
   const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/three_sticks.toml";
-  Result r = run("bench " + scene + " --frames 2 --json");
+  Result r = run("bench " + scene + " --frames 2 --threads 2 --json");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   auto number = [&](const std::string& key) {
     const size_t at = r.out.find("\"" + key + "\": ");
     EXPECT_NE(at, std::string::npos) << key << " in " << r.out;
     return at == std::string::npos ? -1.0 : std::stod(r.out.substr(at + key.size() + 4));
   };
+  EXPECT_EQ(number("threads"), 2.0);
   EXPECT_GE(number("cycles_broken"), 1.0);
   EXPECT_EQ(number("gap_edges"), 3.0);  // one per crossing
   EXPECT_EQ(number("sort_edges"), 3.0);

@@ -1,0 +1,70 @@
+// A fixed set of worker threads for the CPU half of a frame (issue 12: on a
+// GPU the CPU half is the whole frame, so it must use every core).
+// parallelFor(count, body) splits [0, count) into ranges of about
+// count / (16 threads) and calls body(begin, end, worker) for each, the
+// threads taking the next range as they finish one (the work per index
+// varies: on the 932,000-cell shell, halves split once left one thread
+// three times the other's records); the caller's thread is worker 0 and
+// returns when every range is done. A body may be called several times per
+// worker, so what it reduces per worker must accumulate, and in an order
+// that does not matter (counts, minima). It allocates nothing, so a frame
+// stays allocation-free (tests/render/allocation_test).
+#ifndef CELLPROJ_ENGINE_CORE_THREAD_POOL_H
+#define CELLPROJ_ENGINE_CORE_THREAD_POOL_H
+
+#include <atomic>
+#include <condition_variable>
+#include <cstddef>
+#include <cstdint>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace cellproj {
+
+class ThreadPool {
+ public:
+  // threads >= 1 (clamped); 1 runs every call on the caller's thread.
+  explicit ThreadPool(int threads);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  int threads() const { return threads_; }
+
+  // The hardware's thread count (at least 1).
+  static int hardwareThreads();
+
+  template <class Body>
+  void parallelFor(size_t count, Body&& body) {
+    auto call = [](void* context, size_t begin, size_t end, int chunk) {
+      (*static_cast<Body*>(context))(begin, end, chunk);
+    };
+    run(count, call, &body);
+  }
+
+ private:
+  using Call = void (*)(void*, size_t, size_t, int);
+  void run(size_t count, Call call, void* context);
+  void work(int k);
+  // Takes ranges of the current call until none is left.
+  void drain(int worker);
+
+  int threads_;
+  std::vector<std::thread> workers_;
+  std::mutex mutex_;
+  std::condition_variable start_, done_;
+  uint64_t generation_ = 0;
+  int remaining_ = 0;
+  bool stop_ = false;
+  // The current call: its next unclaimed index and range length.
+  std::atomic<size_t> next_{0};
+  size_t grain_ = 1;
+  size_t count_ = 0;
+  Call call_ = nullptr;
+  void* context_ = nullptr;
+};
+
+}  // namespace cellproj
+
+#endif  // CELLPROJ_ENGINE_CORE_THREAD_POOL_H
