@@ -6,7 +6,7 @@ namespace cellproj {
 
 ThreadPool::ThreadPool(int threads) : threads_(std::max(1, threads)) {
   workers_.reserve(size_t(threads_ - 1));
-  for (int k = 1; k < threads_; ++k) workers_.emplace_back([this, k] { work(k); });
+  for (int worker = 1; worker < threads_; ++worker) workers_.emplace_back([this, worker] { work(worker); });
 }
 
 ThreadPool::~ThreadPool() {
@@ -49,7 +49,7 @@ void ThreadPool::drain(int worker) {
   }
 }
 
-void ThreadPool::work(int k) {
+void ThreadPool::work(int worker) {
   uint64_t seen = 0;
   for (;;) {
     {
@@ -58,7 +58,7 @@ void ThreadPool::work(int k) {
       if (stop_) return;
       seen = generation_;
     }
-    drain(k);
+    drain(worker);
     bool last;
     {
       std::lock_guard<std::mutex> lock(mutex_);

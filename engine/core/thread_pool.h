@@ -18,6 +18,7 @@
 #include <cstdint>
 #include <mutex>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 namespace cellproj {
@@ -37,16 +38,17 @@ class ThreadPool {
 
   template <class Body>
   void parallelFor(size_t count, Body&& body) {
-    auto call = [](void* context, size_t begin, size_t end, int chunk) {
-      (*static_cast<Body*>(context))(begin, end, chunk);
+    using Callable = std::remove_reference_t<Body>;
+    auto call = [](void* context, size_t begin, size_t end, int worker) {
+      (*static_cast<Callable*>(context))(begin, end, worker);
     };
-    run(count, call, &body);
+    run(count, call, const_cast<void*>(static_cast<const void*>(&body)));
   }
 
  private:
   using Call = void (*)(void*, size_t, size_t, int);
   void run(size_t count, Call call, void* context);
-  void work(int k);
+  void work(int worker);
   // Takes ranges of the current call until none is left.
   void drain(int worker);
 
