@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numeric>
 
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
@@ -681,32 +682,17 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     subdividedThisFrame += update.subdivided;
     restoredThisFrame += update.restored;
 
-    unsorted_.clear();
-    tetBackBits_.clear();
-    tetTriangles_.clear();
-    otherDrawn_ = 0;
-    depths_.clear();
+    // Renderables: the whole cells in cell order, then each live pool
+    // block's tetrahedra; every slot is written below (setWholeCell,
+    // setTetra), so the arrays are only sized, once.
     const std::vector<uint8_t>& subdivided = pool_.subdivided();
     wholeIndex_.resize(cellCount);
-    uint32_t wholeCount = 0;
+    uint32_t renderables = 0;
     for (uint32_t cell = 0; cell < cellCount; ++cell)
-      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : wholeCount++;
-    const size_t wholeCells = wholeCount;
-    unsorted_.resize(wholeCells);
-    tetBackBits_.resize(wholeCells);
-    tetTriangles_.resize(wholeCells);
-    depths_.resize(wholeCells);
-    chunkDrawn_.assign(size_t(threads_->threads()), 0);
-    threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int worker) {
-      uint64_t drawn = 0;
-      for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell)
-        if (wholeIndex_[cell] != UINT32_MAX) drawn += setWholeCell(cell, wholeIndex_[cell], *frame, camera.ortho);
-      chunkDrawn_[size_t(worker)] += drawn;
-    });
-    for (uint64_t drawn : chunkDrawn_) otherDrawn_ += drawn;
+      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : renderables++;
+    const size_t wholeCells = renderables;
     const std::vector<CellPool::Block>& blocks = pool_.blocks();
     blockFirst_.resize(blocks.size());
-    uint32_t renderables = uint32_t(wholeCells);
     for (size_t b = 0; b < blocks.size(); ++b) {
       blockFirst_[b] = renderables;
       if (blocks[b].cell != UINT32_MAX) renderables += uint32_t(blocks[b].tetCount);
@@ -715,7 +701,15 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     tetBackBits_.resize(renderables);
     tetTriangles_.resize(renderables);
     depths_.resize(renderables);
-    chunkExact_.assign(size_t(threads_->threads()), 0);
+    workerCounts_.assign(size_t(threads_->threads()), 0);
+    threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int worker) {
+      uint64_t drawn = 0;
+      for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell)
+        if (wholeIndex_[cell] != UINT32_MAX) drawn += setWholeCell(cell, wholeIndex_[cell], *frame, camera.ortho);
+      workerCounts_[size_t(worker)] += drawn;
+    });
+    otherDrawn_ = std::accumulate(workerCounts_.begin(), workerCounts_.end(), uint64_t(0));
+    workerCounts_.assign(size_t(threads_->threads()), 0);
     threads_->parallelFor(blocks.size(), [&](size_t begin, size_t end, int worker) {
       uint64_t exactHere = 0;
       for (size_t b = begin; b < end; ++b) {
@@ -723,10 +717,9 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
         for (int t = 0; t < blocks[b].tetCount; ++t)
           exactHere += setTetra(blocks[b].tets[t], camera, blockFirst_[b] + uint32_t(t));
       }
-      chunkExact_[size_t(worker)] += exactHere;
+      workerCounts_[size_t(worker)] += exactHere;
     });
-    uint64_t exact = 0;
-    for (uint64_t n : chunkExact_) exact += n;
+    const uint64_t exact = std::accumulate(workerCounts_.begin(), workerCounts_.end(), uint64_t(0));
     const float nearZ = frame->nearZ;
     clipped_.clear();
     for (size_t r = wholeCells; r < unsorted_.size(); ++r) {

@@ -163,8 +163,9 @@ class CellFrameBuilder {
   SortMode sort_;
   std::unique_ptr<ThreadPool> threads_;
   std::vector<float> chunkNearest_;   // build's nearest point depth, per thread
-  std::vector<uint64_t> chunkDrawn_;  // build's whole cells project_cells.comp draws, per thread
-  std::vector<uint64_t> chunkExact_;  // build's pool tetrahedra's exact arrows, per thread
+  // build's counts per thread, one at a time: whole cells project_cells.comp
+  // draws, then pool tetrahedra's exact arrows.
+  std::vector<uint64_t> workerCounts_;
   ViewState view_;
   CellPool pool_;
   std::vector<uint8_t> wanted_;
