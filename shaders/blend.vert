@@ -1,45 +1,23 @@
-// The raster pass (DESIGN.md §2 step 5): the compute stage's triangles in
-// submission (back-to-front) order, drawn indexed (a fan's shared vertex is
-// shaded once). Screen-linear (noperspective) interpolation:
-// cell_projection.h stores the depths so that it is exact.
+// The raster pass (DESIGN.md §2 step 5) of the per-vertex colour methods
+// (average, pixel-exp, thick-exact) and of `bench --floor`: the compute
+// stage's triangles in submission (back-to-front) order, drawn indexed (a
+// fan's shared vertex is shaded once). Screen-linear (noperspective)
+// interpolation: cell_projection.h stores the depths so that it is exact.
 //
-// The per-pixel colour methods: each vertex names its cell record and face
-// (RasterVertex.color), and this stage gathers what the fragments' walk
-// needs (walk_inputs.h) into flat attributes. Every vertex of a triangle
-// carries the same, so which one is provoking does not matter.
+// The per-pixel methods have walk.vert. The two are kept apart because
+// every output costs: lavapipe sets up each declared attribute of every
+// triangle, read or not, and the walk's 30 flat vectors made thick-exact's
+// raster 1.5-1.65 times slower (shell tets 369 -> 224 ms, none 165 -> 107).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
 #include "cell_projection.h"
-#include "frame_constants.h"
 #include "raster_bindings.h"
-#include "transfer_table.h"
-#include "zoo_faces.h"
 
-layout(push_constant) uniform Push { FrameConstants frame; };
-// blend.frag's constants 0 and 1 (the colour method; 1 where the frame's
-// cells are all tetrahedra).
-layout(constant_id = 0) const int kMethod = 0;
-layout(constant_id = 1) const int kTetraOnly = 0;
 layout(std430, binding = kRasterVertices) readonly buffer Vertices { RasterVertex vertices[]; };
-layout(std430, binding = kRasterPoints) readonly buffer Points { vec4 points[]; };
-layout(std430, binding = kRasterCells) readonly buffer Cells { CellRecord cells[]; };
-layout(std430, binding = kRasterSplits) readonly buffer Splits { uint splitWords[]; };
-
-CellRecord walkRecord(uint record) { return cells[record]; }
-vec4 walkPoint(uint index) { return points[index]; }
-uint splitWord(uint index) { return splitWords[index]; }
-#include "walk_gather.h"
 
 layout(location = 0) noperspective out vec2 depths;
 layout(location = 1) noperspective out vec4 color;
-// WalkInputs, field by field (blend.frag reassembles it): (face,
-// tetraCount, orientation's bits), the face's corners, the reference,
-// then each RayTetra's four vectors.
-layout(location = 2) flat out uvec3 walkInfo;
-layout(location = 3) flat out vec4 walkCorners[2];
-layout(location = 5) flat out vec4 walkReference;
-layout(location = 6) flat out vec4 walkTetras[24];
 
 void main() {
   RasterVertex v = vertices[gl_VertexIndex];
@@ -48,18 +26,4 @@ void main() {
   gl_Position = vec4(v.geometry.x, v.geometry.y, 0.5, 1.0);
   depths = v.geometry.zw;
   color = v.color;
-  WalkInputs walk = noWalkInputs();
-  if (colorPerPixel(kMethod))
-    walk = walkInputs(frameProjection(frame), kTetraOnly != 0, floatBitsToUint(v.color.x), floatBitsToUint(v.color.y));
-  walkInfo = uvec3(walk.face, walk.tetraCount, floatBitsToUint(walk.orientation));
-  walkCorners[0] = walk.corners01;
-  walkCorners[1] = walk.corners23;
-  walkReference = walk.reference;
-  RayTetra tetras[6] = RayTetra[6](walk.t0, walk.t1, walk.t2, walk.t3, walk.t4, walk.t5);
-  for (int k = 0; k < 6; ++k) {
-    walkTetras[4 * k] = tetras[k].lambda0;
-    walkTetras[4 * k + 1] = tetras[k].lambda1;
-    walkTetras[4 * k + 2] = tetras[k].lambda2;
-    walkTetras[4 * k + 3] = tetras[k].scalars;
-  }
 }

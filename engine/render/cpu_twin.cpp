@@ -112,7 +112,7 @@ Image rasterizeOnCpu(const CellFrame& frame, const std::vector<g::RasterVertex>&
       const glm::dvec2 d = (b - a) * sign;
       return (d.y == 0.0 && d.x > 0.0) || d.y < 0.0;  // top or left edge (y down)
     };
-    // What blend.vert gathers for the triangle's vertices.
+    // What walk.vert gathers for the triangle's vertices.
     const g::WalkInputs walkInputs =
         perPixel ? g::walkInputs(params, tetraOnly, records[t / 3].x, records[t / 3].y) : g::noWalkInputs();
     for (int y = y0; y <= y1; ++y)

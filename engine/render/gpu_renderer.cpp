@@ -28,6 +28,8 @@
 #include "spirv/project_cells.comp.h"
 #include "spirv/project_tetra.comp.h"
 #include "spirv/scan.comp.h"
+#include "spirv/walk.frag.h"
+#include "spirv/walk.vert.h"
 
 namespace cellproj {
 
@@ -44,7 +46,7 @@ struct Status {
 };
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
-// blend.vert/frag and floor.frag: raster_bindings.h. The projection
+// blend.vert/frag, walk.vert/frag and floor.frag: raster_bindings.h. The projection
 // shaders: project_output.h's 10 bindings; preintegrate.comp: the transfer
 // table and its output.
 constexpr uint32_t kBlendBindings = uint32_t(g::kRasterBindingCount);
@@ -133,16 +135,17 @@ struct GpuRenderer::Impl {
   CellFrame frame;
   int width, height;
   gpu::ComputePipeline project, projectTetra, scan;
-  // The raster pass: a pipeline per colour method (blend.frag's
-  // specialization constant 0) and per tetrahedra-only frame or not
-  // (constant 1), made when a frame first draws with it, so that the
-  // fragment stage holds only that code (lavapipe runs every side of a
-  // branch its lanes might take: the cell walk's code alone tripled
-  // thick-exact's raster time). The sets are made from floor's layout,
-  // which is defined identically.
+  // The raster pass: a pipeline per colour method (specialization
+  // constant 0) and per tetrahedra-only frame or not (constant 1), made
+  // when a frame first draws with it, so that the fragment stage holds only
+  // that code (lavapipe runs every side of a branch its lanes might take:
+  // the cell walk's code alone tripled thick-exact's raster time). The
+  // per-vertex methods draw with blend.vert/frag, the per-pixel ones with
+  // walk.vert/frag. The sets are made from floor's layout, which is defined
+  // identically.
   static constexpr size_t kColorMethods = std::size(Methods<ColorMethod>::entries);
   std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, kColorMethods> blends;
-  // blend.frag's constants: its two, then the transfer function's
+  // The raster stages' constants: their two, then the transfer function's
   // (transfer_table.h's ids), these filled once from the table.
   std::array<int32_t, size_t(g::kBlendConstants)> transferConstants{};
   gpu::GraphicsPipeline floor;
@@ -322,8 +325,15 @@ struct GpuRenderer::Impl {
       std::array<int32_t, size_t(g::kBlendConstants)> constants = transferConstants;
       constants[0] = method;
       constants[1] = tetraOnly ? 1 : 0;
+      // The per-pixel methods' stages carry the walk's attributes; the
+      // others' do without (blend.vert says why).
+      const bool perPixel = g::colorPerPixel(method);
       pipeline = std::make_unique<gpu::GraphicsPipeline>(
-          context, gpu::GraphicsPipelineDesc{spirv_blend_vert, spirv_blend_frag, kBlendBindings,
+          context, gpu::GraphicsPipelineDesc{perPixel ? std::span<const uint32_t>(spirv_walk_vert)
+                                                      : std::span<const uint32_t>(spirv_blend_vert),
+                                             perPixel ? std::span<const uint32_t>(spirv_walk_frag)
+                                                      : std::span<const uint32_t>(spirv_blend_frag),
+                                             kBlendBindings,
                                              sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver, constants,
                                              concat("blend ", method, tetraOnly ? " tetra" : "")});
     }

@@ -2,7 +2,7 @@
 // then one submission that counts each sorted cell's triangles, scans the
 // counts, writes the triangles in sorted order (project_cells.comp,
 // scan.comp) and draws them in one indirect call into an RGBA32F target
-// with the premultiplied back-to-front blend (blend.vert/frag).
+// with the premultiplied back-to-front blend (blend.vert/frag, walk.vert/frag).
 #pragma once
 
 #include <array>

@@ -229,6 +229,17 @@ CELLPROJ_FN float pixelThickness(ProjectionParams params, vec2 depths, vec2 ndc)
   return max(1.0f / depths.y - 1.0f / depths.x, 0.0f) * rayLength;
 }
 
+// A per-vertex method's pixel (average, pixel-exp, thick-exact; DESIGN.md
+// §3), premultiplied for the blend "src + (1 - src.a) dst": depths and
+// color are the interpolated RasterVertex attributes, ndc the pixel
+// centre. Average interpolates the vertices' opacity; the others their
+// mean tau, and take the exponential of tau times the pixel's thickness.
+CELLPROJ_FN vec4 interpolatedColor(int method, ProjectionParams params, vec2 depths, vec4 color, vec2 ndc) {
+  if (method == kColorAverage) return vec4(vec3(color) * color.w, color.w);
+  float alpha = 1.0f - exp(-color.w * pixelThickness(params, depths, ndc));
+  return vec4(vec3(color) * alpha, alpha);
+}
+
 CELLPROJ_FN PixelSegment pixelSegment(ProjectionParams params, vec4 surfaces, vec2 ndc) {
   PixelSegment segment;
   segment.thickness = pixelThickness(params, vec2(surfaces.x, surfaces.z), ndc);

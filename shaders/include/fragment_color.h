@@ -21,10 +21,8 @@ CELLPROJ_SHARED_BEGIN
 // cells are all tetrahedra.
 CELLPROJ_FN vec4 fragmentColor(int method, bool tetraOnly, ProjectionParams params, vec2 depths, vec4 color, vec2 ndc,
                                WalkInputs walk, PreintegrationAxes axes) {
-  if (method == kColorAverage) return vec4(vec3(color) * color.w, color.w);
   if (colorPerPixel(method)) return cellWalkColor(method, tetraOnly, params, ndc, walk, axes);
-  float alpha = 1.0f - exp(-color.w * pixelThickness(params, depths, ndc));
-  return vec4(vec3(color) * alpha, alpha);
+  return interpolatedColor(method, params, depths, color, ndc);
 }
 
 CELLPROJ_SHARED_END
