@@ -21,11 +21,11 @@ layout(local_size_x = 64) in;
 #include "cell_overlay.h"
 
 void main() {
-  uint cell = gl_GlobalInvocationID.x;
+  // The frame's list of cells for the general overlay (tetrahedra are
+  // project_tetra.comp's, hexahedra by class project_hex.comp's).
+  uint cell = listedCell();
   if (cell >= frame.cellCount) return;
   CellRecord record = cells[drawn[cell]];
-  // Tetrahedra are project_tetra.comp's.
-  if (record.info.x == 4u) return;
   CellGeometry geometry;
   uint ids[8] = uint[8](record.pointsLow.x, record.pointsLow.y, record.pointsLow.z, record.pointsLow.w,
                         record.pointsHigh.x, record.pointsHigh.y, record.pointsHigh.z, record.pointsHigh.w);

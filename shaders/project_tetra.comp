@@ -3,9 +3,10 @@
 // overlayTetra), and a small shader keeps lavapipe's per-invocation cost
 // low (the general project_cells.comp pays for its local arrays in every
 // invocation). A tetrahedron's triangle count follows from its arrows, so
-// the CPU counts them and there is no count pass for tetrahedra. Cells
-// that are not tetrahedra are left to project_cells.comp; both write at the
-// offsets of one scan, so the sorted order holds across them.
+// the CPU counts them and there is no count pass for tetrahedra. It works
+// through the frame's list of tetrahedra (FrameConstants.listFirst);
+// project_hex.comp and project_cells.comp take the other classes, and all
+// write at the offsets of one scan, so the sorted order holds across them.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
@@ -20,11 +21,10 @@ layout(local_size_x = 64) in;
 #include "cell_overlay.h"
 
 void main() {
-  uint cell = gl_GlobalInvocationID.x;
+  uint cell = listedCell();
   if (cell >= frame.cellCount) return;
   uint record = drawn[cell];
   uvec4 info = cells[record].info;
-  if (info.x != 4u) return;
   uvec4 ids = cells[record].pointsLow;
   vec4 p0 = points[ids.x], p1 = points[ids.y], p2 = points[ids.z], p3 = points[ids.w];
   CellGeometry geometry;

@@ -1,3 +1,5 @@
+#include <atomic>
+#include <cstdio>
 #include "engine/render/cell_frame.h"
 
 #include <algorithm>
@@ -16,7 +18,7 @@
 
 namespace cellproj {
 
-static_assert(sizeof(glsl::FrameConstants) == 40, "FrameConstants is 40 bytes in std430");
+static_assert(sizeof(glsl::FrameConstants) == 48, "FrameConstants is 48 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 static_assert(sizeof(glsl::PreintegrationAxes) == 16, "PreintegrationAxes is 16 bytes (a push constant, a vec4)");
 
@@ -157,6 +159,15 @@ bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& 
     }
   }
   record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
+  {
+    static std::atomic<int> hist[9][16][2];
+    static std::atomic<int> calls{0};
+    hist[zt.vertexCount][__builtin_popcount(bits)][splitBits != 0]++;
+    if (++calls % 19000 == 0) {
+      for (int t = 4; t <= 8; ++t) for (int k = 0; k < 16; ++k) for (int sp = 0; sp < 2; ++sp) if (hist[t][k][sp]) fprintf(stderr, "type %d fronts %d split %d: %d\n", t, k, sp, hist[t][k][sp].load());
+      fprintf(stderr, "--\n");
+    }
+  }
   unsorted_[r] = record;
   tetBackBits_[r] = 0;
   tetTriangles_[r] = record.info.x == 4u ? uint8_t(glsl::tetraTriangleCount(bits)) : 0;

@@ -26,6 +26,7 @@
 #include "spirv/floor.frag.h"
 #include "spirv/preintegrate.comp.h"
 #include "spirv/project_cells.comp.h"
+#include "spirv/project_hex.comp.h"
 #include "spirv/project_tetra.comp.h"
 #include "spirv/scan.comp.h"
 #include "spirv/walk.frag.h"
@@ -45,7 +46,13 @@ struct Status {
   uint32_t totalTriangles;
 };
 
-constexpr uint32_t kProjectGroup = 64;  // local_size_x of project_cells.comp
+constexpr uint32_t kProjectGroup = 64;  // local_size_x of the project_*.comp shaders
+
+// The projection shaders, one per class of drawn cell, in the order of the
+// class lists (FrameConstants.listFirst): tetrahedra (project_tetra.comp),
+// hexahedra by class (project_hex.comp, cell_overlay.h hexTripodCorner),
+// and the general overlay (project_cells.comp).
+enum class ProjectClass : uint8_t { Tetra = 0, HexByClass = 1, General = 2 };
 // blend.vert/frag, walk.vert/frag and floor.frag: raster_bindings.h. The projection
 // shaders: project_output.h's 10 bindings; preintegrate.comp: the transfer
 // table and its output.
@@ -86,7 +93,7 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
 // sets, commands, timestamps and fence, and what finish() reports.
 struct FrameSlot {
   gpu::Buffer points, cells, counts, offsets, status, drawn;
-  gpu::DescriptorSet projectSet, projectTetraSet, scanSet;
+  gpu::DescriptorSet projectSet, projectTetraSet, projectHexSet, scanSet;
   // The raster pass's: its vertex stage reads this slot's points and
   // records (walk_gather.h).
   gpu::DescriptorSet blendSet;
@@ -95,7 +102,10 @@ struct FrameSlot {
   gpu::Fence fence;
   bool pending = false;
   bool readback = false;
-  bool tetraOnly = false, hasTetra = false, hasOther = false;
+  bool tetraOnly = false;
+  // The drawn cells per projection class (ProjectClass), listed in that
+  // order after the drawn order (FrameConstants.listFirst).
+  std::array<uint32_t, 3> classCounts{};
   // The CPU laid the frame out (offsets, total): a frame of tetrahedra, or
   // one of the per-pixel methods (front faces only); no count pass.
   bool cpuLaidOut = false;
@@ -110,7 +120,8 @@ struct FrameSlot {
   Timer submitted;  // submission
 
   FrameSlot(gpu::Context& ctx, const Mesh& mesh, const gpu::ComputePipeline& project,
-            const gpu::ComputePipeline& projectTetra, const gpu::ComputePipeline& scan,
+            const gpu::ComputePipeline& projectTetra, const gpu::ComputePipeline& projectHex,
+            const gpu::ComputePipeline& scan,
             const gpu::GraphicsPipeline& raster, int index)
       : points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                concat("points", index)),
@@ -119,9 +130,10 @@ struct FrameSlot {
         counts(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("counts", index)),
         offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("offsets", index)),
         status(ctx, gpu::BufferIntent::Upload, sizeof(Status), concat("status", index)),
-        drawn(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("drawn", index)),
+        drawn(ctx, gpu::BufferIntent::Upload, std::max<size_t>(8, mesh.cellCount() * 8), concat("drawn", index)),
         projectSet(ctx, project.descriptorSetLayout()),
         projectTetraSet(ctx, projectTetra.descriptorSetLayout()),
+        projectHexSet(ctx, projectHex.descriptorSetLayout()),
         scanSet(ctx, scan.descriptorSetLayout()),
         blendSet(ctx, raster.descriptorSetLayout()),
         commands(ctx, concat("frame", index)),
@@ -134,7 +146,7 @@ struct GpuRenderer::Impl {
   CellFrameBuilder builder;
   CellFrame frame;
   int width, height;
-  gpu::ComputePipeline project, projectTetra, scan;
+  gpu::ComputePipeline project, projectTetra, projectHex, scan;
   // The raster pass: a pipeline per colour method (specialization
   // constant 0) and per tetrahedra-only frame or not (constant 1), made
   // when a frame first draws with it, so that the fragment stage holds only
@@ -174,6 +186,9 @@ struct GpuRenderer::Impl {
   // neither the count pass nor the scan); otherwise the counts, which the
   // count pass completes for the other cells.
   std::vector<uint32_t> cpuLayout;
+  // layoutOnCpu's: per drawn cell its ProjectClass, and the class lists.
+  std::vector<uint8_t> classOf;
+  std::vector<uint32_t> classLists;
   uint32_t lastIndexCount = 0;
   gpu::Rgba clearColor{0.0f, 0.0f, 0.0f, 0.0f};
   g::FrameConstants lastConstants{};
@@ -186,6 +201,7 @@ struct GpuRenderer::Impl {
         height(h),
         project(ctx, {spirv_project_cells_comp, kProjectBindings, sizeof(g::FrameConstants), "project_cells"}),
         projectTetra(ctx, {spirv_project_tetra_comp, kProjectBindings, sizeof(g::FrameConstants), "project_tetra"}),
+        projectHex(ctx, {spirv_project_hex_comp, kProjectBindings, sizeof(g::FrameConstants), "project_hex"}),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     {}, "floor"}),
@@ -210,7 +226,7 @@ struct GpuRenderer::Impl {
         floorSet(ctx, floor.descriptorSetLayout()),
         floorCommands(ctx, "floor") {
     for (int k = 0; k < 2; ++k)
-      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, project, projectTetra, scan, floor, k);
+      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, project, projectTetra, projectHex, scan, floor, k);
     const std::vector<uint32_t> splitWords = splitTableWords();
     splits.writeValues(std::span<const uint32_t>(splitWords));
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
@@ -261,6 +277,8 @@ struct GpuRenderer::Impl {
                                         &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
                                              &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn});
+    slot.projectHexSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
+                                           &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
     bindRasterSet(slot.blendSet, slot.points, slot.cells);
   }
@@ -279,7 +297,7 @@ struct GpuRenderer::Impl {
   void fitRecords(FrameSlot& slot, size_t points, size_t records, size_t drawnCells) {
     bool grown = slot.points.ensureSize(std::max<size_t>(16, points * sizeof(g::vec4)));
     grown |= slot.cells.ensureSize(std::max<size_t>(1, records) * sizeof(g::CellRecord));
-    grown |= slot.drawn.ensureSize(std::max<size_t>(1, drawnCells) * 4);
+    grown |= slot.drawn.ensureSize(std::max<size_t>(1, drawnCells) * 8);  // the order, then the class lists
     grown |= slot.counts.ensureSize(std::max<size_t>(1, drawnCells) * 4);
     grown |= slot.offsets.ensureSize(std::max<size_t>(1, drawnCells) * 4);
     if (grown) bindSets(slot);
@@ -290,17 +308,29 @@ struct GpuRenderer::Impl {
   // per-pixel methods every cell's from its front faces
   // (cell_overlay.h recordFrontTriangles). complete: every count is known, so
   // cpuLayout holds the offsets; returns the total then.
-  uint32_t layoutOnCpu(bool complete, bool perPixel) {
+  uint32_t layoutOnCpu(bool complete, bool perPixel, std::array<uint32_t, 3>* classCounts) {
     const uint32_t cellCount = frame.constants.cellCount;
     cpuLayout.resize(cellCount);
+    classOf.resize(cellCount);
     uint32_t running = 0;
+    std::array<uint32_t, 3> counts{};
     for (uint32_t k = 0; k < cellCount; ++k) {
       const uint32_t r = frame.drawn[k];
-      const uint32_t count =
-          perPixel ? uint32_t(g::recordFrontTriangles(frame.records[r].info)) : frame.tetTriangles[r];
+      const g::uvec4 info = frame.records[r].info;
+      const uint32_t count = perPixel ? uint32_t(g::recordFrontTriangles(info)) : frame.tetTriangles[r];
       cpuLayout[k] = complete ? running : count;
       running += count;
+      const ProjectClass c = info.x == 4u                    ? ProjectClass::Tetra
+                             : g::hexTripodCorner(info) >= 0 ? ProjectClass::HexByClass
+                                                             : ProjectClass::General;
+      classOf[k] = uint8_t(c);
+      ++counts[size_t(c)];
     }
+    // The class lists: each class's drawn positions in drawn order.
+    classLists.resize(cellCount);
+    std::array<uint32_t, 3> next{0, counts[0], counts[0] + counts[1]};
+    for (uint32_t k = 0; k < cellCount; ++k) classLists[next[classOf[k]]++] = k;
+    *classCounts = counts;
     return running;
   }
 
@@ -344,7 +374,6 @@ struct GpuRenderer::Impl {
     gpu::CommandBuffer& commands = slot.commands;
     gpu::TimestampPool& timestamps = slot.timestamps;
     const uint32_t cellCount = slot.cellCount;
-    const uint32_t groups = (cellCount + kProjectGroup - 1) / kProjectGroup;
     commands.begin();
     // The previous frame (the other slot) may still run: everything it
     // does (its raster reads of the shared vertices, its writes of the
@@ -352,13 +381,24 @@ struct GpuRenderer::Impl {
     commands.barrier(gpu::kAllCommands);
     timestamps.reset(commands);
     g::FrameConstants constants = slot.constants;
+    // One dispatch per class of cells, each over its list (projection
+    // classes never share a SIMD group).
+    const auto dispatchClass = [&](const gpu::ComputePipeline& pipeline, gpu::DescriptorSet& set, ProjectClass c) {
+      const uint32_t listed = slot.classCounts[size_t(c)];
+      if (listed == 0) return;
+      constants.listFirst = 0;
+      for (size_t before = 0; before < size_t(c); ++before) constants.listFirst += slot.classCounts[before];
+      constants.listCount = listed;
+      commands.bindPipeline(pipeline);
+      commands.bindDescriptorSet(pipeline, set);
+      commands.pushConstants(pipeline, constants);
+      commands.dispatch((listed + kProjectGroup - 1) / kProjectGroup);
+    };
     if (cellCount > 0 && !slot.cpuLaidOut) {
       timestamps.begin(commands, "count");
       constants.pass = 0;
-      commands.bindPipeline(project);
-      commands.bindDescriptorSet(project, slot.projectSet);
-      commands.pushConstants(project, constants);
-      commands.dispatch(groups);
+      dispatchClass(projectHex, slot.projectHexSet, ProjectClass::HexByClass);
+      dispatchClass(project, slot.projectSet, ProjectClass::General);
       timestamps.end(commands, "count");
       commands.barrier(gpu::kComputeWriteToComputeReadWrite);
       timestamps.begin(commands, "scan");
@@ -372,21 +412,11 @@ struct GpuRenderer::Impl {
     if (cellCount > 0) {
       timestamps.begin(commands, "write");
       constants.pass = 1;
-      // Each shader projects the cells of its kind and skips the others;
-      // both write at the same offsets (no barrier between them: they
-      // touch disjoint cells).
-      if (slot.hasTetra) {
-        commands.bindPipeline(projectTetra);
-        commands.bindDescriptorSet(projectTetra, slot.projectTetraSet);
-        commands.pushConstants(projectTetra, constants);
-        commands.dispatch(groups);
-      }
-      if (slot.hasOther) {
-        commands.bindPipeline(project);
-        commands.bindDescriptorSet(project, slot.projectSet);
-        commands.pushConstants(project, constants);
-        commands.dispatch(groups);
-      }
+      // Each class writes its cells at the same scan's offsets (no barrier
+      // between them: they touch disjoint cells).
+      dispatchClass(projectTetra, slot.projectTetraSet, ProjectClass::Tetra);
+      dispatchClass(projectHex, slot.projectHexSet, ProjectClass::HexByClass);
+      dispatchClass(project, slot.projectSet, ProjectClass::General);
       timestamps.end(commands, "write");
       commands.barrier({gpu::kComputeWriteToShaderRead, gpu::kComputeWriteToIndexRead});
     }
@@ -454,9 +484,7 @@ struct GpuRenderer::Impl {
     Timer upload;
     slot.readback = readback;
     slot.cellCount = frame.constants.cellCount;
-    slot.hasOther = frame.otherCells > 0;
-    slot.hasTetra = frame.otherCells < slot.cellCount;
-    slot.tetraOnly = !slot.hasOther;
+    slot.tetraOnly = frame.otherCells == 0;
     const bool perPixel = glsl::colorPerPixel(int(color));
     slot.cpuLaidOut = slot.tetraOnly || perPixel;
     slot.constants = frame.constants;
@@ -472,12 +500,13 @@ struct GpuRenderer::Impl {
     slot.sortMs = frame.sortMs;
     slot.sortParts = frame.sortParts;
     fitRecords(slot, frame.points.size(), frame.records.size(), slot.cellCount);
-    slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, perPixel);
+    slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, perPixel, &slot.classCounts);
     if (slot.cpuLaidOut) growTo(slot.cpuTotal);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
     if (slot.cellCount > 0) {
       slot.cells.writeValues(std::span<const g::CellRecord>(frame.records));
       slot.drawn.writeValues(std::span<const uint32_t>(frame.drawn));
+      slot.drawn.writeValues(std::span<const uint32_t>(classLists), frame.drawn.size() * sizeof(uint32_t));
       (slot.cpuLaidOut ? slot.offsets : slot.counts).writeValues(std::span<const uint32_t>(cpuLayout));
     }
     slot.uploadMs = upload.elapsedMs();

@@ -239,6 +239,289 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   emitFanTriangle(thick, vs, vp, I, S, P, turn);
 }
 
+// Hexahedra by class: the common view of a hexahedron whose six faces are
+// taken whole, three front faces meeting at one corner P and three back
+// faces at the opposite corner Q (78 % of the default shell's hexahedra;
+// the paper's Figure 1). The other corners form the silhouette ring
+// h0 ... h5, counter-clockwise on the screen: the front faces are
+// F_i = (P, h(2i+1), h(2i+2), h(2i+3)), the back faces
+// B_j = (Q, h(2j), h(2j+1), h(2j+2)) (indices mod 6). Inside the outline
+// the only edges are the front spokes P-h(odd) and the back spokes
+// Q-h(even), so every vertex of the overlay is a ring corner (a profile
+// vertex), P, Q, or a crossing of a front spoke with a back spoke. Piece
+// F_i n B_j is the convex hull of: the ring corners the two faces share
+// (two for j = i and j = i + 1, none for j = i + 2), P where it lies in
+// B_j, Q where it lies in F_i, and the crossings of F_i's two spokes with
+// B_j's two. All of it follows from 24 orientations (hexTripodState): no
+// clipping, each vertex made and coloured once, and the triangle count
+// (each piece of n vertices fans into n - 2) without emitting anything.
+// The CPU sends these cells to project_hex.comp (hexTripodCorner), so a
+// SIMD group never runs both this and the general overlay.
+
+// Per corner P of a hexahedron (VTK order): its ring, h0 ... h5 three bits
+// each; the local faces F_0, F_1, F_2 then B_0, B_1, B_2, three bits each;
+// the front mask that makes P the front corner (its three faces); and the
+// opposite corner Q (tests/reference/projection_twin_test.cpp derives the
+// table again from zooFace).
+CELLPROJ_FN uvec4 hexTripodTable(int corner) {
+  if (corner == 0) return uvec4(0xa7e5u, 0xbaa0u, 0x15u, 6u);
+  if (corner == 1) return uvec4(0x4b93u, 0x5711u, 0x16u, 7u);
+  if (corner == 2) return uvec4(0x18377u, 0x2ae1u, 0x1au, 4u);
+  if (corner == 3) return uvec4(0x16f01u, 0xd518u, 0x19u, 5u);
+  if (corner == 4) return uvec4(0x290feu, 0xc750u, 0x25u, 2u);
+  if (corner == 5) return uvec4(0x27c88u, 0x38a9u, 0x26u, 3u);
+  if (corner == 6) return uvec4(0x3b46cu, 0x4559u, 0x2au, 0u);
+  return uvec4(0x3581au, 0xa8e8u, 0x29u, 1u);
+}
+
+// The front corner P of a cell record drawn by class, or -1: a hexahedron
+// with no split face whose front faces are the three at one corner.
+CELLPROJ_FN int hexTripodCorner(uvec4 info) {
+  if (info.x != 8u || (info.y & 63u) != 0u) return -1;
+  for (int corner = 0; corner < 8; ++corner)
+    if ((info.w & 63u) == hexTripodTable(corner).z) return corner;
+  return -1;
+}
+
+CELLPROJ_FN int ringCorner(uint ring, int k) { return int((ring >> uint(3 * k)) & 7u); }
+
+struct HexTripod {
+  vec2 p;
+  vec2 q;
+  vec2 h[6];
+  int corners[6];   // local corner of h_k
+  int cornerP;
+  int cornerQ;
+  uint faceWord;    // hexTripodTable(P).y
+  uint crossings;   // bit 3a + b: front spoke a (to h(2a+1)) crosses back spoke b (to h(2b))
+  uint pInBack;     // bit j: P lies in B_j (closed)
+  uint qInFront;    // bit i: Q lies in F_i (closed)
+  int triangles;
+  int pieces;
+};
+
+// The vertex count of piece F_i n B_j (at most 8).
+CELLPROJ_FN int tripodPieceSize(HexTripod t, int i, int j) {
+  int ringCorners = j == i || j == (i + 1) % 3 ? 2 : 0;
+  uint spokes = (1u << uint(3 * i + j)) | (1u << uint(3 * i + (j + 1) % 3)) | (1u << uint(3 * ((i + 1) % 3) + j)) |
+                (1u << uint(3 * ((i + 1) % 3) + (j + 1) % 3));
+  return ringCorners + int((t.pInBack >> uint(j)) & 1u) + int((t.qInFront >> uint(i)) & 1u) +
+         bitCount(t.crossings & spokes);
+}
+
+CELLPROJ_FN HexTripod hexTripodState(ScreenCell screen, int corner) {
+  HexTripod t;
+  uvec4 table = hexTripodTable(corner);
+  t.cornerP = corner;
+  t.cornerQ = int(table.w);
+  t.faceWord = table.y;
+  t.p = screen.ndc[corner];
+  t.q = screen.ndc[t.cornerQ];
+  for (int k = 0; k < 6; ++k) {
+    t.corners[k] = ringCorner(table.x, k);
+    t.h[k] = screen.ndc[t.corners[k]];
+  }
+  // The ring's orientation on the screen (the front faces' common one).
+  float area = 0.0f;
+  for (int k = 0; k < 6; ++k) area += cross2(t.h[k] - t.p, t.h[(k + 1) % 6] - t.p);
+  float turn = area < 0.0f ? -1.0f : 1.0f;
+  // Front spoke a runs P -> h(2a+1), back spoke b runs Q -> h(2b).
+  float sideOfQ[3];   // of Q from front spoke a
+  float sideOfP[3];   // of P from back spoke b
+  for (int a = 0; a < 3; ++a) sideOfQ[a] = turn * cross2(t.h[2 * a + 1] - t.p, t.q - t.p);
+  for (int b = 0; b < 3; ++b) sideOfP[b] = turn * cross2(t.h[2 * b] - t.q, t.p - t.q);
+  t.crossings = 0u;
+  for (int a = 0; a < 3; ++a)
+    for (int b = 0; b < 3; ++b) {
+      // Proper crossings only: a touch at an end is P, Q or a ring corner,
+      // which the pieces already hold.
+      float ofEnd = turn * cross2(t.h[2 * a + 1] - t.p, t.h[2 * b] - t.p);
+      float ofStart = turn * cross2(t.h[2 * b] - t.q, t.h[2 * a + 1] - t.q);
+      bool apart = (sideOfQ[a] < 0.0f && ofEnd > 0.0f) || (sideOfQ[a] > 0.0f && ofEnd < 0.0f);
+      bool across = (sideOfP[b] < 0.0f && ofStart > 0.0f) || (sideOfP[b] > 0.0f && ofStart < 0.0f);
+      if (apart && across) t.crossings |= 1u << uint(3 * a + b);
+    }
+  // The sectors are convex (each face's angle at P or Q is below pi), so
+  // the closed cone test is exact; a point on a spoke lies in both.
+  t.pInBack = 0u;
+  t.qInFront = 0u;
+  for (int j = 0; j < 3; ++j)
+    if (sideOfP[j] >= 0.0f && sideOfP[(j + 1) % 3] <= 0.0f) t.pInBack |= 1u << uint(j);
+  for (int i = 0; i < 3; ++i)
+    if (sideOfQ[i] >= 0.0f && sideOfQ[(i + 1) % 3] <= 0.0f) t.qInFront |= 1u << uint(i);
+  t.triangles = 0;
+  t.pieces = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      int n = tripodPieceSize(t, i, j);
+      if (n >= 3) {
+        t.triangles += n - 2;
+        t.pieces += 1;
+      }
+    }
+  // Every vertex is stored (8 plus the crossings) in the cell's 3 slots per
+  // triangle: degenerate views (P on Q) pad with empty triangles.
+  int vertices = 8 + bitCount(t.crossings);
+  t.triangles = max(t.triangles, (vertices + 2) / 3);
+  return t;
+}
+
+// Where front spoke a (P -> h(2a+1)) meets back spoke b (Q -> h(2b)): the
+// parameters along each (x: front, y: back).
+CELLPROJ_FN vec2 tripodCrossingParameters(HexTripod t, int a, int b) {
+  vec2 front = t.h[2 * a + 1] - t.p;
+  vec2 back = t.h[2 * b] - t.q;
+  vec2 w = t.q - t.p;
+  float denominator = cross2(front, back);
+  if (denominator == 0.0f) return vec2(0.5f);
+  return clamp(vec2(cross2(w, back) / denominator, cross2(w, front) / denominator), vec2(0.0f), vec2(1.0f));
+}
+
+CELLPROJ_FN vec2 tripodCrossing(HexTripod t, int a, int b) {
+  return t.p + tripodCrossingParameters(t, a, b).x * (t.h[2 * a + 1] - t.p);
+}
+
+// Monotone in the angle of d (a "diamond angle" in [0, 4)).
+CELLPROJ_FN float diamondAngle(vec2 d) {
+  float l = abs(d.x) + abs(d.y);
+  if (!(l > 0.0f)) return 0.0f;
+  float x = d.x / l;
+  if (d.y >= 0.0f) return 1.0f - x;
+  return 3.0f + x;
+}
+
+// A piece's vertices (cell indices) and their sort keys.
+struct TripodPiece {
+  float key[8];
+  uint vertex[8];
+};
+
+CELLPROJ_FN TripodPiece tripodOrder(TripodPiece piece, int a, int b) {
+  if (piece.key[b] < piece.key[a]) {
+    float k = piece.key[a];
+    piece.key[a] = piece.key[b];
+    piece.key[b] = k;
+    uint v = piece.vertex[a];
+    piece.vertex[a] = piece.vertex[b];
+    piece.vertex[b] = v;
+  }
+  return piece;
+}
+
+// Emits piece F_i n B_j: its vertices (emitHexTripod's indices) sorted by
+// angle about their mean (the piece is convex), fanned from the first.
+// emitted: the cell's triangles so far. Returns the triangles it counts.
+CELLPROJ_FN int emitTripodPiece(HexTripod t, int i, int j, int emitted, int maxTriangles) {
+  int n = tripodPieceSize(t, i, j);
+  if (n < 3) return 0;
+  TripodPiece piece;
+  bool valid[8];
+  vec2 at[8];
+  for (int k = 0; k < 8; ++k) {
+    valid[k] = false;
+    piece.vertex[k] = 0u;
+    at[k] = vec2(0.0f);
+  }
+  // The ring corners the faces share (j = i: h(2i+1), h(2i+2); j = i + 1:
+  // h(2i+2), h(2i+3)); ring corner k is vertex k.
+  if (j == i || j == (i + 1) % 3) {
+    int first = (j == i ? 2 * i + 1 : 2 * i + 2) % 6;
+    int second = (first + 1) % 6;
+    valid[0] = true;
+    piece.vertex[0] = uint(first);
+    at[0] = t.h[first];
+    valid[1] = true;
+    piece.vertex[1] = uint(second);
+    at[1] = t.h[second];
+  }
+  valid[2] = ((t.pInBack >> uint(j)) & 1u) != 0u;
+  piece.vertex[2] = 6u;
+  at[2] = t.p;
+  valid[3] = ((t.qInFront >> uint(i)) & 1u) != 0u;
+  piece.vertex[3] = 7u;
+  at[3] = t.q;
+  for (int x = 0; x < 2; ++x)
+    for (int y = 0; y < 2; ++y) {
+      int a = x == 0 ? i : (i + 1) % 3;
+      int b = y == 0 ? j : (j + 1) % 3;
+      uint bit = uint(3 * a + b);
+      int slot = 4 + 2 * x + y;
+      valid[slot] = ((t.crossings >> bit) & 1u) != 0u;
+      piece.vertex[slot] = 8u + uint(bitCount(t.crossings & ((1u << bit) - 1u)));
+      at[slot] = tripodCrossing(t, a, b);
+    }
+  vec2 mean = vec2(0.0f);
+  for (int k = 0; k < 8; ++k)
+    if (valid[k]) mean += at[k];
+  mean /= float(n);
+  for (int k = 0; k < 8; ++k) piece.key[k] = valid[k] ? diamondAngle(at[k] - mean) : 8.0f;
+  // Batcher's 19-comparator network for 8 keys (the absent ones last).
+  piece = tripodOrder(piece, 0, 2); piece = tripodOrder(piece, 1, 3);
+  piece = tripodOrder(piece, 4, 6); piece = tripodOrder(piece, 5, 7);
+  piece = tripodOrder(piece, 0, 4); piece = tripodOrder(piece, 1, 5);
+  piece = tripodOrder(piece, 2, 6); piece = tripodOrder(piece, 3, 7);
+  piece = tripodOrder(piece, 0, 1); piece = tripodOrder(piece, 2, 3);
+  piece = tripodOrder(piece, 4, 5); piece = tripodOrder(piece, 6, 7);
+  piece = tripodOrder(piece, 2, 4); piece = tripodOrder(piece, 3, 5);
+  piece = tripodOrder(piece, 1, 4); piece = tripodOrder(piece, 3, 6);
+  piece = tripodOrder(piece, 1, 2); piece = tripodOrder(piece, 3, 4); piece = tripodOrder(piece, 5, 6);
+  for (int k = 1; k < 7; ++k) {
+    if (k + 1 >= n) break;
+    if (emitted + k - 1 < maxTriangles) emitTriangle(piece.vertex[0], piece.vertex[k], piece.vertex[k + 1]);
+  }
+  return n - 2;
+}
+
+// The tripod's vertices, then its pieces' triangles; x: the triangles
+// counted (hexTripodState, the count pass's), y: the pieces.
+CELLPROJ_FN ivec2 emitHexTripod(ProjectionParams params, ScreenCell screen, CellFaces faces, HexTripod t,
+                                int maxTriangles) {
+  // Vertices 0-5: the ring, profile vertices (zero thickness).
+  for (int k = 0; k < 6; ++k) emitProfileVertex(params, t.h[k], screen.attributes[t.corners[k]], t.corners[k]);
+  // 6: P, on the front; its back in the back face that holds it. 7: Q, on
+  // the back; its front in the front face that holds it (faceAttributes:
+  // a whole quadrilateral's carrier half, as in the general overlay).
+  vec2 atP = screen.attributes[t.cornerP];
+  vec2 atQ = screen.attributes[t.cornerQ];
+  int backOfP = findLSB(t.pInBack);
+  int frontOfQ = findLSB(t.qInFront);
+  vec2 behindP = backOfP >= 0 ? faceAttributes(screen, faces.corners[(t.faceWord >> uint(9 + 3 * backOfP)) & 7u], t.p) : atP;
+  vec2 beforeQ = frontOfQ >= 0 ? faceAttributes(screen, faces.corners[(t.faceWord >> uint(3 * frontOfQ)) & 7u], t.q) : atQ;
+  emitVertex(screenPieceVertex(params, t.p, atP, behindP));
+  emitVertex(screenPieceVertex(params, t.q, beforeQ, atQ));
+  // 8 on: the crossings in bit order; along a spoke (a cell edge) the
+  // surface attributes are affine in ndc.
+  for (int m = 0; m < 9; ++m) {
+    if (((t.crossings >> uint(m)) & 1u) == 0u) continue;
+    int a = m / 3;
+    int b = m % 3;
+    vec2 uv = tripodCrossingParameters(t, a, b);
+    vec2 front = mix(atP, screen.attributes[t.corners[2 * a + 1]], uv.x);
+    vec2 back = mix(atQ, screen.attributes[t.corners[2 * b]], uv.y);
+    emitVertex(screenPieceVertex(params, t.p + uv.x * (t.h[2 * a + 1] - t.p), front, back));
+  }
+  int emitted = 0;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) emitted += emitTripodPiece(t, i, j, emitted, maxTriangles);
+  // Padding (hexTripodState): empty triangles.
+  for (int k = 0; k < 6; ++k)
+    if (emitted < t.triangles && emitted < maxTriangles) {
+      emitTriangle(0u, 0u, 0u);
+      emitted += 1;
+    }
+  return ivec2(t.triangles, t.pieces);
+}
+
+// The whole overlay of a cell hexTripodCorner gives `corner` (emit false:
+// the counts only).
+CELLPROJ_FN ivec2 overlayHexTripod(ProjectionParams params, CellGeometry cell, CellFaces faces, int corner, bool emit,
+                                   int maxTriangles) {
+  ScreenCell screen = screenCell(params, cell);
+  HexTripod t = hexTripodState(screen, corner);
+  if (!emit) return ivec2(t.triangles, t.pieces);
+  return emitHexTripod(params, screen, faces, t, maxTriangles);
+}
+
 // The per-pixel colour methods need of a cell only the pixels its ray
 // enters it at (their fragments walk the cell, cell_walk.h): its front
 // faces, each as a convex polygon over its projected corners (a
@@ -372,6 +655,11 @@ CellProjection projectOnCpu(uint record, Emit emit) {
 // record: the index the triangles carry.
 inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces, uint record = 0u) {
   return projectOnCpu(record, [&] { return overlayCell(params, cell, faces, true, 1 << 30); });
+}
+// A cell hexTripodCorner gives `corner` (the class path, project_hex.comp).
+inline CellProjection projectHexTripodOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces, int corner,
+                                            uint record = 0u) {
+  return projectOnCpu(record, [&] { return overlayHexTripod(params, cell, faces, corner, true, 1 << 30); });
 }
 inline CellProjection projectFrontFacesOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces,
                                             uint record = 0u) {

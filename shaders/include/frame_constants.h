@@ -7,8 +7,9 @@
 
 CELLPROJ_SHARED_BEGIN
 
-// 40 bytes: projection (see cell_projection.h), colour method, cell count,
-// and the ndc step of one pixel (2 / width, 2 / height).
+// 48 bytes: projection (see cell_projection.h), colour method, cell count,
+// the ndc step of one pixel (2 / width, 2 / height), and the class list a
+// projection dispatch works through.
 struct FrameConstants {
   float tanHalfX;
   float tanHalfY;
@@ -20,6 +21,14 @@ struct FrameConstants {
   uint pass;  // project_cells.comp: 0 counts triangles per cell, 1 writes them
   float ndcPerPixelX;
   float ndcPerPixelY;
+  // The projection shaders each take one class of cells (tetrahedra,
+  // hexahedra by class, the general overlay: project_output.h), listed
+  // after the drawn order in the drawn buffer: invocation i projects the
+  // drawn cell drawn[cellCount + listFirst + i], i < listCount. A SIMD
+  // group then never holds two classes (lavapipe runs every path any of
+  // its lanes takes).
+  uint listFirst;
+  uint listCount;
 };
 
 CELLPROJ_SHARED_END

@@ -25,10 +25,19 @@ layout(std430, binding = 7) writeonly buffer Indices { uint indices[]; };
 // evaluated here.
 layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]; };
 // The drawn cells back to front: the k-th is cells[drawn[k]] (the records
-// stay in the CPU's build order; only these indices are sorted).
+// stay in the CPU's build order; only these indices are sorted). After
+// them, cellCount more: the positions k of the drawn cells, class by class
+// (FrameConstants.listFirst).
 layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
+
+// The position in the drawn order of this invocation's cell, or
+// frame.cellCount when it has none.
+uint listedCell() {
+  uint i = gl_GlobalInvocationID.x;
+  return i < frame.listCount ? drawn[frame.cellCount + frame.listFirst + i] : frame.cellCount;
+}
 
 int transferCount() { return table.count.x; }
 vec4 transferNode(int node) { return table.nodes[node]; }

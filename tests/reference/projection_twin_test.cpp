@@ -226,6 +226,13 @@ TEST(ProjectionTwin, HexahedronGivesTheSevenPolygonsOfFigureOne) {
   const g::CellProjection out = g::projectCellOnCpu(setup.params, cell, wholeFaces(CellType::Hexahedron, mesh, setup));
   EXPECT_EQ(out.pieceCount, 7);
   EXPECT_EQ(out.triangleCount, 2 * 1 + 5 * 2);  // two triangles and five quadrilaterals
+  // The class path finds the same from 24 orientations: front corner 0.
+  const g::CellFaces faces = wholeFaces(CellType::Hexahedron, mesh, setup);
+  const int corner = g::hexTripodCorner(g::uvec4(8u, 0u, 0u, faces.frontMask));
+  ASSERT_GE(corner, 0);
+  const g::CellProjection byClass = g::projectHexTripodOnCpu(setup.params, cell, faces, corner);
+  EXPECT_EQ(byClass.pieceCount, 7);
+  EXPECT_EQ(byClass.triangleCount, 12);
 }
 
 TEST(ProjectionTwin, ZooCellPiecesMatchReferenceSegments) {
@@ -277,6 +284,237 @@ TEST(ProjectionTwin, ZooCellPiecesMatchReferenceSegments) {
     }
   }
   EXPECT_GT(checked, 300);
+}
+
+}  // namespace
+}  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+// hexTripodTable again, from the zoo's faces: per corner P, its three
+// faces (the front mask), its ring (each face from P in its outward order
+// gives P, h(2i+1), h(2i+2), h(2i+3)), the faces in ring order and the
+// opposite corner's three faces, whose outward order is the ring's reversed.
+TEST(HexTripod, TableFollowsFromTheZooFaces) {
+  const ZooType& zt = zoo(CellType::Hexahedron);
+  for (int corner = 0; corner < 8; ++corner) {
+    const g::uvec4 table = g::hexTripodTable(corner);
+    uint32_t mask = 0;
+    for (int f = 0; f < 6; ++f)
+      for (int k = 0; k < 4; ++k) mask |= uint32_t(zt.faces[f].vertices[k] == corner) << f;
+    EXPECT_EQ(table.z, mask) << corner;
+    int ring[6];
+    for (int k = 0; k < 6; ++k) ring[k] = g::ringCorner(table.x, k);
+    const int q = int(table.w);
+    for (int i = 0; i < 3; ++i) {
+      const int f = int((table.y >> (3 * i)) & 7u);
+      const int b = int((table.y >> (9 + 3 * i)) & 7u);
+      int at = 0;
+      while (zt.faces[f].vertices[at] != corner) ++at;
+      for (int k = 1; k < 4; ++k) EXPECT_EQ(int(zt.faces[f].vertices[(at + k) % 4]), ring[(2 * i + k) % 6]) << corner;
+      int atQ = 0;
+      while (atQ < 4 && zt.faces[b].vertices[atQ] != q) ++atQ;
+      ASSERT_LT(atQ, 4) << corner;
+      for (int k = 1; k < 4; ++k) EXPECT_EQ(int(zt.faces[b].vertices[(atQ + 4 - k) % 4]), ring[(2 * i + k - 1) % 6]) << corner;
+    }
+    EXPECT_EQ(g::hexTripodCorner(g::uvec4(8u, 0u, 0u, mask)), corner);
+    EXPECT_EQ(g::hexTripodCorner(g::uvec4(8u, 1u, 0u, mask)), -1);  // a split face: the general overlay
+  }
+  EXPECT_EQ(g::hexTripodCorner(g::uvec4(8u, 0u, 0u, 0x3u)), -1);  // faces 0 and 1 share no corner
+}
+
+// The part of the thickness at ndc that a triangle soup covers: the sum
+// over the triangles holding it of their interpolated thickness, and how
+// many hold it; false when the point lies within `margin` of an edge
+// (where float rounding decides which side).
+struct Coverage {
+  int count = 0;
+  double thickness = 0, sFront = 0, sBack = 0;
+};
+
+bool coverageAt(const g::ProjectionParams& params, const std::vector<g::ProjectedVertex>& soup, g::vec2 ndc,
+                double margin, Coverage* out) {
+  *out = {};
+  for (size_t t = 0; t + 2 < soup.size(); t += 3) {
+    const glm::dvec2 a(soup[t].position), b(soup[t + 1].position), c(soup[t + 2].position), p(ndc);
+    const auto cross = [](glm::dvec2 u, glm::dvec2 v) { return u.x * v.y - u.y * v.x; };
+    const double area = cross(b - a, c - a);
+    if (std::abs(area) < 1e-14) continue;  // empty: covers nothing
+    const double wa = cross(b - p, c - p) / area, wb = cross(c - p, a - p) / area, wc = cross(a - p, b - p) / area;
+    // Distances to the three edge lines, in ndc.
+    const double da = std::abs(wa * area) / glm::length(c - b), db = std::abs(wb * area) / glm::length(a - c),
+                 dc = std::abs(wc * area) / glm::length(b - a);
+    if (std::min({da, db, dc}) < margin) return false;
+    if (wa < 0 || wb < 0 || wc < 0) continue;
+    const g::vec4 surfaces = float(wa) * soup[t].surfaces + float(wb) * soup[t + 1].surfaces + float(wc) * soup[t + 2].surfaces;
+    const g::PixelSegment segment = g::pixelSegment(params, surfaces, ndc);
+    out->count += 1;
+    out->thickness += segment.thickness;
+    out->sFront = segment.sFront;
+    out->sBack = segment.sBack;
+  }
+  return true;
+}
+
+struct TripodCase {
+  ViewSetup setup;
+  Mesh mesh;
+  std::vector<double> scalar;
+  g::CellGeometry cell{};
+  g::CellFaces faces{};
+  int corner = -1;
+};
+
+// A hexahedron (an affine image of the unit cube, corners moved by
+// `warp`), seen by `setup`; front: a face whose plane the eye is on counts
+// as front when onPlaneFront.
+TripodCase tripodCase(const ViewSetup& setup, const glm::dmat3& m, const Vec3& shift, double warp, std::mt19937& rng,
+                      bool onPlaneFront = false) {
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  TripodCase c;
+  c.setup = setup;
+  std::vector<uint32_t> ids;
+  for (auto& p : referenceVertices(CellType::Hexahedron)) {
+    ids.push_back(uint32_t(c.mesh.points.size()));
+    const Vec3 jitter{warp * unit(rng), warp * unit(rng), warp * unit(rng)};
+    c.mesh.points.push_back(m * Vec3{p[0] - 0.5, p[1] - 0.5, p[2] - 0.5} + shift + jitter);
+  }
+  c.mesh.addCell(CellType::Hexahedron, ids, 0);
+  for (size_t k = 0; k < 8; ++k) c.scalar.push_back(glm::dot(Vec3{0.4, -0.3, 0.7}, c.mesh.points[k]) + 0.1);
+  for (size_t k = 0; k < 8; ++k) {
+    c.cell.points[k] = toCamera(setup, c.mesh.points[k]);
+    c.cell.scalars[k] = float(c.scalar[k]);
+  }
+  c.faces = wholeFaces(CellType::Hexahedron, c.mesh, setup);
+  if (onPlaneFront) {
+    const ZooType& zt = zoo(CellType::Hexahedron);
+    for (int f = 0; f < 6; ++f) {
+      const auto& v = zt.faces[f].vertices;
+      const Vec3 a = c.mesh.points[v[0]];
+      const Vec3 n = glm::cross(c.mesh.points[v[1]] - a, c.mesh.points[v[2]] - a);
+      const double side = setup.camera.ortho ? -glm::dot(n, setup.frame.forward) : glm::dot(n, setup.camera.eye - a);
+      if (std::abs(side) < 1e-12) c.faces.frontMask |= 1u << f;
+    }
+  }
+  c.corner = g::hexTripodCorner(g::uvec4(8u, 0u, 0u, c.faces.frontMask));
+  // As the CPU takes a quadrilateral whole (cell_frame.cpp setWholeCell):
+  // only when both halves of its diagonal 0-2 face the same way and its
+  // projection is convex; else it is split, and drawn by the general
+  // overlay.
+  const ZooType& zt = zoo(CellType::Hexahedron);
+  for (int f = 0; f < 6; ++f) {
+    const auto& v = zt.faces[f].vertices;
+    bool sides[2];
+    for (int half = 0; half < 2; ++half) {
+      const Vec3 a = c.mesh.points[v[0]], b = c.mesh.points[v[half == 0 ? 1 : 2]], d = c.mesh.points[v[half == 0 ? 2 : 3]];
+      const Vec3 n = glm::cross(b - a, d - a);
+      sides[half] = setup.camera.ortho ? glm::dot(n, setup.frame.forward) < 0 : glm::dot(n, setup.camera.eye - a) > 0;
+    }
+    double turns[4];
+    for (int k = 0; k < 4; ++k) {
+      const g::vec2 p0 = g::projectToNdc(setup.params, c.cell.points[v[k]]);
+      const g::vec2 p1 = g::projectToNdc(setup.params, c.cell.points[v[(k + 1) % 4]]);
+      const g::vec2 p2 = g::projectToNdc(setup.params, c.cell.points[v[(k + 2) % 4]]);
+      turns[k] = double(g::cross2(p1 - p0, p2 - p1));
+    }
+    const bool convex = (turns[0] > 0 && turns[1] > 0 && turns[2] > 0 && turns[3] > 0) ||
+                        (turns[0] < 0 && turns[1] < 0 && turns[2] < 0 && turns[3] < 0);
+    if (warp > 0 && (sides[0] != sides[1] || !convex)) c.corner = -1;
+  }
+  return c;
+}
+
+// Samples the projection's bounding box: the class path and the general
+// overlay cover the same points once each, with the same thickness and
+// scalars (to 1e-5; planar faces make both exact at every point), and
+// both match the reference's ray where planar. Returns the points compared.
+int compareTripod(const TripodCase& c, bool planar, std::mt19937& rng, const std::string& what) {
+  const g::CellProjection byClass = g::projectHexTripodOnCpu(c.setup.params, c.cell, c.faces, c.corner);
+  const g::CellProjection general = g::projectCellOnCpu(c.setup.params, c.cell, c.faces);
+  // (Piece counts differ where a piece is empty: the general overlay drops
+  // it, the class path fans it into empty triangles.)
+  EXPECT_EQ(int(byClass.vertices.size()), 3 * byClass.triangleCount) << what;
+  LinearReference reference(c.mesh, c.scalar);
+  glm::vec2 low(1e9f), high(-1e9f);
+  for (int k = 0; k < 8; ++k) {
+    const g::vec2 n = g::projectToNdc(c.setup.params, c.cell.points[k]);
+    low = glm::min(low, n);
+    high = glm::max(high, n);
+  }
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  int compared = 0;
+  for (int sample = 0; sample < 300; ++sample) {
+    const g::vec2 ndc = low + (high - low) * g::vec2(u(rng), u(rng));
+    Coverage a, b;
+    if (!coverageAt(c.setup.params, byClass.vertices, ndc, 1e-5, &a) ||
+        !coverageAt(c.setup.params, general.vertices, ndc, 1e-5, &b))
+      continue;
+    EXPECT_EQ(a.count, b.count) << what << " at " << ndc.x << ", " << ndc.y;
+    EXPECT_LE(a.count, 1) << what;
+    if (a.count != 1 || b.count != 1) continue;
+    // A warped face taken whole is affine only per carrier half, which a
+    // piece may straddle: there each triangulation interpolates its own
+    // way, so only the coverage is compared.
+    if (planar) {
+      EXPECT_NEAR(a.thickness, b.thickness, 1e-5 * std::max(1.0, b.thickness)) << what;
+      EXPECT_NEAR(a.sFront, b.sFront, 1e-5) << what;
+      EXPECT_NEAR(a.sBack, b.sBack, 1e-5) << what;
+      const std::vector<RaySegment> truth = reference.traceRay(worldRay(c.setup, ndc));
+      double thickness = 0;
+      for (const RaySegment& s : truth) thickness += s.tOut - s.tIn;
+      EXPECT_NEAR(a.thickness, thickness, 2e-4) << what;
+    }
+    ++compared;
+  }
+  return compared;
+}
+
+TEST(HexTripod, MatchesTheGeneralOverlayOnRandomHexahedra) {
+  std::mt19937 rng(31);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int cases = 0, warped = 0, points = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    const ViewSetup setup = makeSetup(trial % 2 == 0, rng);
+    glm::dmat3 m;
+    for (int r = 0; r < 3; ++r)
+      for (int col = 0; col < 3; ++col) m[col][r] = (r == col ? 1.0 : 0.0) + 0.4 * unit(rng);
+    if (glm::determinant(m) < 0.2) continue;
+    const Vec3 shift{0.3 * unit(rng), 0.3 * unit(rng), 0.3 * unit(rng)};
+    const bool warp = trial % 4 >= 2;
+    const TripodCase c = tripodCase(setup, m, shift, warp ? 0.06 : 0.0, rng);
+    if (c.corner < 0) continue;
+    ++cases;
+    warped += warp;
+    points += compareTripod(c, !warp, rng, "trial " + std::to_string(trial));
+  }
+  EXPECT_GT(cases - warped, 60);
+  EXPECT_GT(warped, 60);
+  EXPECT_GT(points, 20000);
+}
+
+// Degenerate projections of the unit cube with the front corner at the
+// origin: the eye on the diagonal (P on Q), perspective and orthographic;
+// the eye in a diagonal plane (Q on a front spoke, a back spoke on the
+// same line); the eye in a face's plane, the face counted front.
+TEST(HexTripod, DegenerateProjectionsCoverAsTheGeneralOverlay) {
+  std::mt19937 rng(3);
+  const std::array<Vec3, 4> eyes{Vec3{-2.0, -2.0, -2.0}, Vec3{-2.0, -2.0, -1.2}, Vec3{-2.6, -0.8, -0.8},
+                                 Vec3{0.0, -1.9, -1.1}};
+  int compared = 0;
+  for (int ortho = 0; ortho < 2; ++ortho)
+    for (size_t e = 0; e < eyes.size(); ++e) {
+      ViewSetup setup = makeSetup(ortho == 1, rng);
+      setup.camera.eye = eyes[e];
+      setup.camera.lookAt = {0.5, 0.5, 0.5};
+      setup.frame = cameraFrame(setup.camera);
+      // The unit cube: corner 0 at the origin.
+      const TripodCase c = tripodCase(setup, glm::dmat3(1.0), Vec3{0.5, 0.5, 0.5}, 0.0, rng, e == 3);
+      const std::string what = std::string(ortho ? "ortho" : "perspective") + " eye " + std::to_string(e);
+      ASSERT_EQ(c.corner, 0) << what;
+      compared += compareTripod(c, true, rng, what);
+    }
+  EXPECT_GT(compared, 1500);
 }
 
 }  // namespace
