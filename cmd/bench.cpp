@@ -156,7 +156,7 @@ int runBench(const std::vector<std::string>& args) {
                 "\"pool_allocations_while_timed\": %llu, \"exact_arrows\": %llu, \"sort_edges\": %llu, "
                 "\"cycles_broken\": %llu, \"gap_edges\": %llu, \"exterior_fragments\": %llu, "
                 "\"drawn_cells\": %llu, \"triangles\": %llu, \"clipped_near_plane\": %llu, \"culled_near_plane\": %llu, "
-                "\"overflow_cells\": %llu, \"warped_quads_split\": %llu, \"cells_by_type\": {",
+                "\"overflow_cells\": %llu, \"warped_quads_split\": %llu, ",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
                 renderer.threads(), name(scene.subdivide), name(scene.sort), name(scene.color), median(view), median(sort),
                 median(upload), median(gpuMs), totalMedian, median(periods), median(sortGraph), median(sortCentroid),
@@ -172,6 +172,9 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)stats.exteriorFragments, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.clippedNearPlane, (unsigned long long)stats.culledNearPlane,
                 (unsigned long long)stats.overflowCells, (unsigned long long)renderer.warpedQuadSlots());
+    std::printf("\"cells_by_shader\": {\"tetra\": %llu, \"hex_by_class\": %llu, \"general\": %llu}, \"cells_by_type\": {",
+                (unsigned long long)stats.tetraCells, (unsigned long long)stats.hexByClassCells,
+                (unsigned long long)stats.generalCells);
     bool first = true;
     for (auto& [name, counts] : perType) {
       std::printf("%s\"%s\": {\"cells\": %llu, \"triangles_per_cell\": %.3f}", first ? "" : ", ", name.c_str(),

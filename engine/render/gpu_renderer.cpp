@@ -548,6 +548,9 @@ struct GpuRenderer::Impl {
       stats->gapEdges = slot.gapEdges;
       stats->exteriorFragments = slot.exteriorFragments;
       stats->triangles = result.totalTriangles;
+      stats->tetraCells = slot.classCounts[size_t(ProjectClass::Tetra)];
+      stats->hexByClassCells = slot.classCounts[size_t(ProjectClass::HexByClass)];
+      stats->generalCells = slot.classCounts[size_t(ProjectClass::General)];
       stats->overflowCells = result.overflowCells;
       stats->regrownFrames += regrown;
     }

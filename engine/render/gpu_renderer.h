@@ -35,6 +35,10 @@ struct GpuFrameStats {
   uint64_t sortEdges = 0, cycleBreaks = 0;  // mpvo
   uint32_t sortPasses = 0;                  // CellFrame::sortPasses
   uint64_t gapEdges = 0, exteriorFragments = 0;  // sxmpvo
+  // Drawn cells per projection shader: tetrahedra (project_tetra.comp),
+  // hexahedra by class (project_hex.comp), the general overlay
+  // (project_cells.comp).
+  uint64_t tetraCells = 0, hexByClassCells = 0, generalCells = 0;
 };
 
 // Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`);

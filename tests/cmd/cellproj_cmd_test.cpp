@@ -206,6 +206,24 @@ TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
   EXPECT_LT(middle.a, 1e-6f);
 }
 
+TEST(CellprojBench, BoxHexahedraAreProjectedByClass) {
+  // scenes/box_linear.toml: 64 planar hexahedra seen obliquely, three
+  // front faces at a corner each: all on project_hex.comp, none on the
+  // general overlay.
+  const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/box_linear.toml";
+  Result r = run("bench " + scene + " --frames 1 --json");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  auto number = [&](const std::string& key) {
+    const size_t at = r.out.find("\"" + key + "\": ");
+    EXPECT_NE(at, std::string::npos) << key << " in " << r.out;
+    return at == std::string::npos ? -1.0 : std::stod(r.out.substr(at + key.size() + 4));
+  };
+  EXPECT_EQ(number("drawn_cells"), 64.0);
+  EXPECT_EQ(number("hex_by_class"), 64.0);
+  EXPECT_EQ(number("general"), 0.0);
+  EXPECT_EQ(number("tetra"), 0.0);
+}
+
 }  // namespace
 
 namespace {
