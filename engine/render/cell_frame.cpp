@@ -1,5 +1,3 @@
-#include <atomic>
-#include <cstdio>
 #include "engine/render/cell_frame.h"
 
 #include <algorithm>
@@ -159,15 +157,6 @@ bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& 
     }
   }
   record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
-  {
-    static std::atomic<int> hist[9][16][2];
-    static std::atomic<int> calls{0};
-    hist[zt.vertexCount][__builtin_popcount(bits)][splitBits != 0]++;
-    if (++calls % 19000 == 0) {
-      for (int t = 4; t <= 8; ++t) for (int k = 0; k < 16; ++k) for (int sp = 0; sp < 2; ++sp) if (hist[t][k][sp]) fprintf(stderr, "type %d fronts %d split %d: %d\n", t, k, sp, hist[t][k][sp].load());
-      fprintf(stderr, "--\n");
-    }
-  }
   unsorted_[r] = record;
   tetBackBits_[r] = 0;
   tetTriangles_[r] = record.info.x == 4u ? uint8_t(glsl::tetraTriangleCount(bits)) : 0;
