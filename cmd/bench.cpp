@@ -172,9 +172,11 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)stats.exteriorFragments, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,
                 (unsigned long long)stats.clippedNearPlane, (unsigned long long)stats.culledNearPlane,
                 (unsigned long long)stats.overflowCells, (unsigned long long)renderer.warpedQuadSlots());
-    std::printf("\"cells_by_shader\": {\"tetra\": %llu, \"hex_by_class\": %llu, \"general\": %llu}, \"cells_by_type\": {",
+    std::printf("\"cells_by_shader\": {\"tetra\": %llu, \"hex_by_class\": %llu, \"general\": %llu}, "
+                "\"tetrahedralized_cells\": %llu, \"sorted_cells\": %llu, \"cells_by_type\": {",
                 (unsigned long long)stats.tetraCells, (unsigned long long)stats.hexByClassCells,
-                (unsigned long long)stats.generalCells);
+                (unsigned long long)stats.generalCells, (unsigned long long)stats.tetrahedralizedCells,
+                (unsigned long long)stats.sortedCells);
     bool first = true;
     for (auto& [name, counts] : perType) {
       std::printf("%s\"%s\": {\"cells\": %llu, \"triangles_per_cell\": %.3f}", first ? "" : ", ", name.c_str(),

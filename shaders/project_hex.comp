@@ -1,9 +1,10 @@
-// Hexahedra by class (cell_overlay.h hexTripodState; the issue's
-// projection by class): the frame's list of whole-faced hexahedra whose
-// front faces meet at one corner (hexTripodCorner). Pass 0 counts each
-// one's triangles from 24 orientations, without clipping; pass 1 writes
-// its vertices once each (the six ring corners as profile vertices, P, Q
-// and the spokes' crossings) and its pieces' fans at the scan's offset.
+// Hexahedra by class (cell_overlay.h; the issue's projection by class):
+// the frame's list of whole-faced hexahedra whose front faces meet at one
+// corner (hexTripodCorner), or with one face alone on its side
+// (hexLoneFace). Pass 0 counts each one's triangles without clipping (the
+// tripod from 24 orientations, the lone face: always 10); pass 1 writes
+// its vertices once each (profile vertices on the outline, thick ones
+// inside) and its pieces' fans at the scan's offset.
 // The per-pixel methods draw front faces only, as project_cells.comp.
 #version 450
 #extension GL_GOOGLE_include_directive : require
@@ -45,9 +46,11 @@ void main() {
   geometry.scalars[6] = p6.w;
   geometry.scalars[7] = p7.w;
   int corner = hexTripodCorner(info);
+  ivec2 lone = hexLoneFace(info);
   if (frame.pass == 0u) {
     beginCellOutput(0u, record, low, high);
-    ivec2 counts = overlayHexTripod(projection, geometry, decodeCellFaces(info), corner, false, kMaxCellTriangles);
+    ivec2 counts = corner >= 0 ? overlayHexTripod(projection, geometry, decodeCellFaces(info), corner, false, kMaxCellTriangles)
+                               : overlayHexLoneFace(projection, geometry, info, lone, false);
     if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
     counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
     return;
@@ -55,6 +58,8 @@ void main() {
   beginCellOutput(offsets[cell], record, low, high);
   if (colorPerPixel(frame.colorMethod))
     emitFrontFaces(projection, geometry, decodeCellFaces(info));
-  else
+  else if (corner >= 0)
     overlayHexTripod(projection, geometry, decodeCellFaces(info), corner, true, kMaxCellTriangles);
+  else
+    overlayHexLoneFace(projection, geometry, info, lone, true);
 }

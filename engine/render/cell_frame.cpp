@@ -687,10 +687,14 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     // setTetra), so the arrays are only sized, once.
     const std::vector<uint8_t>& subdivided = pool_.subdivided();
     wholeIndex_.resize(cellCount);
+    wholeCell_.resize(cellCount);
     uint32_t renderables = 0;
-    for (uint32_t cell = 0; cell < cellCount; ++cell)
-      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : renderables++;
+    for (uint32_t cell = 0; cell < cellCount; ++cell) {
+      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : renderables;
+      if (!subdivided[cell]) wholeCell_[renderables++] = cell;
+    }
     const size_t wholeCells = renderables;
+    wholeRenderables_ = renderables;
     const std::vector<CellPool::Block>& blocks = pool_.blocks();
     blockFirst_.resize(blocks.size());
     for (size_t b = 0; b < blocks.size(); ++b) {
@@ -847,12 +851,93 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       if (!std::isnan(depths_[r])) frame->drawn.push_back(r);
   }
   frame->culledNearPlane = depths_.size() - frame->drawn.size();
+  frame->tetrahedralizedCells = 0;
+  frame->sortedCells = frame->drawn.size();
+  if (byClass_ && !glsl::colorPerPixel(int(color))) tetrahedralizeUnclassed(camera, frame);
   frame->otherCells = otherDrawn_;
   frame->constants.cellCount = uint32_t(frame->drawn.size());
   std::swap(frame->records, unsorted_);
   std::swap(frame->tetTriangles, tetTriangles_);
   lap(&parts.gather);
   frame->sortMs += timer.elapsedMs();
+}
+
+void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* frame) {
+  const size_t drawnCount = frame->drawn.size();
+  unclassedTets_.resize(drawnCount);
+  threads_->parallelFor(drawnCount, [&](size_t begin, size_t end, int) {
+    for (size_t k = begin; k < end; ++k) {
+      // Whole renderables only: the pool's come after them (a clipped
+      // tetrahedron's part may be a wedge).
+      const uint32_t r = frame->drawn[k];
+      const glsl::CellRecord& record = unsorted_[r];
+      const bool unclassed = r < wholeRenderables_ && record.info.x != 4u && !glsl::hexByClass(record.info);
+      const uint32_t cell = unclassed ? wholeCell_[r] : 0u;
+      unclassedTets_[k] = unclassed ? uint32_t(splitTable(mesh_.cellTypes[cell], masks_[cell]).tetCount) : 0u;
+    }
+  });
+  // Each drawn cell's first slot in the new order, and each unclassed
+  // cell's first new record.
+  unclassedDrawn_.resize(drawnCount);
+  unclassedRecords_.resize(drawnCount);
+  uint32_t slots = 0, records = uint32_t(unsorted_.size());
+  uint64_t unclassed = 0;
+  for (size_t k = 0; k < drawnCount; ++k) {
+    unclassedDrawn_[k] = slots;
+    unclassedRecords_[k] = records;
+    slots += std::max(unclassedTets_[k], 1u);
+    records += unclassedTets_[k];
+    unclassed += unclassedTets_[k] > 0;
+  }
+  if (unclassed == 0) return;
+  unsorted_.resize(records);
+  tetBackBits_.resize(records);
+  tetTriangles_.resize(records);
+  depths_.resize(records);
+  expandedDrawn_.resize(slots);
+  threads_->parallelFor(drawnCount, [&](size_t begin, size_t end, int) {
+    for (size_t k = begin; k < end; ++k) {
+      const uint32_t r = frame->drawn[k];
+      const uint32_t count = unclassedTets_[k];
+      uint32_t* out = &expandedDrawn_[unclassedDrawn_[k]];
+      if (count == 0) {
+        out[0] = r;
+        continue;
+      }
+      const uint32_t cell = wholeCell_[r];
+      const CellType type = mesh_.cellTypes[cell];
+      const TetSplit& split = splitTable(type, masks_[cell]);
+      const SplitLinks& links = splitLinks(type, masks_[cell]);
+      const auto ids = mesh_.cellVertices(cell);
+      const uint32_t first = unclassedRecords_[k];
+      for (uint32_t t = 0; t < count; ++t)
+        setTetra({ids[split.tets[t][0]], ids[split.tets[t][1]], ids[split.tets[t][2]], ids[split.tets[t][3]]}, camera,
+                 first + t);
+      // Back to front inside the cell: across a shared face, the
+      // tetrahedron the eye sees it from outside of comes first (the other
+      // lies between it and the eye). A convex cell's split has no cycle;
+      // a warped one's is broken at its lowest tetrahedron.
+      uint32_t before[kMaxSplitTets] = {};
+      for (uint32_t t = 0; t < count; ++t)
+        for (int f = 0; f < 4; ++f) {
+          const int u = links.tetFace[t][f];
+          if (u >= 0 && ((unsorted_[first + t].info.w >> f) & 1u)) before[u] |= 1u << t;
+        }
+      uint32_t done = 0;
+      for (uint32_t i = 0; i < count; ++i) {
+        uint32_t pick = count;
+        for (uint32_t t = 0; t < count && pick == count; ++t)
+          if (!((done >> t) & 1u) && (before[t] & ~done) == 0) pick = t;
+        for (uint32_t t = 0; t < count && pick == count; ++t)
+          if (!((done >> t) & 1u)) pick = t;
+        done |= 1u << pick;
+        out[i] = first + pick;
+      }
+    }
+  });
+  std::swap(frame->drawn, expandedDrawn_);
+  frame->tetrahedralizedCells = unclassed;
+  otherDrawn_ -= unclassed;
 }
 
 size_t CellFrameBuilder::markCycleCells(size_t wholeCells) {

@@ -67,6 +67,11 @@ struct CellFrame {
   float nearZ = 0;
   uint64_t clippedNearPlane = 0, culledNearPlane = 0;
   uint64_t otherCells = 0;               // drawn records that are not tetrahedra
+  // Whole cells no overlay class takes (cell_overlay.h hexByClass), drawn
+  // as their split's tetrahedra (CellFrameBuilder::setWholeCellsByClass);
+  // sortedCells: the renderables the sort placed and drawn, counting each
+  // of those cells once (drawn.size() counts its tetrahedra).
+  uint64_t tetrahedralizedCells = 0, sortedCells = 0;
   // Graph sorts: the visibility graph's edges; cycles broken (mpvo, sxmpvo:
   // cells emitted on a cycle; mpvonc: back edges not followed).
   uint64_t sortEdges = 0, cycleBreaks = 0;
@@ -109,6 +114,19 @@ class CellFrameBuilder {
   // sort twice all the same, and their expiry churned 5,000 cells at once.
   static constexpr int kCyclePasses = 3;
 
+  // With the per-vertex colour methods, a whole cell that no overlay class
+  // takes (cell_overlay.h hexTripodCorner: a hexahedron whose front faces
+  // meet at a corner; today the only class besides the tetrahedron) is
+  // drawn as its split's tetrahedra, in their order for the view, in the
+  // cell's place: the general overlay (project_cells.comp, clipping every
+  // front face against every back face) costs 10-20 times a class's cell
+  // on lavapipe (40 against 3 us a hexahedron on the default shell), its
+  // tetrahedra about 1.5 times. The cell stays whole for the view, the pool
+  // and the sort; its neighbours' faces are unchanged (the carrier halves
+  // of a whole face are the split's). On by default; off, such cells go to
+  // the general overlay (the paper's method throughout; tests compare).
+  void setWholeCellsByClass(bool on) { byClass_ = on; }
+
   // The threads the CPU half is split over (default: the hardware's).
   // A frame is the same for every count.
   void setThreads(int threads);
@@ -139,6 +157,10 @@ class CellFrameBuilder {
   // edges); Negative, those behind it (MPVONC's relation, the same edges
   // reversed, made without reversing).
   void buildVisibilityGraph(Side toward);
+  // setWholeCellsByClass: replaces each drawn whole cell no overlay class
+  // takes by its split's tetrahedra (records appended), in the order their
+  // shared faces' arrows give.
+  void tetrahedralizeUnclassed(const Camera& camera, CellFrame* frame);
   // The renderables' face slots (adjacency_), from the pool alone.
   void buildAdjacency();
   // sxmpvo: the exterior triangles of whole cell `cell` (renderable node)
@@ -171,6 +193,12 @@ class CellFrameBuilder {
   std::vector<uint8_t> wanted_;
   StrongComponents components_;
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
+  bool byClass_ = true;
+  uint32_t wholeRenderables_ = 0;  // this frame's whole cells come first among the renderables
+  // tetrahedralizeUnclassed's: per drawn cell the split's tetrahedron count
+  // (0: kept), its first drawn slot and first new record; the new drawn
+  // list; per whole renderable its cell.
+  std::vector<uint32_t> unclassedTets_, unclassedDrawn_, unclassedRecords_, expandedDrawn_, wholeCell_;
   std::vector<uint8_t> warpedQuads_;  // per cell: bit f, quad face f warped past the tolerance
   uint64_t warpedQuadSlots_ = 0;
   // Per renderable of this frame, before sorting: the record and the depth.

@@ -33,6 +33,8 @@ g::CellProjection projectRecord(const CellFrame& frame, uint32_t r) {
   // The GPU's classes (gpu_renderer.cpp ProjectClass).
   const int corner = g::hexTripodCorner(record.info);
   if (corner >= 0) return g::projectHexTripodOnCpu(params, geometry, g::decodeCellFaces(record.info), corner, r);
+  const g::ivec2 lone = g::hexLoneFace(record.info);
+  if (lone.x >= 0) return g::projectHexLoneFaceOnCpu(params, geometry, record.info, lone, r);
   return g::projectCellOnCpu(params, geometry, g::decodeCellFaces(record.info), r);
 }
 

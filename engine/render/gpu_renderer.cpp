@@ -113,6 +113,7 @@ struct FrameSlot {
   g::FrameConstants constants{};
   FrameViewStats view;
   uint64_t clippedNearPlane = 0, culledNearPlane = 0, sortEdges = 0, cycleBreaks = 0, gapEdges = 0, exteriorFragments = 0;
+  uint64_t tetrahedralizedCells = 0, sortedCells = 0;
   uint32_t sortPasses = 0;
   double viewMs = 0, sortMs = 0, uploadMs = 0;
   CellFrame::SortParts sortParts;
@@ -321,7 +322,7 @@ struct GpuRenderer::Impl {
       cpuLayout[k] = complete ? running : count;
       running += count;
       const ProjectClass c = info.x == 4u                    ? ProjectClass::Tetra
-                             : g::hexTripodCorner(info) >= 0 ? ProjectClass::HexByClass
+                             : g::hexByClass(info) ? ProjectClass::HexByClass
                                                              : ProjectClass::General;
       classOf[k] = uint8_t(c);
       ++counts[size_t(c)];
@@ -496,6 +497,8 @@ struct GpuRenderer::Impl {
     slot.sortPasses = frame.sortPasses;
     slot.gapEdges = frame.gapEdges;
     slot.exteriorFragments = frame.exteriorFragments;
+    slot.tetrahedralizedCells = frame.tetrahedralizedCells;
+    slot.sortedCells = frame.sortedCells;
     slot.viewMs = frame.viewMs;
     slot.sortMs = frame.sortMs;
     slot.sortParts = frame.sortParts;
@@ -551,6 +554,8 @@ struct GpuRenderer::Impl {
       stats->tetraCells = slot.classCounts[size_t(ProjectClass::Tetra)];
       stats->hexByClassCells = slot.classCounts[size_t(ProjectClass::HexByClass)];
       stats->generalCells = slot.classCounts[size_t(ProjectClass::General)];
+      stats->tetrahedralizedCells = slot.tetrahedralizedCells;
+      stats->sortedCells = slot.sortedCells;
       stats->overflowCells = result.overflowCells;
       stats->regrownFrames += regrown;
     }
@@ -591,6 +596,7 @@ GpuRenderer::~GpuRenderer() = default;
 
 void GpuRenderer::setThreads(int threads) { impl_->builder.setThreads(threads); }
 int GpuRenderer::threads() const { return impl_->builder.threads(); }
+void GpuRenderer::setWholeCellsByClass(bool on) { impl_->builder.setWholeCellsByClass(on); }
 
 void GpuRenderer::submit(const Camera& camera, ColorMethod color) { impl_->submitFrame(camera, color, false); }
 

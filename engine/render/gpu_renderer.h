@@ -39,6 +39,10 @@ struct GpuFrameStats {
   // hexahedra by class (project_hex.comp), the general overlay
   // (project_cells.comp).
   uint64_t tetraCells = 0, hexByClassCells = 0, generalCells = 0;
+  // Of the tetrahedra: whole cells no class takes, drawn as their split's
+  // (CellFrameBuilder::setWholeCellsByClass); counted here as cells.
+  uint64_t tetrahedralizedCells = 0;
+  uint64_t sortedCells = 0;  // CellFrame::sortedCells
 };
 
 // Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`);
@@ -63,6 +67,10 @@ class GpuRenderer {
   // default: the hardware's).
   void setThreads(int threads);
   int threads() const;
+  // CellFrameBuilder::setWholeCellsByClass (default on): off, whole cells no
+  // overlay class takes go to the general overlay instead of their
+  // tetrahedra.
+  void setWholeCellsByClass(bool on);
 
   // Renders one frame. With readback, returns the image (premultiplied
   // RGBA, row 0 at the top); without, an empty image (benchmarks).

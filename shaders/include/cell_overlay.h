@@ -522,6 +522,136 @@ CELLPROJ_FN ivec2 overlayHexTripod(ProjectionParams params, CellGeometry cell, C
   return emitHexTripod(params, screen, faces, t, maxTriangles);
 }
 
+// Hexahedra by class, the second class: one face alone on its side (an
+// axis-aligned view of a structured grid: one front face, its four
+// neighbours back or edge-on). The lone face L (corners c0 ... c3) is the
+// outline; the opposite face O (d0 ... d3, d_i across the edge from c_i)
+// projects inside it, and each side face S_k between them is the
+// quadrilateral (c_k, c_k+1, d_k+1, d_k). The pieces are O and the four
+// sides: 8 vertices (the c_i profile vertices, the d_i thick ones, their
+// other surface on L) and 10 triangles, always. O and each side are cut
+// along their own diagonal (the carrier's, or the split's: a side seen
+// edge-on projects to a line and is split), so every triangle lies on one
+// plane of each surface, as the general overlay's pieces do.
+
+// A hexahedron record's faces: x, bit f: local face f is front; y, bit f:
+// it is split and its halves face apart (a fold).
+CELLPROJ_FN uvec2 hexFaceSides(uvec4 info) {
+  uint front = 0u;
+  uint fold = 0u;
+  uint bit = 0u;
+  for (int f = 0; f < 6; ++f) {
+    uint first = (info.w >> bit) & 1u;
+    bit += 1u;
+    if (((info.y >> uint(f)) & 1u) != 0u) {
+      if (((info.w >> bit) & 1u) != first) fold |= 1u << uint(f);
+      bit += 1u;
+    }
+    front |= first << uint(f);
+  }
+  return uvec2(front, fold);
+}
+
+// The lone face of a record in this class, or -1: a hexahedron with one
+// front face, or one back face, no fold, and that face and its opposite
+// whole. x of the result: the face; y: 1 when it is the front one.
+CELLPROJ_FN ivec2 hexLoneFace(uvec4 info) {
+  if (info.x != 8u) return ivec2(-1, 0);
+  uvec2 sides = hexFaceSides(info);
+  if (sides.y != 0u) return ivec2(-1, 0);
+  ivec2 lone = ivec2(-1, 0);
+  if (bitCount(sides.x) == 1) lone = ivec2(findLSB(sides.x), 1);
+  if (bitCount(sides.x) == 5) lone = ivec2(findLSB(~sides.x & 63u), 0);
+  if (lone.x < 0) return lone;
+  // Faces 2m and 2m + 1 are opposite (zoo.h).
+  uint pair = 3u << uint(lone.x & ~1);
+  if ((info.y & pair) != 0u) return ivec2(-1, 0);
+  return lone;
+}
+
+// The corners d0 ... d3 across the edges from face f's corners (zooFace
+// order).
+CELLPROJ_FN ivec4 hexAcross(int f) {
+  if (f == 0) return ivec4(1, 5, 6, 2);
+  if (f == 1) return ivec4(0, 3, 7, 4);
+  if (f == 2) return ivec4(3, 2, 6, 7);
+  if (f == 3) return ivec4(0, 4, 5, 1);
+  if (f == 4) return ivec4(4, 7, 6, 5);
+  return ivec4(0, 1, 2, 3);
+}
+
+CELLPROJ_FN int ivec4At(ivec4 v, int k) { return k == 0 ? v.x : (k == 1 ? v.y : (k == 2 ? v.z : v.w)); }
+
+// Whether the diagonal of local face f (the carrier's or the split's, as
+// the record says) joins corners a and b.
+CELLPROJ_FN bool hexDiagonalJoins(uvec4 info, int f, int a, int b) {
+  ivec4 face = zooFace(8u, f);
+  bool oneThree = ((info.z >> uint(f)) & 1u) != 0u;
+  int x = oneThree ? face.y : face.x;
+  int z = oneThree ? face.w : face.z;
+  return (x == a && z == b) || (x == b && z == a);
+}
+
+// The local face holding corners a and b, other than `other`.
+CELLPROJ_FN int hexFaceWith(int a, int b, int other) {
+  int found = -1;
+  for (int f = 0; f < 6; ++f) {
+    if (f == other) continue;
+    ivec4 face = zooFace(8u, f);
+    bool hasA = face.x == a || face.y == a || face.z == a || face.w == a;
+    bool hasB = face.x == b || face.y == b || face.z == b || face.w == b;
+    if (hasA && hasB) found = f;
+  }
+  return found;
+}
+
+// x: triangles, y: pieces (emit false: the counts only).
+CELLPROJ_FN ivec2 overlayHexLoneFace(ProjectionParams params, CellGeometry cell, uvec4 info, ivec2 lone, bool emit) {
+  if (!emit) return ivec2(10, 5);
+  ScreenCell screen = screenCell(params, cell);
+  ivec4 c = zooFace(8u, lone.x);
+  ivec4 d = hexAcross(lone.x);
+  // L with its diagonal from x to z (faceAttributes' carrier), as
+  // decodeCellFaces takes a whole face.
+  ivec4 carrier = ((info.z >> uint(lone.x)) & 1u) != 0u ? ivec4(c.y, c.z, c.w, c.x) : c;
+  bool front = lone.y != 0;
+  for (int k = 0; k < 4; ++k) {
+    int corner = ivec4At(c, k);
+    emitProfileVertex(params, screen.ndc[corner], screen.attributes[corner], corner);
+  }
+  for (int k = 0; k < 4; ++k) {
+    int corner = ivec4At(d, k);
+    vec2 ndc = screen.ndc[corner];
+    vec2 own = screen.attributes[corner];
+    vec2 onLone = faceAttributes(screen, carrier, ndc);
+    emitVertex(screenPieceVertex(params, ndc, front ? onLone : own, front ? own : onLone));
+  }
+  // O (vertices 4-7) along its diagonal, then each side (c_k, c_k+1,
+  // d_k+1, d_k) along its own.
+  if (hexDiagonalJoins(info, lone.x ^ 1, d.x, d.z)) {
+    emitTriangle(4u, 5u, 6u);
+    emitTriangle(4u, 6u, 7u);
+  } else {
+    emitTriangle(5u, 6u, 7u);
+    emitTriangle(5u, 7u, 4u);
+  }
+  for (int k = 0; k < 4; ++k) {
+    int next = (k + 1) % 4;
+    int side = hexFaceWith(ivec4At(c, k), ivec4At(c, next), lone.x);
+    if (hexDiagonalJoins(info, side, ivec4At(c, k), ivec4At(d, next))) {
+      emitTriangle(uint(k), uint(next), 4u + uint(next));
+      emitTriangle(uint(k), 4u + uint(next), 4u + uint(k));
+    } else {
+      emitTriangle(uint(k), uint(next), 4u + uint(k));
+      emitTriangle(uint(next), 4u + uint(next), 4u + uint(k));
+    }
+  }
+  return ivec2(10, 5);
+}
+
+// Whether a record is projected by class (project_hex.comp).
+CELLPROJ_FN bool hexByClass(uvec4 info) { return hexTripodCorner(info) >= 0 || hexLoneFace(info).x >= 0; }
+
 // The per-pixel colour methods need of a cell only the pixels its ray
 // enters it at (their fragments walk the cell, cell_walk.h): its front
 // faces, each as a convex polygon over its projected corners (a
@@ -660,6 +790,10 @@ inline CellProjection projectCellOnCpu(ProjectionParams params, CellGeometry cel
 inline CellProjection projectHexTripodOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces, int corner,
                                             uint record = 0u) {
   return projectOnCpu(record, [&] { return overlayHexTripod(params, cell, faces, corner, true, 1 << 30); });
+}
+inline CellProjection projectHexLoneFaceOnCpu(ProjectionParams params, CellGeometry cell, uvec4 info, ivec2 lone,
+                                              uint record = 0u) {
+  return projectOnCpu(record, [&] { return overlayHexLoneFace(params, cell, info, lone, true); });
 }
 inline CellProjection projectFrontFacesOnCpu(ProjectionParams params, CellGeometry cell, CellFaces faces,
                                             uint record = 0u) {

@@ -194,7 +194,10 @@ TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
   EXPECT_GE(number("cycles_broken"), 1.0);
   EXPECT_EQ(number("gap_edges"), 3.0);  // one per crossing
   EXPECT_EQ(number("sort_edges"), 3.0);
-  EXPECT_EQ(number("drawn_cells"), 3.0);
+  // The three sticks are sorted and drawn; a stick no overlay class takes
+  // is drawn as its split's tetrahedra.
+  EXPECT_EQ(number("sorted_cells"), 3.0);
+  EXPECT_GE(number("drawn_cells"), 3.0);
   const std::string out = ::testing::TempDir() + "cellproj_three_sticks.exr";
   r = run("render " + scene + " -o " + out);
   ASSERT_EQ(r.exitCode, 0) << r.err;

@@ -519,3 +519,93 @@ TEST(HexTripod, DegenerateProjectionsCoverAsTheGeneralOverlay) {
 
 }  // namespace
 }  // namespace cellproj
+
+namespace cellproj {
+namespace {
+
+// The lone-face class against the general overlay and the reference: a
+// box seen down an axis (perspective: one front face, the opposite face
+// inside it; orthographic: the sides edge-on), random affine boxes seen
+// from beyond one face, and a frustum seen from above its small face (five
+// front faces, one back).
+TEST(HexLoneFace, MatchesTheGeneralOverlay) {
+  std::mt19937 rng(41);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  int cases = 0, fiveFront = 0, points = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    ViewSetup setup = makeSetup(trial % 2 == 1, rng);
+    Mesh mesh;
+    std::vector<uint32_t> ids;
+    const bool frustum = trial % 3 == 2;
+    glm::dmat3 m(1.0);
+    if (trial % 3 == 1)
+      for (int r = 0; r < 3; ++r)
+        for (int col = 0; col < 3; ++col) m[col][r] = (r == col ? 1.0 : 0.0) + 0.15 * unit(rng);
+    for (auto& p : referenceVertices(CellType::Hexahedron)) {
+      ids.push_back(uint32_t(mesh.points.size()));
+      Vec3 q{p[0] - 0.5, p[1] - 0.5, p[2] - 0.5};
+      if (frustum && p[2] > 0.5) q = Vec3{0.3 * q.x, 0.3 * q.y, q.z};
+      mesh.points.push_back(m * q);
+    }
+    mesh.addCell(CellType::Hexahedron, ids, 0);
+    // Down +z onto the top face (z+, local face 5), a little off the axis
+    // except in the first trials and for orthographic views (whose sides are
+    // then edge-on).
+    const double off = trial < 4 || setup.camera.ortho ? 0.0 : 0.15;
+    setup.camera.eye = Vec3{off * unit(rng), off * unit(rng), frustum ? 1.6 : 3.0};
+    setup.camera.lookAt = {0.0, 0.0, 0.0};
+    setup.camera.up = {0.0, 1.0, 0.0};
+    setup.frame = cameraFrame(setup.camera);
+    std::vector<double> scalar;
+    for (size_t k = 0; k < 8; ++k) scalar.push_back(glm::dot(Vec3{0.4, -0.3, 0.7}, mesh.points[k]) + 0.1);
+    g::CellGeometry cell{};
+    for (size_t k = 0; k < 8; ++k) {
+      cell.points[k] = toCamera(setup, mesh.points[k]);
+      cell.scalars[k] = float(scalar[k]);
+    }
+    const g::CellFaces faces = wholeFaces(CellType::Hexahedron, mesh, setup);
+    const g::uvec4 info(8u, 0u, 0u, faces.frontMask);
+    const g::ivec2 lone = g::hexLoneFace(info);
+    // (Orthographic views off the axis see the sides of a box: three front
+    // faces, the tripod's case.)
+    if (lone.x < 0) continue;
+    EXPECT_EQ(lone.x, frustum && lone.y == 0 ? 4 : 5) << trial;
+    EXPECT_FALSE(g::hexTripodCorner(info) >= 0);
+    ++cases;
+    fiveFront += lone.y == 0;
+    const g::CellProjection byClass = g::projectHexLoneFaceOnCpu(setup.params, cell, info, lone);
+    const g::CellProjection general = g::projectCellOnCpu(setup.params, cell, faces);
+    EXPECT_EQ(byClass.triangleCount, 10);
+    LinearReference reference(mesh, scalar);
+    glm::vec2 low(1e9f), high(-1e9f);
+    for (int k = 0; k < 8; ++k) {
+      const g::vec2 n = g::projectToNdc(setup.params, cell.points[k]);
+      low = glm::min(low, n);
+      high = glm::max(high, n);
+    }
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int sample = 0; sample < 300; ++sample) {
+      const g::vec2 ndc = low + (high - low) * g::vec2(u(rng), u(rng));
+      Coverage a, b;
+      if (!coverageAt(setup.params, byClass.vertices, ndc, 1e-5, &a) ||
+          !coverageAt(setup.params, general.vertices, ndc, 1e-5, &b))
+        continue;
+      EXPECT_EQ(a.count, b.count) << trial;
+      if (a.count != 1 || b.count != 1) continue;
+      EXPECT_NEAR(a.thickness, b.thickness, 1e-5 * std::max(1.0, b.thickness)) << trial;
+      EXPECT_NEAR(a.sFront, b.sFront, 1e-5) << trial;
+      EXPECT_NEAR(a.sBack, b.sBack, 1e-5) << trial;
+      const std::vector<RaySegment> truth = reference.traceRay(worldRay(setup, ndc));
+      double thickness = 0;
+      for (const RaySegment& s : truth) thickness += s.tOut - s.tIn;
+      EXPECT_NEAR(a.thickness, thickness, 2e-4) << trial;
+      ++points;
+    }
+  }
+  EXPECT_GT(cases, 45);
+  EXPECT_GT(fiveFront, 8);
+  EXPECT_GT(points, 8000);
+}
+
+}  // namespace
+}  // namespace cellproj

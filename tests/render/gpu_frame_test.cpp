@@ -272,9 +272,10 @@ TEST_F(GpuFrame, WarpedQuadsPastTheToleranceAreSplit) {
   const Camera camera = testing::obliqueBoxCamera(80, 60);
   const Image truth = linearReferenceImage(box.mesh, scalar, camera, rows);
   const g::TransferTable table = makeTransferTable(rows, "test");
-  auto render = [&](SubdivideMode mode, double tolerance, ColorMethod color, uint64_t* split) {
+  auto render = [&](SubdivideMode mode, double tolerance, ColorMethod color, uint64_t* split, bool byClass = true) {
     GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height, mode, SortMode::Mpvo,
                          tolerance);
+    renderer.setWholeCellsByClass(byClass);
     if (split) *split = renderer.warpedQuadSlots();
     return renderer.render(camera, color, true, nullptr, nullptr);
   };
@@ -285,11 +286,29 @@ TEST_F(GpuFrame, WarpedQuadsPastTheToleranceAreSplit) {
   EXPECT_EQ(splitNone, 0u);
   EXPECT_GT(splitAll, 100u);
   const ImageErrors e = compareImages(all, truth), p = compareImages(paper, truth);
+  // The same with every whole cell that no overlay class takes on the
+  // general overlay (the paper's method throughout) instead of its
+  // tetrahedra (setWholeCellsByClass).
+  const ImageErrors overlaySplit =
+      compareImages(render(SubdivideMode::Problem, 0.0, ColorMethod::ThickExact, nullptr, false), truth);
+  const ImageErrors overlayWhole =
+      compareImages(render(SubdivideMode::Problem, inf, ColorMethod::ThickExact, nullptr, false), truth);
   std::printf("twisted box, problem, thick-exact: %llu quad slots split: mean %.2e max %.2e; none split: mean %.2e "
               "max %.2e\n",
               (unsigned long long)splitAll, e.mean, e.max, p.mean, p.max);
+  std::printf("the same on the general overlay: split mean %.2e max %.2e, none split mean %.2e max %.2e\n",
+              overlaySplit.mean, overlaySplit.max, overlayWhole.mean, overlayWhole.max);
   EXPECT_LT(e.mean, p.mean);
-  EXPECT_LT(e.max, p.max);
+  // The worst pixel lies in a cell no class takes either way (drawn as the
+  // same tetrahedra in both), so the maxima may be equal.
+  EXPECT_LE(e.max, p.max);
+  EXPECT_LT(overlaySplit.mean, overlayWhole.mean);
+  EXPECT_LT(overlaySplit.max, overlayWhole.max);
+  // Measured: the tetrahedra beat the overlay (2.5e-3 / 0.236 against
+  // 4.2e-3 / 0.266 split, 3.6e-3 / 0.236 against 4.8e-3 / 0.273 whole).
+  EXPECT_LT(e.mean, overlaySplit.mean);
+  EXPECT_LT(p.mean, overlayWhole.mean);
+  EXPECT_LE(e.max, overlaySplit.max);
   for (const auto& [mode, tolerance] : {std::pair{SubdivideMode::Problem, 0.0}, std::pair{SubdivideMode::Problem, inf},
                                          std::pair{SubdivideMode::Faces, inf}}) {
     const ImageErrors exact = compareImages(render(mode, tolerance, ColorMethod::PixelExact, nullptr), truth);
