@@ -60,6 +60,35 @@ TEST(FrameTwin, ConstantCellsAreExactWithPixelExpAndThickExact) {
   }
 }
 
+TEST(FrameTwin, CellsNoClassTakesAreDrawnAsTheirTetrahedraInOrder) {
+  // Seen edge-on (the eye level with the box's middle, off two of its
+  // vertical edges), each cell has two front faces: neither the tripod
+  // (three at a corner) nor a lone face. Such a cell is drawn as its
+  // split's tetrahedra in the cell's place, in their order for the view:
+  // the same picture as the box cut into the same tetrahedra and sorted
+  // as a mesh (a back-to-front order composites the same).
+  BoxParams params;
+  params.cells = {2, 2, 1};
+  params.gradient = {0.3, -0.4, 0.8};
+  LoadedMesh box = makeBox(params);
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const std::vector<std::array<double, 5>> rows = {{-0.4, 0.1, 0.2, 0.9, 0.5}, {0.3, 0.9, 0.9, 0.9, 2.5}, {1.2, 0.9, 0.1, 0.1, 6.0}};
+  const g::TransferTable table = makeTransferTable(rows, "test");
+  Camera camera = obliqueCamera();
+  camera.eye = {3.1, -2.3, 0.5};
+  CellFrameBuilder builder(box.mesh, scalar);
+  CellFrame frame;
+  builder.build(camera, ColorMethod::ThickExact, &frame);
+  EXPECT_EQ(frame.tetrahedralizedCells, 4u);
+  EXPECT_EQ(frame.sortedCells, 4u);
+  EXPECT_GE(frame.drawn.size(), 20u);
+  const Image asCells = twinImage(box.mesh, scalar, camera, table, ColorMethod::ThickExact);
+  const Image asMesh = twinImage(tetrahedralize(box.mesh), scalar, camera, table, ColorMethod::ThickExact);
+  const ImageErrors e = compareImages(asCells, asMesh);
+  // (Drawn in reverse inside each cell, the two differ by 0.09.)
+  EXPECT_LT(e.max, 1e-5);
+}
+
 TEST(FrameTwin, AxisAlignedOrthoLinearFieldIsExact) {
   // Orthographic along an axis: every ray crosses whole cells through
   // parallel faces, thick-exact integrates exactly per vertex and the
