@@ -178,6 +178,14 @@ TEST(CellprojRender, BadCommandLines) {
   expectBadInput("bench " + scene + " --threads 0", "--threads needs 1 to 256");
 }
 
+// The number after "key": in bench's JSON (the first such key), or -1 with
+// a failure when there is none.
+double jsonNumber(const std::string& json, const std::string& key) {
+  const size_t at = json.find("\"" + key + "\": ");
+  EXPECT_NE(at, std::string::npos) << key << " in " << json;
+  return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+}
+
 TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
   // scenes/three_sticks.toml: each stick lies over the next and no face
   // joins them, so only sxmpvo's per-pixel lists see the order, and it is
@@ -185,11 +193,7 @@ TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
   const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/three_sticks.toml";
   Result r = run("bench " + scene + " --frames 2 --threads 2 --json");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  auto number = [&](const std::string& key) {
-    const size_t at = r.out.find("\"" + key + "\": ");
-    EXPECT_NE(at, std::string::npos) << key << " in " << r.out;
-    return at == std::string::npos ? -1.0 : std::stod(r.out.substr(at + key.size() + 4));
-  };
+  auto number = [&](const std::string& key) { return jsonNumber(r.out, key); };
   EXPECT_EQ(number("threads"), 2.0);
   EXPECT_GE(number("cycles_broken"), 1.0);
   EXPECT_EQ(number("gap_edges"), 3.0);  // one per crossing
@@ -216,11 +220,7 @@ TEST(CellprojBench, BoxHexahedraAreProjectedByClass) {
   const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/box_linear.toml";
   Result r = run("bench " + scene + " --frames 1 --json");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  auto number = [&](const std::string& key) {
-    const size_t at = r.out.find("\"" + key + "\": ");
-    EXPECT_NE(at, std::string::npos) << key << " in " << r.out;
-    return at == std::string::npos ? -1.0 : std::stod(r.out.substr(at + key.size() + 4));
-  };
+  auto number = [&](const std::string& key) { return jsonNumber(r.out, key); };
   EXPECT_EQ(number("drawn_cells"), 64.0);
   EXPECT_EQ(number("hex_by_class"), 64.0);
   EXPECT_EQ(number("general"), 0.0);

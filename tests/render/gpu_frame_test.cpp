@@ -322,7 +322,9 @@ TEST_F(GpuFrame, WarpedQuadsPastTheToleranceAreSplit) {
 TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
   // Every scene of scenes/ (each with its own subdivide mode), small, with
   // each sort: it draws, and the exact sort reports no cycle except where
-  // the scene is made of one.
+  // the scene is made of one. Scenes of real data past 20,000 cells (the
+  // blunt fin, the combustor) take their own sort only: four sorts of them
+  // cost 3 minutes under the sanitizers.
   std::vector<std::filesystem::path> scenes;
   for (const auto& entry : std::filesystem::directory_iterator(std::string(CELLPROJ_SOURCE_DIR) + "/scenes"))
     if (entry.path().extension() == ".toml") scenes.push_back(entry.path());
@@ -332,7 +334,9 @@ TEST_F(GpuFrame, EverySortRunsOnEveryScene) {
     const Scene scene = loadScene(path.string(), {"camera.width=48", "camera.height=36"});
     const SceneMesh sceneMesh = prepareSceneMesh(scene, false);
     const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
-    for (SortMode sort : {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo}) {
+    std::vector<SortMode> sorts{SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo};
+    if (sceneMesh.loaded.mesh.cellCount() > 20000) sorts = {scene.sort};
+    for (SortMode sort : sorts) {
       GpuRenderer renderer(context(), setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width,
                            scene.camera.height, setup.subdivide, sort);
       GpuFrameStats stats;
