@@ -853,7 +853,9 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   frame->culledNearPlane = depths_.size() - frame->drawn.size();
   frame->tetrahedralizedCells = 0;
   frame->sortedCells = frame->drawn.size();
-  if (byClass_ && !glsl::colorPerPixel(int(color))) tetrahedralizeUnclassed(camera, frame);
+  // `faces` asks for the paper's other method (every quadrilateral split,
+  // cells whole): its cells keep the general overlay.
+  if (byClass_ && mode_ != SubdivideMode::Faces && !glsl::colorPerPixel(int(color))) tetrahedralizeUnclassed(camera, frame);
   frame->otherCells = otherDrawn_;
   frame->constants.cellCount = uint32_t(frame->drawn.size());
   std::swap(frame->records, unsorted_);

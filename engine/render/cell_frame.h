@@ -115,9 +115,9 @@ class CellFrameBuilder {
   static constexpr int kCyclePasses = 3;
 
   // With the per-vertex colour methods, a whole cell that no overlay class
-  // takes (cell_overlay.h hexTripodCorner: a hexahedron whose front faces
-  // meet at a corner; today the only class besides the tetrahedron) is
-  // drawn as its split's tetrahedra, in their order for the view, in the
+  // takes (cell_overlay.h hexByClass: a hexahedron whose front faces meet
+  // at a corner, or with one face alone on its side; the classes besides
+  // the tetrahedron's today) is drawn as its split's tetrahedra, in their order for the view, in the
   // cell's place: the general overlay (project_cells.comp, clipping every
   // front face against every back face) costs 10-20 times a class's cell
   // on lavapipe (40 against 3 us a hexahedron on the default shell), its
@@ -125,6 +125,8 @@ class CellFrameBuilder {
   // and the sort; its neighbours' faces are unchanged (the carrier halves
   // of a whole face are the split's). On by default; off, such cells go to
   // the general overlay (the paper's method throughout; tests compare).
+  // `subdivide = faces` (the paper's face-subdivision alternative) always
+  // keeps the overlay.
   void setWholeCellsByClass(bool on) { byClass_ = on; }
 
   // The threads the CPU half is split over (default: the hardware's).
