@@ -912,9 +912,44 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
       const SplitLinks& links = splitLinks(type, masks_[cell]);
       const auto ids = mesh_.cellVertices(cell);
       const uint32_t first = unclassedRecords_[k];
-      for (uint32_t t = 0; t < count; ++t)
-        setTetra({ids[split.tets[t][0]], ids[split.tets[t][1]], ids[split.tets[t][2]], ids[split.tets[t][3]]}, camera,
-                 first + t);
+      // Arrows: a face on the cell's boundary is a half of a cell face,
+      // whose arrow the view state has (the neighbour's is its opposite);
+      // an inner face is decided once, exactly, and its other tetrahedron
+      // takes the opposite.
+      Side inner[kMaxSplitTets][4];
+      for (uint32_t t = 0; t < count; ++t) {
+        const std::array<uint32_t, 4> tet{ids[split.tets[t][0]], ids[split.tets[t][1]], ids[split.tets[t][2]],
+                                          ids[split.tets[t][3]]};
+        uint32_t bits = 0, back = 0;
+        for (int f = 0; f < 4; ++f) {
+          const int link = links.tetFace[t][f];
+          Side side = Side::OnPlane;
+          if (link < 0) {
+            const int code = -1 - link;
+            side = view_.arrow(cell, code >> 1, code & 1);
+          } else if (uint32_t(link) > t) {
+            const auto& v = zoo(CellType::Tetra).faces[f].vertices;
+            const Vec3 &a = mesh_.points[tet[v[0]]], &b = mesh_.points[tet[v[1]]], &c = mesh_.points[tet[v[2]]];
+            const FilteredPlane plane(a, b, c);
+            bool fallback = false;
+            side = camera.ortho ? plane.sideOfViewDirection(camera.lookAt - camera.eye, b, c, &fallback)
+                                : plane.sideOfEye(camera.eye, b, c, &fallback);
+            inner[t][f] = side;
+          } else {
+            for (int g = 0; g < 4; ++g)
+              if (links.tetFace[link][g] == int(t)) side = Side(-int(inner[link][g]));
+          }
+          bits |= uint32_t(side == Side::Positive) << f;
+          back |= uint32_t(side == Side::Negative) << f;
+        }
+        glsl::CellRecord& record = unsorted_[first + t];
+        record.pointsLow = glsl::uvec4(tet[0], tet[1], tet[2], tet[3]);
+        record.pointsHigh = glsl::uvec4(0u);
+        record.info = glsl::uvec4(4u, 0u, 0u, bits);
+        tetBackBits_[first + t] = uint8_t(back);
+        tetTriangles_[first + t] = uint8_t(glsl::tetraTriangleCount(bits));
+        depths_[first + t] = 0.0f;
+      }
       // Back to front inside the cell: across a shared face, the
       // tetrahedron the eye sees it from outside of comes first (the other
       // lies between it and the eye). A convex cell's split has no cycle;

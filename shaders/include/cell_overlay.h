@@ -649,8 +649,19 @@ CELLPROJ_FN ivec2 overlayHexLoneFace(ProjectionParams params, CellGeometry cell,
   return ivec2(10, 5);
 }
 
-// Whether a record is projected by class (project_hex.comp).
-CELLPROJ_FN bool hexByClass(uvec4 info) { return hexTripodCorner(info) >= 0 || hexLoneFace(info).x >= 0; }
+// Whether a record is projected by class (project_hex.comp); the CPU asks
+// for every drawn cell, so the tripod's test is one bit of the 64 front
+// masks (the eight corner masks of hexTripodTable: 0x15, 0x16, 0x19, 0x1a,
+// 0x25, 0x26, 0x29, 0x2a) rather than hexTripodCorner's loop.
+CELLPROJ_FN bool hexByClass(uvec4 info) {
+  if (info.x != 8u) return false;
+  if ((info.y & 63u) == 0u) {
+    uint mask = info.w & 63u;
+    uint word = mask < 32u ? 0x06600000u : 0x00000660u;
+    if (((word >> (mask & 31u)) & 1u) != 0u) return true;
+  }
+  return hexLoneFace(info).x >= 0;
+}
 
 // The per-pixel colour methods need of a cell only the pixels its ray
 // enters it at (their fragments walk the cell, cell_walk.h): its front

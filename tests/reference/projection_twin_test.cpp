@@ -322,6 +322,18 @@ TEST(HexTripod, TableFollowsFromTheZooFaces) {
     EXPECT_EQ(g::hexTripodCorner(g::uvec4(8u, 1u, 0u, mask)), -1);  // a split face: the general overlay
   }
   EXPECT_EQ(g::hexTripodCorner(g::uvec4(8u, 0u, 0u, 0x3u)), -1);  // faces 0 and 1 share no corner
+  // hexByClass's bitmap says what the two classes' own tests say, for
+  // every front mask, whole and with the split sides of a lone face.
+  for (uint32_t mask = 0; mask < 64; ++mask)
+    for (uint32_t split : {0u, 0x3u, 0x30u}) {
+      uint32_t w = 0, bit = 0;
+      for (int f = 0; f < 6; ++f) {
+        w |= ((mask >> f) & 1u) << bit++;
+        if ((split >> f) & 1u) w |= ((mask >> f) & 1u) << bit++;
+      }
+      const g::uvec4 info(8u, split, 0u, w);
+      EXPECT_EQ(g::hexByClass(info), g::hexTripodCorner(info) >= 0 || g::hexLoneFace(info).x >= 0) << mask << " " << split;
+    }
 }
 
 // The part of the thickness at ndc that a triangle soup covers: the sum
