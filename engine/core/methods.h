@@ -39,7 +39,9 @@ template <>
 struct Methods<SubdivideMode> {
   static constexpr std::string_view key = "subdivide";
   static constexpr MethodEntry<SubdivideMode> entries[] = {
-      {"none", SubdivideMode::None, true, "nothing subdivided: problem cells drawn as if convex"},
+      {"none", SubdivideMode::None, true,
+       "nothing subdivided for the view or the sort: problem cells drawn as if convex (with the per-vertex colour "
+       "methods, a cell no projection class takes is drawn as its tetrahedra in its place)"},
       {"problem", SubdivideMode::Problem, true,
        "the paper's: problem cells into tetrahedra (and, for the sort, folds seen from both sides and cycles), "
        "quads shared with them split"},
