@@ -168,20 +168,31 @@ uint64_t CellFrameBuilder::setTetra(const std::array<uint32_t, 4>& ids, const Ca
   // Arrows from the same exact predicate as the view state's: a face shared
   // with a whole neighbour (or another tetrahedron) gets the opposite answer
   // there, whatever the filter does.
-  const ZooType& zt = zoo(CellType::Tetra);
-  const Vec3 direction = camera.lookAt - camera.eye;
-  uint32_t bits = 0, back = 0;
   uint64_t exact = 0;
+  std::array<Side, 4> sides;
+  for (int f = 0; f < 4; ++f) sides[f] = tetFaceArrow(ids, f, camera, &exact);
+  setTetraRecord(ids, sides, r);
+  return exact;
+}
+
+Side CellFrameBuilder::tetFaceArrow(const std::array<uint32_t, 4>& ids, int f, const Camera& camera,
+                                    uint64_t* exact) const {
+  const auto& v = zoo(CellType::Tetra).faces[f].vertices;
+  const Vec3 &a = mesh_.points[ids[v[0]]], &b = mesh_.points[ids[v[1]]], &c = mesh_.points[ids[v[2]]];
+  const FilteredPlane plane(a, b, c);
+  bool fallback = false;
+  const Side side = camera.ortho ? plane.sideOfViewDirection(camera.lookAt - camera.eye, b, c, &fallback)
+                                 : plane.sideOfEye(camera.eye, b, c, &fallback);
+  *exact += fallback;
+  return side;
+}
+
+void CellFrameBuilder::setTetraRecord(const std::array<uint32_t, 4>& ids, const std::array<Side, 4>& sides,
+                                      uint32_t r) {
+  uint32_t bits = 0, back = 0;
   for (int f = 0; f < 4; ++f) {
-    const auto& v = zt.faces[f].vertices;
-    const Vec3 &a = mesh_.points[ids[v[0]]], &b = mesh_.points[ids[v[1]]], &c = mesh_.points[ids[v[2]]];
-    const FilteredPlane plane(a, b, c);
-    bool fallback = false;
-    const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &fallback)
-                                   : plane.sideOfEye(camera.eye, b, c, &fallback);
-    exact += fallback;
-    bits |= uint32_t(side == Side::Positive) << f;
-    back |= uint32_t(side == Side::Negative) << f;
+    bits |= uint32_t(sides[f] == Side::Positive) << f;
+    back |= uint32_t(sides[f] == Side::Negative) << f;
   }
   glsl::CellRecord record;
   record.pointsLow = glsl::uvec4(ids[0], ids[1], ids[2], ids[3]);
@@ -191,7 +202,6 @@ uint64_t CellFrameBuilder::setTetra(const std::array<uint32_t, 4>& ids, const Ca
   tetBackBits_[r] = uint8_t(back);
   tetTriangles_[r] = uint8_t(glsl::tetraTriangleCount(bits));
   depths_[r] = 0.0f;  // set by build(), which has the camera-space points
-  return exact;
 }
 
 namespace {
@@ -917,38 +927,25 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
       // an inner face is decided once, exactly, and its other tetrahedron
       // takes the opposite.
       Side inner[kMaxSplitTets][4];
+      uint64_t exact = 0;
       for (uint32_t t = 0; t < count; ++t) {
         const std::array<uint32_t, 4> tet{ids[split.tets[t][0]], ids[split.tets[t][1]], ids[split.tets[t][2]],
                                           ids[split.tets[t][3]]};
-        uint32_t bits = 0, back = 0;
+        std::array<Side, 4> sides;
         for (int f = 0; f < 4; ++f) {
           const int link = links.tetFace[t][f];
-          Side side = Side::OnPlane;
+          sides[f] = Side::OnPlane;
           if (link < 0) {
             const int code = -1 - link;
-            side = view_.arrow(cell, code >> 1, code & 1);
+            sides[f] = view_.arrow(cell, code >> 1, code & 1);
           } else if (uint32_t(link) > t) {
-            const auto& v = zoo(CellType::Tetra).faces[f].vertices;
-            const Vec3 &a = mesh_.points[tet[v[0]]], &b = mesh_.points[tet[v[1]]], &c = mesh_.points[tet[v[2]]];
-            const FilteredPlane plane(a, b, c);
-            bool fallback = false;
-            side = camera.ortho ? plane.sideOfViewDirection(camera.lookAt - camera.eye, b, c, &fallback)
-                                : plane.sideOfEye(camera.eye, b, c, &fallback);
-            inner[t][f] = side;
+            sides[f] = inner[t][f] = tetFaceArrow(tet, f, camera, &exact);
           } else {
             for (int g = 0; g < 4; ++g)
-              if (links.tetFace[link][g] == int(t)) side = Side(-int(inner[link][g]));
+              if (links.tetFace[link][g] == int(t)) sides[f] = Side(-int(inner[link][g]));
           }
-          bits |= uint32_t(side == Side::Positive) << f;
-          back |= uint32_t(side == Side::Negative) << f;
         }
-        glsl::CellRecord& record = unsorted_[first + t];
-        record.pointsLow = glsl::uvec4(tet[0], tet[1], tet[2], tet[3]);
-        record.pointsHigh = glsl::uvec4(0u);
-        record.info = glsl::uvec4(4u, 0u, 0u, bits);
-        tetBackBits_[first + t] = uint8_t(back);
-        tetTriangles_[first + t] = uint8_t(glsl::tetraTriangleCount(bits));
-        depths_[first + t] = 0.0f;
+        setTetraRecord(tet, sides, first + t);
       }
       // Back to front inside the cell: across a shared face, the
       // tetrahedron the eye sees it from outside of comes first (the other

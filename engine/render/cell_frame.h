@@ -150,6 +150,13 @@ class CellFrameBuilder {
   bool setWholeCell(uint32_t cell, uint32_t r, const CellFrame& frame, bool ortho);
   // The same for a pool tetrahedron; returns its arrows decided exactly.
   uint64_t setTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint32_t r);
+  // The arrow of face f (zoo order, outward) of the tetrahedron on mesh
+  // points `ids`, by the view state's exact predicate; *exact counts the
+  // ones the filter could not decide.
+  Side tetFaceArrow(const std::array<uint32_t, 4>& ids, int f, const Camera& camera, uint64_t* exact) const;
+  // Renderable r as that tetrahedron with its faces' arrows (record, back
+  // faces, triangle count).
+  void setTetraRecord(const std::array<uint32_t, 4>& ids, const std::array<Side, 4>& sides, uint32_t r);
   // Renderable r, a tetrahedron across the near plane: its record becomes
   // its part in front of the plane (a tetrahedron or a wedge).
   void clipTetra(size_t r, CellFrame* frame);

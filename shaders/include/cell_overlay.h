@@ -255,8 +255,8 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
 // B_j's two. All of it follows from 24 orientations (hexTripodState): no
 // clipping, each vertex made and coloured once, and the triangle count
 // (each piece of n vertices fans into n - 2) without emitting anything.
-// The CPU sends these cells to project_hex.comp (hexTripodCorner), so a
-// SIMD group never runs both this and the general overlay.
+// The CPU sends these cells to project_hex.comp (hexByClass), so a SIMD
+// group never runs both this and the general overlay.
 
 // Per corner P of a hexahedron (VTK order): its ring, h0 ... h5 three bits
 // each; the local faces F_0, F_1, F_2 then B_0, B_1, B_2, three bits each;
@@ -298,6 +298,7 @@ struct HexTripod {
   uint qInFront;    // bit i: Q lies in F_i (closed)
   int triangles;
   int pieces;
+  vec2 crossingAt[9];  // the crossings' ndc, bit 3a + b (emitHexTripod's, once)
 };
 
 // The vertex count of piece F_i n B_j (at most 8).
@@ -349,6 +350,7 @@ CELLPROJ_FN HexTripod hexTripodState(ScreenCell screen, int corner) {
     if (sideOfP[j] >= 0.0f && sideOfP[(j + 1) % 3] <= 0.0f) t.pInBack |= 1u << uint(j);
   for (int i = 0; i < 3; ++i)
     if (sideOfQ[i] >= 0.0f && sideOfQ[(i + 1) % 3] <= 0.0f) t.qInFront |= 1u << uint(i);
+  for (int m = 0; m < 9; ++m) t.crossingAt[m] = vec2(0.0f);
   t.triangles = 0;
   t.pieces = 0;
   for (int i = 0; i < 3; ++i)
@@ -375,10 +377,6 @@ CELLPROJ_FN vec2 tripodCrossingParameters(HexTripod t, int a, int b) {
   float denominator = cross2(front, back);
   if (denominator == 0.0f) return vec2(0.5f);
   return clamp(vec2(cross2(w, back) / denominator, cross2(w, front) / denominator), vec2(0.0f), vec2(1.0f));
-}
-
-CELLPROJ_FN vec2 tripodCrossing(HexTripod t, int a, int b) {
-  return t.p + tripodCrossingParameters(t, a, b).x * (t.h[2 * a + 1] - t.p);
 }
 
 // Monotone in the angle of d (a "diamond angle" in [0, 4)).
@@ -448,7 +446,7 @@ CELLPROJ_FN int emitTripodPiece(HexTripod t, int i, int j, int emitted, int maxT
       int slot = 4 + 2 * x + y;
       valid[slot] = ((t.crossings >> bit) & 1u) != 0u;
       piece.vertex[slot] = 8u + uint(bitCount(t.crossings & ((1u << bit) - 1u)));
-      at[slot] = tripodCrossing(t, a, b);
+      at[slot] = t.crossingAt[bit];
     }
   vec2 mean = vec2(0.0f);
   for (int k = 0; k < 8; ++k)
@@ -498,7 +496,8 @@ CELLPROJ_FN ivec2 emitHexTripod(ProjectionParams params, ScreenCell screen, Cell
     vec2 uv = tripodCrossingParameters(t, a, b);
     vec2 front = mix(atP, screen.attributes[t.corners[2 * a + 1]], uv.x);
     vec2 back = mix(atQ, screen.attributes[t.corners[2 * b]], uv.y);
-    emitVertex(screenPieceVertex(params, t.p + uv.x * (t.h[2 * a + 1] - t.p), front, back));
+    t.crossingAt[m] = t.p + uv.x * (t.h[2 * a + 1] - t.p);
+    emitVertex(screenPieceVertex(params, t.crossingAt[m], front, back));
   }
   int emitted = 0;
   for (int i = 0; i < 3; ++i)
