@@ -40,4 +40,17 @@ struct FaceTopology {
 
 FaceTopology buildFaceTopology(const Mesh& mesh);
 
+// A quad's corners in a canonical order (from its lowest id, towards the
+// lower of that vertex's neighbours): both cells of the face list them
+// alike, so whatever they compute from them agrees bit for bit.
+inline std::array<uint32_t, 4> canonicalQuad(std::array<uint32_t, 4> ids) {
+  int start = 0;
+  for (int k = 1; k < 4; ++k)
+    if (ids[k] < ids[start]) start = k;
+  const bool forward = ids[(start + 1) % 4] < ids[(start + 3) % 4];
+  std::array<uint32_t, 4> ordered;
+  for (int k = 0; k < 4; ++k) ordered[k] = ids[forward ? (start + k) % 4 : (start + 4 - k) % 4];
+  return ordered;
+}
+
 }  // namespace cellproj

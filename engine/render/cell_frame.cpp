@@ -32,19 +32,6 @@ size_t initialBlocks(const Mesh& mesh, SubdivideMode mode) {
 
 namespace {
 
-// A quad's corners in a canonical order (from its lowest id, towards the
-// lower of that vertex's neighbours): both cells of the face list them
-// alike, so whatever they compute from them agrees bit for bit.
-std::array<uint32_t, 4> canonicalQuad(std::array<uint32_t, 4> ids) {
-  int start = 0;
-  for (int k = 1; k < 4; ++k)
-    if (ids[k] < ids[start]) start = k;
-  const bool forward = ids[(start + 1) % 4] < ids[(start + 3) % 4];
-  std::array<uint32_t, 4> ordered;
-  for (int k = 0; k < 4; ++k) ordered[k] = ids[forward ? (start + k) % 4 : (start + 4 - k) % 4];
-  return ordered;
-}
-
 // The quad's warp (engine/geom quadWarp), the same for both of its cells.
 double canonicalQuadWarp(const Mesh& mesh, std::array<uint32_t, 4> ids) {
   const std::array<uint32_t, 4> q = canonicalQuad(ids);
@@ -89,30 +76,6 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
   }
 }
 
-namespace {
-
-// Is the projection of the quad (a, b, c, d) convex? Decided on the quad
-// in its canonical order (canonicalQuad), so that both cells of the face
-// compute the same products and agree.
-bool projectedQuadConvex(const std::vector<glsl::vec4>& camera, bool ortho, std::array<uint32_t, 4> ids) {
-  const std::array<uint32_t, 4> ordered = canonicalQuad(ids);
-  glm::vec2 q[4];
-  for (int k = 0; k < 4; ++k) {
-    const glsl::vec4& p = camera[ordered[k]];
-    q[k] = ortho ? glm::vec2(p.x, p.y) : glm::vec2(p.x / p.z, p.y / p.z);
-  }
-  int positive = 0, negative = 0;
-  for (int k = 0; k < 4; ++k) {
-    const glm::vec2 e0 = q[(k + 1) % 4] - q[k], e1 = q[(k + 2) % 4] - q[(k + 1) % 4];
-    const float cross = e0.x * e1.y - e0.y * e1.x;
-    positive += cross > 0;
-    negative += cross < 0;
-  }
-  return positive == 4 || negative == 4;
-}
-
-}  // namespace
-
 bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& frame, bool ortho) {
   const CellType type = mesh_.cellTypes[cell];
   const ZooType& zt = zoo(type);
@@ -145,9 +108,7 @@ bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& 
     const uint32_t neighbour = topology_.neighbour(cell, f);
     const bool whole = mode_ != SubdivideMode::Faces && first == second && !((warpedQuads_[cell] >> f) & 1u) &&
                        (neighbour == kNoCell || !pool_.subdivided()[neighbour]) &&
-                       projectedQuadConvex(frame.points, ortho,
-                                           {ids[face.vertices[0]], ids[face.vertices[1]], ids[face.vertices[2]],
-                                            ids[face.vertices[3]]});
+                       view_.projectedConvex(cell, f);
     if (whole) {
       bits |= uint32_t(first == Side::Positive) << bit++;
     } else {
@@ -158,21 +119,13 @@ bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& 
   }
   record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
   unsorted_[r] = record;
+  // Here, in renderable order, rather than in the sorted order that
+  // tetrahedralizeUnclassed walks (a cache miss a cell at 1 M cells).
+  unclassedTets_[r] = record.info.x == 4u || glsl::hexByClass(record.info) ? 0 : uint8_t(splitTable(type, mask).tetCount);
   tetBackBits_[r] = 0;
   tetTriangles_[r] = record.info.x == 4u ? uint8_t(glsl::tetraTriangleCount(bits)) : 0;
   depths_[r] = behind ? std::nanf("") : ortho ? centroid.z : glm::dot(centroid, centroid);
   return record.info.x != 4u && !behind;
-}
-
-uint64_t CellFrameBuilder::setTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint32_t r) {
-  // Arrows from the same exact predicate as the view state's: a face shared
-  // with a whole neighbour (or another tetrahedron) gets the opposite answer
-  // there, whatever the filter does.
-  uint64_t exact = 0;
-  std::array<Side, 4> sides;
-  for (int f = 0; f < 4; ++f) sides[f] = tetFaceArrow(ids, f, camera, &exact);
-  setTetraRecord(ids, sides, r);
-  return exact;
 }
 
 Side CellFrameBuilder::tetFaceArrow(const std::array<uint32_t, 4>& ids, int f, const Camera& camera,
@@ -297,6 +250,37 @@ const SplitLinks& splitLinks(CellType type, uint32_t mask) {
 }
 
 }  // namespace
+
+uint64_t CellFrameBuilder::setSplitTetra(uint32_t cell, const std::array<uint32_t, 4>* tets, uint32_t count,
+                                         const Camera& camera, uint32_t first) {
+  // A face on the cell's boundary is a half of a cell face, whose arrow the
+  // view state has decided with the exact predicate (the neighbour's, whole
+  // or split, is its opposite); an inner face is decided once, by the same
+  // predicate, and its other tetrahedron takes the opposite. So the split's
+  // faces agree with every neighbour's whatever the filter does, and a
+  // hexahedron's 24 faces cost 5 or 6 plane tests instead of 24.
+  const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
+  Side inner[kMaxSplitTets][4];
+  uint64_t exact = 0;
+  for (uint32_t t = 0; t < count; ++t) {
+    std::array<Side, 4> sides;
+    for (int f = 0; f < 4; ++f) {
+      const int link = links.tetFace[t][f];
+      sides[f] = Side::OnPlane;
+      if (link < 0) {
+        const int code = -1 - link;
+        sides[f] = view_.arrow(cell, code >> 1, code & 1);
+      } else if (uint32_t(link) > t) {
+        sides[f] = inner[t][f] = tetFaceArrow(tets[t], f, camera, &exact);
+      } else {
+        for (int g = 0; g < 4; ++g)
+          if (links.tetFace[link][g] == int(t)) sides[f] = Side(-int(inner[link][g]));
+      }
+    }
+    setTetraRecord(tets[t], sides, first + t);
+  }
+  return exact;
+}
 
 uint32_t CellFrameBuilder::across(uint32_t cell, int localFace, int half) const {
   const uint32_t neighbour = topology_.neighbour(cell, localFace);
@@ -600,6 +584,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   // are culled.
   frame->nearZ = float(camera.nearDepth);
   chunkNearest_.assign(size_t(threads_->threads()), std::numeric_limits<float>::infinity());
+  screen_.resize(mesh_.pointCount());
   threads_->parallelFor(mesh_.pointCount(), [&](size_t begin, size_t end, int worker) {
     float nearest = std::numeric_limits<float>::infinity();
     for (size_t pointIndex = begin; pointIndex < end; ++pointIndex) {
@@ -607,6 +592,8 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       frame->points[pointIndex] = glsl::vec4(float(glm::dot(d, axes.right)), float(glm::dot(d, axes.trueUp)),
                                              float(glm::dot(d, axes.forward)), float(scalar_[pointIndex]));
       nearest = std::min(nearest, frame->points[pointIndex].z);
+      const glsl::vec4& p = frame->points[pointIndex];
+      screen_[pointIndex] = camera.ortho ? glm::vec2(p.x, p.y) : glm::vec2(p.x / p.z, p.y / p.z);
     }
     chunkNearest_[size_t(worker)] = std::min(chunkNearest_[size_t(worker)], nearest);
   });
@@ -625,7 +612,9 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   }
   const bool anyBehind = !(nearestZ > frame->nearZ);
   // DESIGN.md §2 steps 1-2: arrows and problem cells, then the pool.
-  view_.update(camera, threads_.get());
+  // Screen points only where faces may be drawn whole (setWholeCell).
+  const bool wholeFaces = mode_ == SubdivideMode::None || mode_ == SubdivideMode::Problem;
+  view_.update(camera, threads_.get(), wholeFaces ? std::span<const glm::vec2>(screen_) : std::span<const glm::vec2>());
   const size_t cellCount = mesh_.cellCount();
   const std::vector<uint8_t>& problems = view_.problemCells();
   const std::vector<uint8_t>& always = view_.alwaysSubdivide();
@@ -694,7 +683,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
 
     // Renderables: the whole cells in cell order, then each live pool
     // block's tetrahedra; every slot is written below (setWholeCell,
-    // setTetra), so the arrays are only sized, once.
+    // setSplitTetra), so the arrays are only sized, once.
     const std::vector<uint8_t>& subdivided = pool_.subdivided();
     wholeIndex_.resize(cellCount);
     wholeCell_.resize(cellCount);
@@ -715,6 +704,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     tetBackBits_.resize(renderables);
     tetTriangles_.resize(renderables);
     depths_.resize(renderables);
+    unclassedTets_.resize(renderables);
     workerCounts_.assign(size_t(threads_->threads()), 0);
     threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int worker) {
       uint64_t drawn = 0;
@@ -728,8 +718,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       uint64_t exactHere = 0;
       for (size_t b = begin; b < end; ++b) {
         if (blocks[b].cell == UINT32_MAX) continue;
-        for (int t = 0; t < blocks[b].tetCount; ++t)
-          exactHere += setTetra(blocks[b].tets[t], camera, blockFirst_[b] + uint32_t(t));
+        exactHere += setSplitTetra(blocks[b].cell, blocks[b].tets.data(), blocks[b].tetCount, camera, blockFirst_[b]);
       }
       workerCounts_[size_t(worker)] += exactHere;
     });
@@ -875,88 +864,60 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
 }
 
 void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* frame) {
-  const size_t drawnCount = frame->drawn.size();
-  unclassedTets_.resize(drawnCount);
-  threads_->parallelFor(drawnCount, [&](size_t begin, size_t end, int) {
-    for (size_t k = begin; k < end; ++k) {
-      // Whole renderables only: the pool's come after them (a clipped
-      // tetrahedron's part may be a wedge).
-      const uint32_t r = frame->drawn[k];
-      const glsl::CellRecord& record = unsorted_[r];
-      const bool unclassed = r < wholeRenderables_ && record.info.x != 4u && !glsl::hexByClass(record.info);
-      const uint32_t cell = unclassed ? wholeCell_[r] : 0u;
-      unclassedTets_[k] = unclassed ? uint32_t(splitTable(mesh_.cellTypes[cell], masks_[cell]).tetCount) : 0u;
-    }
-  });
-  // Each drawn cell's first slot in the new order, and each unclassed
-  // cell's first new record.
-  unclassedDrawn_.resize(drawnCount);
-  unclassedRecords_.resize(drawnCount);
-  uint32_t slots = 0, records = uint32_t(unsorted_.size());
+  // The tetrahedra are made in renderable order, which reads the cells'
+  // data in mesh order (in the sorted order each read was a cache miss at
+  // 1 M cells); per whole renderable, its first new record and count are
+  // packed (first << 3 | count, count <= 6). The sorted order is then
+  // expanded with one read per drawn cell. Cells behind the near plane (NaN
+  // depth) are not drawn and get none.
+  const uint32_t whole = wholeRenderables_;
+  unclassedAt_.resize(whole);
+  const uint32_t base = uint32_t(unsorted_.size());
+  uint32_t records = base;
   uint64_t unclassed = 0;
-  for (size_t k = 0; k < drawnCount; ++k) {
-    unclassedDrawn_[k] = slots;
-    unclassedRecords_[k] = records;
-    slots += std::max(unclassedTets_[k], 1u);
-    records += unclassedTets_[k];
-    unclassed += unclassedTets_[k] > 0;
+  for (uint32_t r = 0; r < whole; ++r) {
+    const uint32_t count = std::isnan(depths_[r]) ? 0u : uint32_t(unclassedTets_[r]);
+    unclassedAt_[r] = records << 3 | count;
+    records += count;
+    unclassed += count > 0;
   }
   if (unclassed == 0) return;
+  CELLPROJ_CHECK(records < (1u << 29), "too many tetrahedra for one frame: ", records);
   unsorted_.resize(records);
   tetBackBits_.resize(records);
   tetTriangles_.resize(records);
   depths_.resize(records);
-  expandedDrawn_.resize(slots);
-  threads_->parallelFor(drawnCount, [&](size_t begin, size_t end, int) {
-    for (size_t k = begin; k < end; ++k) {
-      const uint32_t r = frame->drawn[k];
-      const uint32_t count = unclassedTets_[k];
-      uint32_t* out = &expandedDrawn_[unclassedDrawn_[k]];
-      if (count == 0) {
-        out[0] = r;
-        continue;
-      }
+  threads_->parallelFor(whole, [&](size_t begin, size_t end, int) {
+    for (size_t r = begin; r < end; ++r) {
+      const uint32_t count = unclassedAt_[r] & 7u, first = unclassedAt_[r] >> 3;
+      if (count == 0) continue;
       const uint32_t cell = wholeCell_[r];
       const CellType type = mesh_.cellTypes[cell];
       const TetSplit& split = splitTable(type, masks_[cell]);
       const SplitLinks& links = splitLinks(type, masks_[cell]);
       const auto ids = mesh_.cellVertices(cell);
-      const uint32_t first = unclassedRecords_[k];
-      // Arrows: a face on the cell's boundary is a half of a cell face,
-      // whose arrow the view state has (the neighbour's is its opposite);
-      // an inner face is decided once, exactly, and its other tetrahedron
-      // takes the opposite.
-      Side inner[kMaxSplitTets][4];
-      uint64_t exact = 0;
-      for (uint32_t t = 0; t < count; ++t) {
-        const std::array<uint32_t, 4> tet{ids[split.tets[t][0]], ids[split.tets[t][1]], ids[split.tets[t][2]],
-                                          ids[split.tets[t][3]]};
-        std::array<Side, 4> sides;
-        for (int f = 0; f < 4; ++f) {
-          const int link = links.tetFace[t][f];
-          sides[f] = Side::OnPlane;
-          if (link < 0) {
-            const int code = -1 - link;
-            sides[f] = view_.arrow(cell, code >> 1, code & 1);
-          } else if (uint32_t(link) > t) {
-            sides[f] = inner[t][f] = tetFaceArrow(tet, f, camera, &exact);
-          } else {
-            for (int g = 0; g < 4; ++g)
-              if (links.tetFace[link][g] == int(t)) sides[f] = Side(-int(inner[link][g]));
-          }
-        }
-        setTetraRecord(tet, sides, first + t);
-      }
+      std::array<std::array<uint32_t, 4>, kMaxSplitTets> tets;
+      for (uint32_t t = 0; t < count; ++t)
+        for (int v = 0; v < 4; ++v) tets[t][v] = ids[split.tets[t][v]];
+      setSplitTetra(cell, tets.data(), count, camera, first);
       // Back to front inside the cell: across a shared face, the
       // tetrahedron the eye sees it from outside of comes first (the other
       // lies between it and the eye). A convex cell's split has no cycle;
-      // a warped one's is broken at its lowest tetrahedron.
+      // a warped one's is broken at its lowest tetrahedron. The records
+      // are then put in that order.
       uint32_t before[kMaxSplitTets] = {};
       for (uint32_t t = 0; t < count; ++t)
         for (int f = 0; f < 4; ++f) {
           const int u = links.tetFace[t][f];
           if (u >= 0 && ((unsorted_[first + t].info.w >> f) & 1u)) before[u] |= 1u << t;
         }
+      glsl::CellRecord made[kMaxSplitTets];
+      uint8_t back[kMaxSplitTets], triangles[kMaxSplitTets];
+      for (uint32_t t = 0; t < count; ++t) {
+        made[t] = unsorted_[first + t];
+        back[t] = tetBackBits_[first + t];
+        triangles[t] = tetTriangles_[first + t];
+      }
       uint32_t done = 0;
       for (uint32_t i = 0; i < count; ++i) {
         uint32_t pick = count;
@@ -965,8 +926,35 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
         for (uint32_t t = 0; t < count && pick == count; ++t)
           if (!((done >> t) & 1u)) pick = t;
         done |= 1u << pick;
-        out[i] = first + pick;
+        unsorted_[first + i] = made[pick];
+        tetBackBits_[first + i] = back[pick];
+        tetTriangles_[first + i] = triangles[pick];
       }
+    }
+  });
+  // Each drawn cell's packed word (read once, in the sorted order), then
+  // its first slot in the new order.
+  const size_t drawnCount = frame->drawn.size();
+  unclassedRecords_.resize(drawnCount);
+  threads_->parallelFor(drawnCount, [&](size_t begin, size_t end, int) {
+    for (size_t k = begin; k < end; ++k) {
+      const uint32_t r = frame->drawn[k];
+      unclassedRecords_[k] = r < whole ? unclassedAt_[r] : 0u;
+    }
+  });
+  unclassedDrawn_.resize(drawnCount);
+  uint32_t slots = 0;
+  for (size_t k = 0; k < drawnCount; ++k) {
+    unclassedDrawn_[k] = slots;
+    slots += std::max(unclassedRecords_[k] & 7u, 1u);
+  }
+  expandedDrawn_.resize(slots);
+  threads_->parallelFor(drawnCount, [&](size_t begin, size_t end, int) {
+    for (size_t k = begin; k < end; ++k) {
+      const uint32_t count = unclassedRecords_[k] & 7u, first = unclassedRecords_[k] >> 3;
+      uint32_t* out = &expandedDrawn_[unclassedDrawn_[k]];
+      if (count == 0) out[0] = frame->drawn[k];
+      for (uint32_t i = 0; i < count; ++i) out[i] = first + i;
     }
   });
   std::swap(frame->drawn, expandedDrawn_);

@@ -148,8 +148,12 @@ class CellFrameBuilder {
   // whether it is drawn by project_cells.comp (not a tetrahedron, not behind
   // the near plane). Cells write disjoint slots: the threads split them.
   bool setWholeCell(uint32_t cell, uint32_t r, const CellFrame& frame, bool ortho);
-  // The same for a pool tetrahedron; returns its arrows decided exactly.
-  uint64_t setTetra(const std::array<uint32_t, 4>& ids, const Camera& camera, uint32_t r);
+  // Renderables first .. first + count - 1: the tetrahedra `tets` (mesh
+  // point ids) of cell `cell`'s split, splitTable(type, masks_[cell]) in its
+  // order (a tetrahedron: the cell itself, as CellPool makes it). Returns
+  // how many arrows the exact predicate's filter could not decide.
+  uint64_t setSplitTetra(uint32_t cell, const std::array<uint32_t, 4>* tets, uint32_t count, const Camera& camera,
+                         uint32_t first);
   // The arrow of face f (zoo order, outward) of the tetrahedron on mesh
   // points `ids`, by the view state's exact predicate; *exact counts the
   // ones the filter could not decide.
@@ -204,10 +208,14 @@ class CellFrameBuilder {
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
   bool byClass_ = true;
   uint32_t wholeRenderables_ = 0;  // this frame's whole cells come first among the renderables
-  // tetrahedralizeUnclassed's: per drawn cell the split's tetrahedron count
-  // (0: kept), its first drawn slot and first new record; the new drawn
-  // list; per whole renderable its cell.
-  std::vector<uint32_t> unclassedTets_, unclassedDrawn_, unclassedRecords_, expandedDrawn_, wholeCell_;
+  // tetrahedralizeUnclassed's: per renderable the split's tetrahedron count
+  // if it is a whole cell no class takes (0: kept; set by setWholeCell); per
+  // whole renderable its first new record and count (packed), per drawn
+  // cell the same word and its first drawn slot; the new drawn list; per
+  // whole renderable its cell.
+  std::vector<uint8_t> unclassedTets_;
+  std::vector<uint32_t> unclassedAt_, unclassedDrawn_, unclassedRecords_, expandedDrawn_, wholeCell_;
+  std::vector<glm::vec2> screen_;     // per mesh point this frame: x/z, y/z (orthographic: x, y)
   std::vector<uint8_t> warpedQuads_;  // per cell: bit f, quad face f warped past the tolerance
   uint64_t warpedQuadSlots_ = 0;
   // Per renderable of this frame, before sorting: the record and the depth.

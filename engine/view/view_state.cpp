@@ -163,7 +163,6 @@ bool rowSpan(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, doub
 
 ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mesh), topology_(topology) {
   const size_t faceCount = topology.faces.size();
-  planes_.resize(2 * faceCount);
   planeIds_.resize(2 * faceCount);
   arrows_.assign(2 * faceCount, 0);
   for (size_t fi = 0; fi < faceCount; ++fi) {
@@ -173,7 +172,6 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
     for (int half = 0; half < (face.count == 4 ? 2 : 1); ++half) {
       const std::array<uint32_t, 3> ids = planeIdsOf(mesh, cell, face, half);
       planeIds_[2 * fi + half] = ids;
-      planes_[2 * fi + half] = FilteredPlane(mesh.points[ids[0]], mesh.points[ids[1]], mesh.points[ids[2]]);
     }
   }
   const size_t cellCount = mesh.cellCount();
@@ -289,13 +287,14 @@ bool ViewState::foldSliverHoldsPixel(uint32_t cell, int f, const PixelProjector&
   return false;
 }
 
-void ViewState::update(const Camera& camera, ThreadPool* pool) {
+void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const glm::vec2> screen) {
   ThreadPool serial(1);
   ThreadPool& threads = pool ? *pool : serial;
   // Partial statistics per worker (integer counts: any order sums alike).
   chunkStats_.assign(size_t(threads.threads()), ViewStats{});
   const size_t faceCount = topology_.faces.size();
   const Vec3 direction = camera.lookAt - camera.eye;
+  if (!screen.empty()) quadConvex_.resize(faceCount);
   threads.parallelFor(faceCount, [&](size_t begin, size_t end, int worker) {
     ViewStats& stats = chunkStats_[size_t(worker)];
     for (size_t fi = begin; fi < end; ++fi) {
@@ -304,10 +303,14 @@ void ViewState::update(const Camera& camera, ThreadPool* pool) {
       for (int half = 0; half < planes; ++half) {
         const size_t p = 2 * fi + half;
         const std::array<uint32_t, 3>& ids = planeIds_[p];
+        const Vec3 &a = mesh_.points[ids[0]], &b = mesh_.points[ids[1]], &c = mesh_.points[ids[2]];
+        // Made again each frame rather than kept: 72 bytes a plane, read
+        // once a frame, made the update memory-bound (issue 12: 418 MB at
+        // 931,000 cells); the points are read anyway and mostly cached.
+        const FilteredPlane plane(a, b, c);
         bool exact = false;
-        const Side side = camera.ortho ? planes_[p].sideOfViewDirection(direction, mesh_.points[ids[1]],
-                                                                        mesh_.points[ids[2]], &exact)
-                                       : planes_[p].sideOfEye(camera.eye, mesh_.points[ids[1]], mesh_.points[ids[2]], &exact);
+        const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &exact)
+                                       : plane.sideOfEye(camera.eye, b, c, &exact);
         sides[half] = int8_t(side);
         arrows_[p] = int8_t(side);
         stats.exactFallbacks += exact;
@@ -315,6 +318,20 @@ void ViewState::update(const Camera& camera, ThreadPool* pool) {
       }
       stats.planes += planes;
       stats.problemFaces += planes == 2 && sides[0] != sides[1];
+      if (planes == 2 && !screen.empty()) {
+        // The halves hold the corners in the face's order from some corner:
+        // (q0 q1 q2), (q0 q2 q3) or (q1 q2 q3), (q1 q3 q0).
+        const std::array<uint32_t, 3>&h0 = planeIds_[2 * fi], &h1 = planeIds_[2 * fi + 1];
+        const std::array<uint32_t, 4> q = canonicalQuad({h0[0], h0[1], h0[2], h1[2]});
+        int positive = 0, negative = 0;
+        for (int k = 0; k < 4; ++k) {
+          const glm::vec2 e0 = screen[q[(k + 1) % 4]] - screen[q[k]], e1 = screen[q[(k + 2) % 4]] - screen[q[(k + 1) % 4]];
+          const float cross = e0.x * e1.y - e0.y * e1.x;
+          positive += cross > 0;
+          negative += cross < 0;
+        }
+        quadConvex_[fi] = positive == 4 || negative == 4;
+      }
     }
   });
   const size_t cellCount = mesh_.cellCount();

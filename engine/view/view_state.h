@@ -71,8 +71,10 @@ class ViewState {
   // camera.width x camera.height is the image whose pixel centres the
   // problem test samples. pool: the threads the faces' arrows and the
   // cells' problem tests are split over (null: the caller's alone); the
-  // result is the same either way.
-  void update(const Camera& camera, ThreadPool* pool = nullptr);
+  // result is the same either way. screen: each mesh point's projection
+  // (x/z, y/z in camera space; orthographic x, y); when given, whether each
+  // quadrilateral's projection is convex is decided too (projectedConvex).
+  void update(const Camera& camera, ThreadPool* pool = nullptr, std::span<const glm::vec2> screen = {});
 
   // The arrow of local face `localFace` of `cell` (for a quadrilateral, its
   // half `half` in decodeCellFaces' order: diagonal 0-2: (0,1,2), (0,2,3);
@@ -89,6 +91,12 @@ class ViewState {
   int faceHalf(uint32_t cell, int localFace, int half) const {
     const uint32_t ref = cellFaceRefs_[topology_.cellFaceOffsets[cell] + localFace];
     return half ^ int((ref >> 1) & 1u);
+  }
+  // Whether the projection of quadrilateral `localFace` of `cell` is convex
+  // (from the last update given screen points): decided once per distinct
+  // face, on its corners in canonicalQuad's order.
+  bool projectedConvex(uint32_t cell, int localFace) const {
+    return quadConvex_[cellFaceRefs_[topology_.cellFaceOffsets[cell] + localFace] >> 2];
   }
   // Per cell: 1 if it is a problem cell this frame.
   const std::vector<uint8_t>& problemCells() const { return problemCells_; }
@@ -118,11 +126,11 @@ class ViewState {
 
   const Mesh& mesh_;
   const FaceTopology& topology_;
-  // Per distinct face: its planes (2 per face: the halves, or the triangle
-  // and an unused slot) and their global vertex ids, oriented as the face's
+  // Per distinct face: its planes' global vertex ids (2 per face: the
+  // halves, or the triangle and an unused slot), oriented as the face's
   // first cell sees it; the arrows of the last update.
-  std::vector<FilteredPlane> planes_;
   std::vector<std::array<uint32_t, 3>> planeIds_;
+  std::vector<uint8_t> quadConvex_;  // per distinct face (projectedConvex)
   std::vector<int8_t> arrows_;
   // Per (cell, local face), at topology.cellFaceOffsets: face index << 2,
   // bit 1: the cell's half order is the other of the face's, bit 0: the

@@ -91,6 +91,9 @@ void BM_FrameBuild(benchmark::State& state) {
     sortMs += frame.sortMs;
   }
   state.counters["pool_cells"] = double(frame.view.poolCells);
+  state.counters["unclassed"] = double(frame.tetrahedralizedCells);
+  state.counters["drawn"] = double(frame.drawn.size());
+  state.counters["whole"] = double(frame.otherCells);
   state.counters["view_ms"] = viewMs / double(n - 1);
   state.counters["sort_ms"] = sortMs / double(n - 1);
 }
@@ -146,6 +149,9 @@ void BM_Sort(benchmark::State& state) {
   state.counters["order_ms"] = median(order);
   state.counters["gather_ms"] = median(gather);
   state.counters["pool_cells"] = double(frame.view.poolCells);
+  state.counters["unclassed"] = double(frame.tetrahedralizedCells);
+  state.counters["drawn"] = double(frame.drawn.size());
+  state.counters["whole"] = double(frame.otherCells);
   state.counters["cycle_breaks"] = double(cycles) / frames;
   state.counters["gap_edges"] = double(gaps) / frames;
   state.counters["fragments"] = double(fragments) / frames;
