@@ -173,10 +173,11 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)stats.clippedNearPlane, (unsigned long long)stats.culledNearPlane,
                 (unsigned long long)stats.overflowCells, (unsigned long long)renderer.warpedQuadSlots());
     std::printf("\"cells_by_shader\": {\"tetra\": %llu, \"hex_by_class\": %llu, \"general\": %llu}, "
-                "\"tetrahedralized_cells\": %llu, \"sorted_cells\": %llu, \"cells_by_type\": {",
+                "\"tetrahedralized_cells\": %llu, \"sorted_cells\": %llu, \"arrows_kept\": %.4f, \"cells_by_type\": {",
                 (unsigned long long)stats.tetraCells, (unsigned long long)stats.hexByClassCells,
                 (unsigned long long)stats.generalCells, (unsigned long long)stats.tetrahedralizedCells,
-                (unsigned long long)stats.sortedCells);
+                (unsigned long long)stats.sortedCells,
+                stats.view.planes > 0 ? double(stats.view.planesKept) / double(stats.view.planes) : 0.0);
     bool first = true;
     for (auto& [name, counts] : perType) {
       std::printf("%s\"%s\": {\"cells\": %llu, \"triangles_per_cell\": %.3f}", first ? "" : ", ", name.c_str(),

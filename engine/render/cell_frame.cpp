@@ -751,6 +751,8 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     stats.restored = restoredThisFrame;
     stats.exactArrows = viewStats.exactFallbacks + exact;
     stats.onPlaneArrows = viewStats.onPlane;
+    stats.planes = viewStats.planes;
+    stats.planesKept = viewStats.planesKept;
     stats.poolAllocations = pool_.allocations();
     frame->viewMs += timer.elapsedMs();
 

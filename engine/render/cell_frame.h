@@ -48,6 +48,9 @@ struct FrameViewStats {
   uint64_t poolCells = 0;        // renderable cells: whole cells plus tetrahedra
   uint64_t subdivided = 0, restored = 0;  // this frame
   uint64_t exactArrows = 0, onPlaneArrows = 0;
+  // The faces' planes, and of them those whose arrows were kept from an
+  // earlier frame (ViewState::update: the eye cannot have crossed them).
+  uint64_t planes = 0, planesKept = 0;
   uint64_t poolAllocations = 0;  // since the start
 };
 

@@ -30,10 +30,20 @@ FilteredPlane::FilteredPlane(const Vec3& a, const Vec3& b, const Vec3& c) : a_(a
                     std::abs(u.x * v.y) + std::abs(u.y * v.x));
 }
 
-Side FilteredPlane::sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, bool* exact) const {
+Side FilteredPlane::sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, bool* exact, double* slack) const {
   const Vec3 w = eye - a_;
   const double det = glm::dot(normal_, w);
   const double bound = kOrient3dBound * glm::dot(permanent_, glm::abs(w));
+  if (slack) {
+    // The exact determinant D(eye) is affine in the eye with gradient the
+    // exact normal, within 8 eps of the permanent of the computed one per
+    // component (the differences' and the products' roundings); |D| is at
+    // least |det| - bound. So the sign holds while the eye moves less than
+    // (|det| - bound) / |n|; the last factor covers the rounding of this
+    // quotient and of the caller's path length.
+    const double gradient = glm::length(normal_) + 8.0 * kEpsilon * glm::length(permanent_);
+    *slack = std::abs(det) > bound && gradient > 0 ? (std::abs(det) - bound) / gradient * (1.0 - 1e-9) : 0.0;
+  }
   if (det > bound) return Side::Positive;
   if (det < -bound) return Side::Negative;
   *exact = true;
@@ -165,6 +175,8 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
   const size_t faceCount = topology.faces.size();
   planeIds_.resize(2 * faceCount);
   arrows_.assign(2 * faceCount, 0);
+  quads_.resize(faceCount);
+  for (size_t fi = 0; fi < faceCount; ++fi) quads_[fi] = topology.faces[fi].vertexCount == 4;
   for (size_t fi = 0; fi < faceCount; ++fi) {
     const FaceRecord& record = topology.faces[fi];
     const uint32_t cell = record.cells[0];
@@ -295,13 +307,34 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
   const size_t faceCount = topology_.faces.size();
   const Vec3 direction = camera.lookAt - camera.eye;
   if (!screen.empty()) quadConvex_.resize(faceCount);
+  // Work in proportion to what changed: a plane whose arrow cannot have
+  // changed since it was decided (the eye has moved less than its distance
+  // from the plane, measured along the eye's path) keeps it. Orthographic
+  // views decide every plane; so does every 256th frame, which bounds the
+  // path length a float `until_` must hold.
+  const bool coherent = !camera.ortho && lastPerspective_ && (++coherentFrames_ & 255u) != 0;
+  if (coherent) {
+    odometer_ += glm::length(camera.eye - lastEye_);
+  } else {
+    odometer_ = 0;
+    coherentFrames_ = 0;
+  }
+  lastEye_ = camera.eye;
+  lastPerspective_ = !camera.ortho;
+  until_.resize(2 * faceCount);
+  const double odometer = odometer_;
   threads.parallelFor(faceCount, [&](size_t begin, size_t end, int worker) {
     ViewStats& stats = chunkStats_[size_t(worker)];
     for (size_t fi = begin; fi < end; ++fi) {
-      const int planes = topology_.faces[fi].vertexCount == 4 ? 2 : 1;
+      const int planes = quads_[fi] ? 2 : 1;
       int8_t sides[2] = {0, 0};
       for (int half = 0; half < planes; ++half) {
         const size_t p = 2 * fi + half;
+        if (coherent && odometer < double(until_[p])) {
+          sides[half] = arrows_[p];
+          ++stats.planesKept;
+          continue;
+        }
         const std::array<uint32_t, 3>& ids = planeIds_[p];
         const Vec3 &a = mesh_.points[ids[0]], &b = mesh_.points[ids[1]], &c = mesh_.points[ids[2]];
         // Made again each frame rather than kept: 72 bytes a plane, read
@@ -309,8 +342,14 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
         // 931,000 cells); the points are read anyway and mostly cached.
         const FilteredPlane plane(a, b, c);
         bool exact = false;
+        double slack = 0;
         const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &exact)
-                                       : plane.sideOfEye(camera.eye, b, c, &exact);
+                                       : plane.sideOfEye(camera.eye, b, c, &exact, &slack);
+        // Rounded down to a float, so that it never claims more.
+        const double until = odometer + slack;
+        float stored = float(until);
+        if (double(stored) > until) stored = std::nextafter(stored, -std::numeric_limits<float>::infinity());
+        until_[p] = slack > 0 ? stored : -std::numeric_limits<float>::infinity();
         sides[half] = int8_t(side);
         arrows_[p] = int8_t(side);
         stats.exactFallbacks += exact;
@@ -357,6 +396,7 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
   ViewStats total;
   for (const ViewStats& part : chunkStats_) {
     total.planes += part.planes;
+    total.planesKept += part.planesKept;
     total.exactFallbacks += part.exactFallbacks;
     total.onPlane += part.onPlane;
     total.problemFaces += part.problemFaces;

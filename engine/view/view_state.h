@@ -41,7 +41,9 @@ class FilteredPlane {
   FilteredPlane() = default;
   FilteredPlane(const Vec3& a, const Vec3& b, const Vec3& c);
   // Positive: the eye is on the side the normal points to.
-  Side sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, bool* exact) const;
+  // slack, when given: how far the eye may move (any direction, world
+  // units) before the answer can change; 0 when the filter did not decide.
+  Side sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, bool* exact, double* slack = nullptr) const;
   // Orthographic: the eye at infinity along -viewDirection.
   Side sideOfViewDirection(const Vec3& viewDirection, const Vec3& b, const Vec3& c, bool* exact) const;
   const Vec3& anchor() const { return a_; }
@@ -51,7 +53,8 @@ class FilteredPlane {
 };
 
 struct ViewStats {
-  uint64_t planes = 0;          // arrows decided this frame
+  uint64_t planes = 0;          // planes whose arrows this frame has (decided or kept)
+  uint64_t planesKept = 0;      // of them, kept from an earlier frame (the eye cannot have crossed them)
   uint64_t exactFallbacks = 0;  // of them, by exact arithmetic (the filter could not)
   uint64_t onPlane = 0;         // the eye on the plane
   uint64_t problemFaces = 0;    // quadrilaterals whose halves' arrows differ
@@ -131,6 +134,15 @@ class ViewState {
   // first cell sees it; the arrows of the last update.
   std::vector<std::array<uint32_t, 3>> planeIds_;
   std::vector<uint8_t> quadConvex_;  // per distinct face (projectedConvex)
+  std::vector<uint8_t> quads_;       // per distinct face: 1 for a quadrilateral
+  // Per plane: the odometer reading up to which its arrow holds (update).
+  // odometer_: the eye's path length since the last frame that decided
+  // every plane.
+  std::vector<float> until_;
+  double odometer_ = 0;
+  Vec3 lastEye_{0.0};
+  bool lastPerspective_ = false;
+  uint32_t coherentFrames_ = 0;
   std::vector<int8_t> arrows_;
   // Per (cell, local face), at topology.cellFaceOffsets: face index << 2,
   // bit 1: the cell's half order is the other of the face's, bit 0: the

@@ -2,6 +2,7 @@
 // a face plane, and the problem-cell rule against the reference's rays.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <random>
 #include <set>
 
@@ -163,6 +164,65 @@ TEST(ViewState, ProblemCellsCoverEveryCellARayCrossesTwice) {
       EXPECT_LE(double(marked), 1.5 * double(metTwice));
       RecordProperty("marked_over_met_twice_" + std::to_string(views), std::to_string(double(marked) / double(metTwice)));
     }
+}
+
+// ViewState::update keeps a plane's arrow while the eye has moved less than
+// its distance from the plane: every arrow must be what a state with no
+// history decides, on small steps (most planes kept), jumps, a walk through
+// the mesh that crosses its planes, orthographic frames in between, an eye
+// exactly on a face plane, and more than 256 frames (the odometer's reset).
+TEST(ViewState, KeptArrowsAreTheArrowsOfAFreshState) {
+  TwistedShellParams params;
+  params.cells = {10, 6, 4};
+  const LoadedMesh shell = makeTwistedShell(params);
+  BoxParams boxParams;
+  boxParams.cells = {2, 2, 2};
+  boxParams.size = {2.0, 2.0, 2.0};
+  const LoadedMesh box = makeBox(boxParams);
+  std::mt19937_64 random(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0);
+  for (const LoadedMesh* mesh : {&shell, &box}) {
+    const FaceTopology topology = buildFaceTopology(mesh->mesh);
+    ViewState kept(mesh->mesh, topology);
+    Camera camera;
+    camera.eye = {6.0, 2.0, 2.5};
+    camera.lookAt = {0.0, 0.0, 1.0};
+    uint64_t planes = 0, planesKept = 0;
+    for (int frame = 0; frame < 300; ++frame) {
+      const int phase = frame / 50;
+      if (phase == 0 || phase == 4) {
+        camera = orbitCamera(camera, 0.5);  // small steps
+      } else if (phase == 1) {
+        // Jumps, from a few ulps of the mesh's scale to its whole size.
+        const double scale = std::pow(10.0, -12.0 + 12.0 * (unit(random) + 1.0) / 2.0);
+        camera.eye += scale * Vec3(unit(random), unit(random), unit(random));
+      } else if (phase == 2) {
+        // A walk through the mesh along a line (planes crossed).
+        camera.eye = Vec3(-4.0 + 0.16 * (frame - 100), 0.3, 1.2);
+        camera.lookAt = camera.eye + Vec3(1.0, 0.1, 0.05);
+      } else {
+        camera.ortho = frame % 7 == 0;
+        camera.orthoHeight = 4.0;
+        // The eye exactly on the box's interior planes x = 1 and y = 1.
+        camera.eye = frame % 3 == 0 ? Vec3(1.0, -3.0, 0.7) : frame % 3 == 1 ? Vec3(1.0, 1.0, 5.0) : Vec3(7.0, 2.0, 3.0);
+        camera.lookAt = {1.0, 1.0, 1.0};
+      }
+      kept.update(camera);
+      ViewState fresh(mesh->mesh, topology);
+      fresh.update(camera);
+      planes += kept.stats().planes;
+      planesKept += kept.stats().planesKept;
+      EXPECT_EQ(kept.stats().onPlane, fresh.stats().onPlane) << frame;
+      EXPECT_EQ(kept.stats().problemFaces, fresh.stats().problemFaces) << frame;
+      for (uint32_t cell = 0; cell < mesh->mesh.cellCount(); ++cell)
+        for (int f = 0; f < zoo(mesh->mesh.cellTypes[cell]).faceCount; ++f)
+          for (int half = 0; half < 2; ++half)
+            ASSERT_EQ(kept.arrow(cell, f, half), fresh.arrow(cell, f, half)) << "frame " << frame << " cell " << cell;
+      EXPECT_EQ(kept.problemCells(), fresh.problemCells()) << frame;
+    }
+    // On small steps and jumps most planes are kept.
+    EXPECT_GT(planesKept, planes / 3);
+  }
 }
 
 }  // namespace
