@@ -119,11 +119,13 @@ bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& 
   }
   record.info = glsl::uvec4(uint32_t(zt.vertexCount), splitBits, diagonalBits, bits);
   unsorted_[r] = record;
-  // Here, in renderable order, rather than in the sorted order that
-  // tetrahedralizeUnclassed walks (a cache miss a cell at 1 M cells).
-  unclassedTets_[r] = record.info.x == 4u || glsl::hexByClass(record.info) ? 0 : uint8_t(splitTable(type, mask).tetCount);
   tetBackBits_[r] = 0;
   tetTriangles_[r] = record.info.x == 4u ? uint8_t(glsl::tetraTriangleCount(bits)) : 0;
+  const bool byClass = record.info.x != 4u && glsl::hexByClass(record.info);
+  classes_[r] = record.info.x == 4u ? ProjectClass::Tetra : byClass ? ProjectClass::HexByClass : ProjectClass::General;
+  // Here, in renderable order, rather than in the sorted order that
+  // tetrahedralizeUnclassed walks (a cache miss a cell at 1 M cells).
+  unclassedTets_[r] = classes_[r] == ProjectClass::General ? uint8_t(splitTable(type, mask).tetCount) : 0;
   depths_[r] = behind ? std::nanf("") : ortho ? centroid.z : glm::dot(centroid, centroid);
   return record.info.x != 4u && !behind;
 }
@@ -154,6 +156,7 @@ void CellFrameBuilder::setTetraRecord(const std::array<uint32_t, 4>& ids, const 
   unsorted_[r] = record;
   tetBackBits_[r] = uint8_t(back);
   tetTriangles_[r] = uint8_t(glsl::tetraTriangleCount(bits));
+  classes_[r] = ProjectClass::Tetra;
   depths_[r] = 0.0f;  // set by build(), which has the camera-space points
 }
 
@@ -567,6 +570,7 @@ void CellFrameBuilder::clipTetra(size_t r, CellFrame* frame) {
   // tetrahedra (cell_walk.h), exact for the tetrahedron's linear field.
   record.info = glsl::uvec4(6u, 0u, kClippedWedgeDiagonals, bits);
   tetTriangles_[r] = 0;
+  classes_[r] = ProjectClass::General;
   ++otherDrawn_;
 }
 
@@ -703,6 +707,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     unsorted_.resize(renderables);
     tetBackBits_.resize(renderables);
     tetTriangles_.resize(renderables);
+    classes_.resize(renderables);
     depths_.resize(renderables);
     unclassedTets_.resize(renderables);
     workerCounts_.assign(size_t(threads_->threads()), 0);
@@ -861,6 +866,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   frame->constants.cellCount = uint32_t(frame->drawn.size());
   std::swap(frame->records, unsorted_);
   std::swap(frame->tetTriangles, tetTriangles_);
+  std::swap(frame->classes, classes_);
   lap(&parts.gather);
   frame->sortMs += timer.elapsedMs();
 }
@@ -888,6 +894,7 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
   unsorted_.resize(records);
   tetBackBits_.resize(records);
   tetTriangles_.resize(records);
+  classes_.resize(records);
   depths_.resize(records);
   threads_->parallelFor(whole, [&](size_t begin, size_t end, int) {
     for (size_t r = begin; r < end; ++r) {

@@ -54,6 +54,12 @@ struct FrameViewStats {
   uint64_t poolAllocations = 0;  // since the start
 };
 
+// The projection shaders, one per class of drawn record, in the order of the
+// GPU's class lists (FrameConstants.listFirst): tetrahedra
+// (project_tetra.comp), hexahedra by class (project_hex.comp, cell_overlay.h
+// hexByClass), and the general overlay (project_cells.comp).
+enum class ProjectClass : uint8_t { Tetra = 0, HexByClass = 1, General = 2 };
+
 struct CellFrame {
   std::vector<glsl::vec4> points;        // camera space xyz (world units), w = scalar
   // The pool's records in the builder's order (not sorted), and the
@@ -62,6 +68,7 @@ struct CellFrame {
   std::vector<glsl::CellRecord> records;
   std::vector<uint32_t> drawn;
   std::vector<uint8_t> tetTriangles;    // per record: a tetrahedron's triangle count (3 or 4), else 0
+  std::vector<ProjectClass> classes;    // per record: the shader that projects it
   const glsl::CellRecord& cell(size_t k) const { return records[drawn[k]]; }
   glsl::FrameConstants constants{};
   // The near plane (camera.near, DESIGN.md §5): its depth, the tetrahedra
@@ -228,6 +235,7 @@ class CellFrameBuilder {
   std::vector<float> depths_;
   std::vector<uint8_t> tetBackBits_;  // per renderable: a tetrahedron's faces with Negative arrows
   std::vector<uint8_t> tetTriangles_;  // per renderable: CellFrame::tetTriangles, swapped in at the end
+  std::vector<ProjectClass> classes_;  // per renderable: CellFrame::classes, the same
   uint64_t otherDrawn_ = 0;            // whole cells not tetrahedra, not behind the near plane
   std::vector<uint32_t> order_;
   std::vector<uint32_t> clipped_;  // renderables across the near plane (clipTetra after the sort)

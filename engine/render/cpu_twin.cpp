@@ -30,7 +30,7 @@ g::CellProjection projectRecord(const CellFrame& frame, uint32_t r) {
   if (g::colorPerPixel(frame.constants.colorMethod))
     return g::projectFrontFacesOnCpu(params, geometry, g::decodeCellFaces(record.info), r);
   if (record.info.x == 4u) return g::projectTetraOnCpu(params, geometry, record.info.w, r);
-  // The GPU's classes (gpu_renderer.cpp ProjectClass).
+  // The GPU's classes (cell_frame.h ProjectClass).
   const int corner = g::hexTripodCorner(record.info);
   if (corner >= 0) return g::projectHexTripodOnCpu(params, geometry, g::decodeCellFaces(record.info), corner, r);
   const g::ivec2 lone = g::hexLoneFace(record.info);

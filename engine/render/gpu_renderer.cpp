@@ -48,11 +48,6 @@ struct Status {
 
 constexpr uint32_t kProjectGroup = 64;  // local_size_x of the project_*.comp shaders
 
-// The projection shaders, one per class of drawn cell, in the order of the
-// class lists (FrameConstants.listFirst): tetrahedra (project_tetra.comp),
-// hexahedra by class (project_hex.comp, cell_overlay.h hexTripodCorner),
-// and the general overlay (project_cells.comp).
-enum class ProjectClass : uint8_t { Tetra = 0, HexByClass = 1, General = 2 };
 // blend.vert/frag, walk.vert/frag and floor.frag: raster_bindings.h. The projection
 // shaders: project_output.h's 10 bindings; preintegrate.comp: the transfer
 // table and its output.
@@ -315,15 +310,16 @@ struct GpuRenderer::Impl {
     classOf.resize(cellCount);
     uint32_t running = 0;
     std::array<uint32_t, 3> counts{};
+    // The records' classes and triangle counts are bytes the builder made
+    // in record order: here, in drawn order, a record's 64 bytes would be
+    // a cache miss a cell (the per-pixel methods' counts still read them).
     for (uint32_t k = 0; k < cellCount; ++k) {
       const uint32_t r = frame.drawn[k];
-      const g::uvec4 info = frame.records[r].info;
-      const uint32_t count = perPixel ? uint32_t(g::recordFrontTriangles(info)) : frame.tetTriangles[r];
+      const uint32_t count =
+          perPixel ? uint32_t(g::recordFrontTriangles(frame.records[r].info)) : frame.tetTriangles[r];
       cpuLayout[k] = complete ? running : count;
       running += count;
-      const ProjectClass c = info.x == 4u                    ? ProjectClass::Tetra
-                             : g::hexByClass(info) ? ProjectClass::HexByClass
-                                                             : ProjectClass::General;
+      const ProjectClass c = frame.classes[r];
       classOf[k] = uint8_t(c);
       ++counts[size_t(c)];
     }

@@ -26,6 +26,7 @@ void expectSameFrame(const CellFrame& a, const CellFrame& b, const std::string& 
   }
   EXPECT_EQ(a.drawn, b.drawn) << what;
   EXPECT_EQ(a.tetTriangles, b.tetTriangles) << what;
+  EXPECT_EQ(a.classes, b.classes) << what;
   EXPECT_EQ(a.otherCells, b.otherCells) << what;
   EXPECT_EQ(a.clippedNearPlane, b.clippedNearPlane) << what;
   EXPECT_EQ(a.sortPasses, b.sortPasses) << what;
