@@ -41,7 +41,9 @@ Side FilteredPlane::sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, boo
     // least |det| - bound. So the sign holds while the eye moves less than
     // (|det| - bound) / |n|; the last factor covers the rounding of this
     // quotient and of the caller's path length.
-    const double gradient = glm::length(normal_) + 8.0 * kEpsilon * glm::length(permanent_);
+    // The 1-norm bounds the 2-norm: no square roots in the loop.
+    const Vec3 n = glm::abs(normal_);
+    const double gradient = (n.x + n.y + n.z) + 8.0 * kEpsilon * (permanent_.x + permanent_.y + permanent_.z);
     *slack = std::abs(det) > bound && gradient > 0 ? (std::abs(det) - bound) / gradient * (1.0 - 1e-9) : 0.0;
   }
   if (det > bound) return Side::Positive;
@@ -173,6 +175,7 @@ bool rowSpan(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, doub
 
 ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mesh), topology_(topology) {
   const size_t faceCount = topology.faces.size();
+  planes_.resize(2 * faceCount);
   planeIds_.resize(2 * faceCount);
   arrows_.assign(2 * faceCount, 0);
   quads_.resize(faceCount);
@@ -184,6 +187,7 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
     for (int half = 0; half < (face.count == 4 ? 2 : 1); ++half) {
       const std::array<uint32_t, 3> ids = planeIdsOf(mesh, cell, face, half);
       planeIds_[2 * fi + half] = ids;
+      planes_[2 * fi + half] = FilteredPlane(mesh.points[ids[0]], mesh.points[ids[1]], mesh.points[ids[2]]);
     }
   }
   const size_t cellCount = mesh.cellCount();
@@ -307,9 +311,9 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
   const size_t faceCount = topology_.faces.size();
   const Vec3 direction = camera.lookAt - camera.eye;
   if (!screen.empty()) quadConvex_.resize(faceCount);
-  // Work in proportion to what changed: a plane whose arrow cannot have
-  // changed since it was decided (the eye has moved less than its distance
-  // from the plane, measured along the eye's path) keeps it. Orthographic
+  // Work in proportion to what changed: a face whose arrows cannot have
+  // changed since they were decided (the eye has moved less than its
+  // distance from either plane, measured along the eye's path) keeps them. Orthographic
   // views decide every plane; so does every 256th frame, which bounds the
   // path length a float `until_` must hold.
   const bool coherent = !camera.ortho && lastPerspective_ && (++coherentFrames_ & 255u) != 0;
@@ -321,41 +325,38 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
   }
   lastEye_ = camera.eye;
   lastPerspective_ = !camera.ortho;
-  until_.resize(2 * faceCount);
+  until_.resize(faceCount);
   const double odometer = odometer_;
   threads.parallelFor(faceCount, [&](size_t begin, size_t end, int worker) {
-    ViewStats& stats = chunkStats_[size_t(worker)];
+    // Counted here and added once: the workers' entries share cache lines.
+    ViewStats stats;
     for (size_t fi = begin; fi < end; ++fi) {
       const int planes = quads_[fi] ? 2 : 1;
-      int8_t sides[2] = {0, 0};
-      for (int half = 0; half < planes; ++half) {
-        const size_t p = 2 * fi + half;
-        if (coherent && odometer < double(until_[p])) {
-          sides[half] = arrows_[p];
-          ++stats.planesKept;
-          continue;
-        }
-        const std::array<uint32_t, 3>& ids = planeIds_[p];
-        const Vec3 &a = mesh_.points[ids[0]], &b = mesh_.points[ids[1]], &c = mesh_.points[ids[2]];
-        // Made again each frame rather than kept: 72 bytes a plane, read
-        // once a frame, made the update memory-bound (issue 12: 418 MB at
-        // 931,000 cells); the points are read anyway and mostly cached.
-        const FilteredPlane plane(a, b, c);
-        bool exact = false;
-        double slack = 0;
-        const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &exact)
-                                       : plane.sideOfEye(camera.eye, b, c, &exact, &slack);
-        // Rounded down to a float, so that it never claims more.
-        const double until = odometer + slack;
-        float stored = float(until);
-        if (double(stored) > until) stored = std::nextafter(stored, -std::numeric_limits<float>::infinity());
-        until_[p] = slack > 0 ? stored : -std::numeric_limits<float>::infinity();
-        sides[half] = int8_t(side);
-        arrows_[p] = int8_t(side);
-        stats.exactFallbacks += exact;
-        stats.onPlane += side == Side::OnPlane;
-      }
       stats.planes += planes;
+      const int8_t* sides = &arrows_[2 * fi];
+      if (coherent && odometer < double(until_[fi])) {
+        stats.planesKept += planes;
+      } else {
+        double faceSlack = std::numeric_limits<double>::infinity();
+        for (int half = 0; half < planes; ++half) {
+          const size_t p = 2 * fi + half;
+          const std::array<uint32_t, 3>& ids = planeIds_[p];
+          const Vec3 &b = mesh_.points[ids[1]], &c = mesh_.points[ids[2]];
+          const FilteredPlane& plane = planes_[p];
+          bool exact = false;
+          double slack = 0;
+          const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &exact)
+                                         : plane.sideOfEye(camera.eye, b, c, &exact, &slack);
+          faceSlack = std::min(faceSlack, slack);
+          arrows_[p] = int8_t(side);
+          stats.exactFallbacks += exact;
+          stats.onPlane += side == Side::OnPlane;
+        }
+        // As a float, rounded below: nearest rounding moves a positive x
+        // by at most 2^-24 x, less than the 2^-22 x taken off first.
+        const double until = (odometer + faceSlack) * (1.0 - 0x1p-22);
+        until_[fi] = faceSlack > 0 ? float(until) : -std::numeric_limits<float>::infinity();
+      }
       stats.problemFaces += planes == 2 && sides[0] != sides[1];
       if (planes == 2 && !screen.empty()) {
         // The halves hold the corners in the face's order from some corner:
@@ -372,11 +373,12 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
         quadConvex_[fi] = positive == 4 || negative == 4;
       }
     }
+    chunkStats_[size_t(worker)].add(stats);
   });
   const size_t cellCount = mesh_.cellCount();
   const PixelProjector projector(camera);
   threads.parallelFor(cellCount, [&](size_t begin, size_t end, int worker) {
-    ViewStats& stats = chunkStats_[size_t(worker)];
+    ViewStats stats;
     for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell) {
       uint8_t problem = 0, conflict = 0;
       for (uint8_t folds = reflexFolds_[cell]; folds != 0 && !problem; folds &= uint8_t(folds - 1)) {
@@ -392,19 +394,10 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
       stats.problemCells += problem;
       stats.alwaysSubdivided += alwaysSubdivide_[cell];
     }
+    chunkStats_[size_t(worker)].add(stats);
   });
   ViewStats total;
-  for (const ViewStats& part : chunkStats_) {
-    total.planes += part.planes;
-    total.planesKept += part.planesKept;
-    total.exactFallbacks += part.exactFallbacks;
-    total.onPlane += part.onPlane;
-    total.problemFaces += part.problemFaces;
-    total.foldsSeenFromBothSides += part.foldsSeenFromBothSides;
-    total.problemCells += part.problemCells;
-    total.foldConflictCells += part.foldConflictCells;
-    total.alwaysSubdivided += part.alwaysSubdivided;
-  }
+  for (const ViewStats& part : chunkStats_) total.add(part);
   stats_ = total;
 }
 

@@ -62,6 +62,18 @@ struct ViewStats {
   uint64_t problemCells = 0;    // cells with such a fold whose sliver holds a pixel centre
   uint64_t foldConflictCells = 0;  // cells with such a fold (foldConflicts)
   uint64_t alwaysSubdivided = 0;  // cells reflex at one of their own edges
+
+  void add(const ViewStats& o) {
+    planes += o.planes;
+    planesKept += o.planesKept;
+    exactFallbacks += o.exactFallbacks;
+    onPlane += o.onPlane;
+    problemFaces += o.problemFaces;
+    foldsSeenFromBothSides += o.foldsSeenFromBothSides;
+    problemCells += o.problemCells;
+    foldConflictCells += o.foldConflictCells;
+    alwaysSubdivided += o.alwaysSubdivided;
+  }
 };
 
 struct PixelProjector;
@@ -129,13 +141,17 @@ class ViewState {
 
   const Mesh& mesh_;
   const FaceTopology& topology_;
-  // Per distinct face: its planes' global vertex ids (2 per face: the
-  // halves, or the triangle and an unused slot), oriented as the face's
-  // first cell sees it; the arrows of the last update.
+  // Per distinct face: its planes (2 per face: the halves, or the triangle
+  // and an unused slot) and their global vertex ids, oriented as the face's
+  // first cell sees it; the arrows of the last update. Made again each
+  // frame instead, a plane cost 2.5x as much (85 against 34 ms at 931,000
+  // cells on one thread): kept.
+  std::vector<FilteredPlane> planes_;
   std::vector<std::array<uint32_t, 3>> planeIds_;
   std::vector<uint8_t> quadConvex_;  // per distinct face (projectedConvex)
   std::vector<uint8_t> quads_;       // per distinct face: 1 for a quadrilateral
-  // Per plane: the odometer reading up to which its arrow holds (update).
+  // Per distinct face: the odometer reading up to which its arrows hold
+  // (update).
   // odometer_: the eye's path length since the last frame that decided
   // every plane.
   std::vector<float> until_;

@@ -50,9 +50,11 @@ void BM_ViewUpdate(benchmark::State& state) {
   view.update(camera);
   pool.update(view.problemCells());
   int frame = 1;
-  uint64_t changed = 0, problems = 0, exact = 0;
+  uint64_t changed = 0, problems = 0, exact = 0, planes = 0, kept = 0;
   for (auto _ : state) {
     view.update(orbitCamera(camera, 2.0 * frame++), &threads);
+    planes += view.stats().planes;
+    kept += view.stats().planesKept;
     const PoolUpdate update = pool.update(view.problemCells());
     changed += update.subdivided + update.restored;
     problems += view.stats().problemCells;
@@ -64,6 +66,7 @@ void BM_ViewUpdate(benchmark::State& state) {
   state.counters["changed_per_frame"] = double(changed) / frames;
   state.counters["exact_arrows_per_frame"] = double(exact) / frames;
   state.counters["pool_allocations"] = double(pool.allocations());
+  state.counters["arrows_kept"] = planes > 0 ? double(kept) / double(planes) : 0.0;
 }
 // BM_ViewUpdate/N/T: on T threads (the pool update stays serial).
 BENCHMARK(BM_ViewUpdate)
