@@ -39,9 +39,9 @@ Side FilteredPlane::sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, boo
     // exact normal, within 8 eps of the permanent of the computed one per
     // component (the differences' and the products' roundings); |D| is at
     // least |det| - bound. So the sign holds while the eye moves less than
-    // (|det| - bound) / |n|; the last factor covers the rounding of this
-    // quotient and of the caller's path length.
-    // The 1-norm bounds the 2-norm: no square roots in the loop.
+    // (|det| - bound) / |n|, with |n| bounded by its 1-norm (no square
+    // root); the last factor covers the rounding of this quotient and of
+    // the caller's path length.
     const Vec3 n = glm::abs(normal_);
     const double gradient = (n.x + n.y + n.z) + 8.0 * kEpsilon * (permanent_.x + permanent_.y + permanent_.z);
     *slack = std::abs(det) > bound && gradient > 0 ? (std::abs(det) - bound) / gradient * (1.0 - 1e-9) : 0.0;
@@ -179,9 +179,9 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
   planeIds_.resize(2 * faceCount);
   arrows_.assign(2 * faceCount, 0);
   quads_.resize(faceCount);
-  for (size_t fi = 0; fi < faceCount; ++fi) quads_[fi] = topology.faces[fi].vertexCount == 4;
   for (size_t fi = 0; fi < faceCount; ++fi) {
     const FaceRecord& record = topology.faces[fi];
+    quads_[fi] = record.vertexCount == 4;
     const uint32_t cell = record.cells[0];
     const LocalFace face = localFace(mesh, cell, record.localFaces[0]);
     for (int half = 0; half < (face.count == 4 ? 2 : 1); ++half) {
@@ -313,9 +313,9 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
   if (!screen.empty()) quadConvex_.resize(faceCount);
   // Work in proportion to what changed: a face whose arrows cannot have
   // changed since they were decided (the eye has moved less than its
-  // distance from either plane, measured along the eye's path) keeps them. Orthographic
-  // views decide every plane; so does every 256th frame, which bounds the
-  // path length a float `until_` must hold.
+  // distance from either plane, measured along the eye's path) keeps them.
+  // Orthographic views decide every face; so does every 256th frame, which
+  // bounds the path length a float `until_` must hold.
   const bool coherent = !camera.ortho && lastPerspective_ && (++coherentFrames_ & 255u) != 0;
   if (coherent) {
     odometer_ += glm::length(camera.eye - lastEye_);

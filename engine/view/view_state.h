@@ -144,16 +144,15 @@ class ViewState {
   // Per distinct face: its planes (2 per face: the halves, or the triangle
   // and an unused slot) and their global vertex ids, oriented as the face's
   // first cell sees it; the arrows of the last update. Made again each
-  // frame instead, a plane cost 2.5x as much (85 against 34 ms at 931,000
-  // cells on one thread): kept.
+  // frame instead, the planes made a full face pass 1.8x as slow (85
+  // against 46 ms at 931,000 cells on one thread): kept.
   std::vector<FilteredPlane> planes_;
   std::vector<std::array<uint32_t, 3>> planeIds_;
   std::vector<uint8_t> quadConvex_;  // per distinct face (projectedConvex)
   std::vector<uint8_t> quads_;       // per distinct face: 1 for a quadrilateral
   // Per distinct face: the odometer reading up to which its arrows hold
-  // (update).
-  // odometer_: the eye's path length since the last frame that decided
-  // every plane.
+  // (update). odometer_: the eye's path length since the last frame that
+  // decided every face.
   std::vector<float> until_;
   double odometer_ = 0;
   Vec3 lastEye_{0.0};
