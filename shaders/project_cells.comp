@@ -34,7 +34,7 @@ void main() {
     geometry.points[k] = p.xyz;
     geometry.scalars[k] = p.w;
   }
-  if (frame.pass == 0u) {
+  if (kPass == 0) {
     beginCellOutput(0u, drawn[cell], record.pointsLow, record.pointsHigh);
     ivec2 counts = overlayCell(projection, geometry, decodeCellFaces(record.info), false, kMaxCellTriangles);
     if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
@@ -44,7 +44,7 @@ void main() {
   beginCellOutput(offsets[cell], drawn[cell], record.pointsLow, record.pointsHigh);
   // The per-pixel methods need only the cell's front faces (their counts
   // come from the CPU: no count pass).
-  if (colorPerPixel(frame.colorMethod))
+  if (colorPerPixel(kMethod))
     emitFrontFaces(projection, geometry, decodeCellFaces(record.info));
   else
     overlayCell(projection, geometry, decodeCellFaces(record.info), true, kMaxCellTriangles);

@@ -47,7 +47,7 @@ void main() {
   geometry.scalars[7] = p7.w;
   int corner = hexTripodCorner(info);
   ivec2 lone = hexLoneFace(info);
-  if (frame.pass == 0u) {
+  if (kPass == 0) {
     beginCellOutput(0u, record, low, high);
     ivec2 counts = corner >= 0 ? overlayHexTripod(projection, geometry, decodeCellFaces(info), corner, false, kMaxCellTriangles)
                                : overlayHexLoneFace(projection, geometry, info, lone, false);
@@ -56,7 +56,7 @@ void main() {
     return;
   }
   beginCellOutput(offsets[cell], record, low, high);
-  if (colorPerPixel(frame.colorMethod))
+  if (colorPerPixel(kMethod))
     emitFrontFaces(projection, geometry, decodeCellFaces(info));
   else if (corner >= 0)
     overlayHexTripod(projection, geometry, decodeCellFaces(info), corner, true, kMaxCellTriangles);

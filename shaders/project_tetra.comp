@@ -17,6 +17,7 @@
 
 layout(local_size_x = 64) in;
 
+#define CELLPROJ_TRANSFER_CONSTANTS
 #include "project_output.h"
 #include "cell_overlay.h"
 
@@ -37,7 +38,7 @@ void main() {
   geometry.scalars[2] = p2.w;
   geometry.scalars[3] = p3.w;
   beginCellOutput(offsets[cell], record, ids, uvec4(0u));
-  if (colorPerPixel(frame.colorMethod))
+  if (colorPerPixel(kMethod))
     emitFrontFaces(projection, geometry, decodeCellFaces(info));
   else
     overlayTetra(projection, geometry, info.w);

@@ -34,6 +34,21 @@ VkPipelineShaderStageCreateInfo stageInfo(VkShaderStageFlagBits stage, const Uni
   return info;
 }
 
+// Specialization constant_id i = constants[i] (32 bits each); entries
+// must outlive the returned info, which is empty for no constants.
+VkSpecializationInfo specializationInfo(std::span<const int32_t> constants,
+                                        std::vector<VkSpecializationMapEntry>& entries) {
+  entries.clear();
+  for (uint32_t k = 0; k < constants.size(); ++k)
+    entries.push_back({k, uint32_t(k * sizeof(int32_t)), sizeof(int32_t)});
+  VkSpecializationInfo specialization{};
+  specialization.mapEntryCount = uint32_t(entries.size());
+  specialization.pMapEntries = entries.data();
+  specialization.dataSize = constants.size_bytes();
+  specialization.pData = constants.data();
+  return specialization;
+}
+
 }  // namespace
 
 Pipeline::Pipeline(Context& context, uint32_t storageBufferCount, uint32_t pushConstantBytes,
@@ -64,6 +79,9 @@ ComputePipeline::ComputePipeline(Context& context, const ComputePipelineDesc& de
   UniqueShaderModule module = makeShaderModule(context, desc.spirv, "compute");
   auto info = vkStruct<VkComputePipelineCreateInfo>(VK_STRUCTURE_TYPE_COMPUTE_PIPELINE_CREATE_INFO);
   info.stage = stageInfo(VK_SHADER_STAGE_COMPUTE_BIT, module);
+  std::vector<VkSpecializationMapEntry> entries;
+  const VkSpecializationInfo specialization = specializationInfo(desc.constants, entries);
+  if (!entries.empty()) info.stage.pSpecializationInfo = &specialization;
   info.layout = layout();
   VkPipeline pipeline = VK_NULL_HANDLE;
   CELLPROJ_VK(vkCreateComputePipelines(context.device(), VK_NULL_HANDLE, 1, &info, nullptr, &pipeline));
@@ -80,13 +98,7 @@ GraphicsPipeline::GraphicsPipeline(Context& context, const GraphicsPipelineDesc&
   VkPipelineShaderStageCreateInfo stages[] = {stageInfo(VK_SHADER_STAGE_VERTEX_BIT, vertex),
                                               stageInfo(VK_SHADER_STAGE_FRAGMENT_BIT, fragment)};
   std::vector<VkSpecializationMapEntry> entries;
-  for (uint32_t k = 0; k < desc.constants.size(); ++k)
-    entries.push_back({k, uint32_t(k * sizeof(int32_t)), sizeof(int32_t)});
-  VkSpecializationInfo specialization{};
-  specialization.mapEntryCount = uint32_t(entries.size());
-  specialization.pMapEntries = entries.data();
-  specialization.dataSize = desc.constants.size_bytes();
-  specialization.pData = desc.constants.data();
+  const VkSpecializationInfo specialization = specializationInfo(desc.constants, entries);
   if (!entries.empty()) {
     stages[0].pSpecializationInfo = &specialization;
     stages[1].pSpecializationInfo = &specialization;

@@ -57,6 +57,8 @@ struct ComputePipelineDesc {
   uint32_t storageBufferCount = 0;
   uint32_t pushConstantBytes = 0;
   std::string debugName{};  // names the pipeline in validation messages
+  // Specialization constants as GraphicsPipelineDesc's.
+  std::span<const int32_t> constants{};
 };
 
 class ComputePipeline : public Pipeline {

@@ -16,7 +16,7 @@
 
 namespace cellproj {
 
-static_assert(sizeof(glsl::FrameConstants) == 48, "FrameConstants is 48 bytes in std430");
+static_assert(sizeof(glsl::FrameConstants) == 44, "FrameConstants is 44 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 static_assert(sizeof(glsl::PreintegrationAxes) == 16, "PreintegrationAxes is 16 bytes (a push constant, a vec4)");
 
@@ -662,7 +662,6 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
                 int(ColorMethod::Preintegrated) == glsl::kColorPreintegrated &&
                 int(ColorMethod::PixelExact) == glsl::kColorPixelExact);
   c.colorMethod = int(color);
-  c.pass = 0;
   c.ndcPerPixelX = float(2.0 / camera.width);
   c.ndcPerPixelY = float(2.0 / camera.height);
   frame->viewMs = frame->sortMs = 0;

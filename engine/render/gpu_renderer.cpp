@@ -88,7 +88,8 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
 // sets, commands, timestamps and fence, and what finish() reports.
 struct FrameSlot {
   gpu::Buffer points, cells, counts, offsets, status, drawn;
-  gpu::DescriptorSet projectSet, projectTetraSet, projectHexSet, scanSet;
+  // The projection shaders' set (all three take the same buffers) and the scan's.
+  gpu::DescriptorSet projectSet, scanSet;
   // The raster pass's: its vertex stage reads this slot's points and
   // records (walk_gather.h).
   gpu::DescriptorSet blendSet;
@@ -115,10 +116,8 @@ struct FrameSlot {
   Timer started;    // build start
   Timer submitted;  // submission
 
-  FrameSlot(gpu::Context& ctx, const Mesh& mesh, const gpu::ComputePipeline& project,
-            const gpu::ComputePipeline& projectTetra, const gpu::ComputePipeline& projectHex,
-            const gpu::ComputePipeline& scan,
-            const gpu::GraphicsPipeline& raster, int index)
+  FrameSlot(gpu::Context& ctx, const Mesh& mesh, const gpu::DescriptorSetLayout& projectLayout,
+            const gpu::ComputePipeline& scan, const gpu::GraphicsPipeline& raster, int index)
       : points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                concat("points", index)),
         cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)),
@@ -127,9 +126,7 @@ struct FrameSlot {
         offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("offsets", index)),
         status(ctx, gpu::BufferIntent::Upload, sizeof(Status), concat("status", index)),
         drawn(ctx, gpu::BufferIntent::Upload, std::max<size_t>(8, mesh.cellCount() * 8), concat("drawn", index)),
-        projectSet(ctx, project.descriptorSetLayout()),
-        projectTetraSet(ctx, projectTetra.descriptorSetLayout()),
-        projectHexSet(ctx, projectHex.descriptorSetLayout()),
+        projectSet(ctx, projectLayout),
         scanSet(ctx, scan.descriptorSetLayout()),
         blendSet(ctx, raster.descriptorSetLayout()),
         commands(ctx, concat("frame", index)),
@@ -142,7 +139,16 @@ struct GpuRenderer::Impl {
   CellFrameBuilder builder;
   CellFrame frame;
   int width, height;
-  gpu::ComputePipeline project, projectTetra, projectHex, scan;
+  // The projection shaders, one per ProjectClass (project_tetra,
+  // project_hex, project_cells): a pipeline per colour method
+  // (specialization constant 0) and pass (constant 1: 0 counts, 1 writes),
+  // made when a frame first needs it, for the raster stages' reason below
+  // (project_output.h). Their sets are made from projectLayout, which each
+  // of them defines identically.
+  static constexpr size_t kColorMethods = std::size(Methods<ColorMethod>::entries);
+  gpu::DescriptorSetLayout projectLayout;
+  std::array<std::array<std::array<std::unique_ptr<gpu::ComputePipeline>, 2>, kColorMethods>, 3> projects;
+  gpu::ComputePipeline scan;
   // The raster pass: a pipeline per colour method (specialization
   // constant 0) and per tetrahedra-only frame or not (constant 1), made
   // when a frame first draws with it, so that the fragment stage holds only
@@ -151,7 +157,6 @@ struct GpuRenderer::Impl {
   // per-vertex methods draw with blend.vert/frag, the per-pixel ones with
   // walk.vert/frag. The sets are made from floor's layout, which is defined
   // identically.
-  static constexpr size_t kColorMethods = std::size(Methods<ColorMethod>::entries);
   std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, kColorMethods> blends;
   // The raster stages' constants: their two, then the transfer function's
   // (transfer_table.h's ids), these filled once from the table.
@@ -195,9 +200,7 @@ struct GpuRenderer::Impl {
         builder(mesh, scalar, mode, sort, warpTolerance),
         width(w),
         height(h),
-        project(ctx, {spirv_project_cells_comp, kProjectBindings, sizeof(g::FrameConstants), "project_cells"}),
-        projectTetra(ctx, {spirv_project_tetra_comp, kProjectBindings, sizeof(g::FrameConstants), "project_tetra"}),
-        projectHex(ctx, {spirv_project_hex_comp, kProjectBindings, sizeof(g::FrameConstants), "project_hex"}),
+        projectLayout(ctx, kProjectBindings, VK_SHADER_STAGE_COMPUTE_BIT),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     {}, "floor"}),
@@ -222,7 +225,7 @@ struct GpuRenderer::Impl {
         floorSet(ctx, floor.descriptorSetLayout()),
         floorCommands(ctx, "floor") {
     for (int k = 0; k < 2; ++k)
-      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, project, projectTetra, projectHex, scan, floor, k);
+      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, projectLayout, scan, floor, k);
     const std::vector<uint32_t> splitWords = splitTableWords();
     splits.writeValues(std::span<const uint32_t>(splitWords));
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
@@ -271,10 +274,6 @@ struct GpuRenderer::Impl {
   void bindSets(FrameSlot& slot) {
     slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
                                         &slot.status, &indices, &pointTransfer, &slot.drawn});
-    slot.projectTetraSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
-                                             &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn});
-    slot.projectHexSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices,
-                                           &transfer, &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
     bindRasterSet(slot.blendSet, slot.points, slot.cells);
   }
@@ -345,6 +344,25 @@ struct GpuRenderer::Impl {
     bindRasterSets();
   }
 
+  const gpu::ComputePipeline& projectPipeline(ProjectClass c, int method, int pass) {
+    CELLPROJ_CHECK(method >= 0 && size_t(method) < projects[0].size() && (pass == 0 || pass == 1),
+                   "colour method or pass out of range");
+    auto& pipeline = projects[size_t(c)][size_t(method)][size_t(pass)];
+    if (!pipeline) {
+      std::array<int32_t, size_t(g::kBlendConstants)> constants = transferConstants;
+      constants[0] = method;
+      constants[1] = pass;
+      static constexpr const char* kNames[] = {"project_tetra", "project_hex", "project_cells"};
+      const std::span<const uint32_t> spirv = c == ProjectClass::Tetra        ? std::span<const uint32_t>(spirv_project_tetra_comp)
+                                              : c == ProjectClass::HexByClass ? std::span<const uint32_t>(spirv_project_hex_comp)
+                                                                              : std::span<const uint32_t>(spirv_project_cells_comp);
+      pipeline = std::make_unique<gpu::ComputePipeline>(
+          context, gpu::ComputePipelineDesc{spirv, kProjectBindings, sizeof(g::FrameConstants),
+                                            concat(kNames[size_t(c)], " ", method, " pass ", pass), constants});
+    }
+    return *pipeline;
+  }
+
   const gpu::GraphicsPipeline& blendPipeline(int method, bool tetraOnly) {
     CELLPROJ_CHECK(method >= 0 && size_t(method) < blends.size(), "colour method out of range");
     auto& pipeline = blends[size_t(method)][tetraOnly ? 1 : 0];
@@ -380,22 +398,22 @@ struct GpuRenderer::Impl {
     g::FrameConstants constants = slot.constants;
     // One dispatch per class of cells, each over its list (projection
     // classes never share a SIMD group).
-    const auto dispatchClass = [&](const gpu::ComputePipeline& pipeline, gpu::DescriptorSet& set, ProjectClass c) {
+    const auto dispatchClass = [&](ProjectClass c, int pass) {
       const uint32_t listed = slot.classCounts[size_t(c)];
       if (listed == 0) return;
+      const gpu::ComputePipeline& pipeline = projectPipeline(c, constants.colorMethod, pass);
       constants.listFirst = 0;
       for (size_t before = 0; before < size_t(c); ++before) constants.listFirst += slot.classCounts[before];
       constants.listCount = listed;
       commands.bindPipeline(pipeline);
-      commands.bindDescriptorSet(pipeline, set);
+      commands.bindDescriptorSet(pipeline, slot.projectSet);
       commands.pushConstants(pipeline, constants);
       commands.dispatch((listed + kProjectGroup - 1) / kProjectGroup);
     };
     if (cellCount > 0 && !slot.cpuLaidOut) {
       timestamps.begin(commands, "count");
-      constants.pass = 0;
-      dispatchClass(projectHex, slot.projectHexSet, ProjectClass::HexByClass);
-      dispatchClass(project, slot.projectSet, ProjectClass::General);
+      dispatchClass(ProjectClass::HexByClass, 0);
+      dispatchClass(ProjectClass::General, 0);
       timestamps.end(commands, "count");
       commands.barrier(gpu::kComputeWriteToComputeReadWrite);
       timestamps.begin(commands, "scan");
@@ -408,12 +426,11 @@ struct GpuRenderer::Impl {
     }
     if (cellCount > 0) {
       timestamps.begin(commands, "write");
-      constants.pass = 1;
       // Each class writes its cells at the same scan's offsets (no barrier
       // between them: they touch disjoint cells).
-      dispatchClass(projectTetra, slot.projectTetraSet, ProjectClass::Tetra);
-      dispatchClass(projectHex, slot.projectHexSet, ProjectClass::HexByClass);
-      dispatchClass(project, slot.projectSet, ProjectClass::General);
+      dispatchClass(ProjectClass::Tetra, 1);
+      dispatchClass(ProjectClass::HexByClass, 1);
+      dispatchClass(ProjectClass::General, 1);
       timestamps.end(commands, "write");
       commands.barrier({gpu::kComputeWriteToShaderRead, gpu::kComputeWriteToIndexRead});
     }

@@ -164,38 +164,32 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   vec2 at1 = surfaceAttributes(params, cell.points[1], cell.scalars[1]);
   vec2 at2 = surfaceAttributes(params, cell.points[2], cell.scalars[2]);
   vec2 at3 = surfaceAttributes(params, cell.points[3], cell.scalars[3]);
+  // Both classes take one code path, the class picked by selects: a SIMD
+  // device (lavapipe) runs both sides of a branch for a group that holds
+  // both classes, and the thick vertex's colour is most of a
+  // tetrahedron's cost. The thick vertex T lies on a front and a back
+  // surface; the outline O0 O1 O2 (O3), counter-clockwise or not (turn),
+  // has 3 corners in class 1 and 4 in class 2.
   int fronts = bitCount(frontMask & 15u);
-  if (fronts != 2) {
-    // The lone face (the one front face, or the one back face) is opposite
-    // the apex (tetraFaceLacks).
-    int lone = 0;
-    for (int f = 0; f < 4; ++f) {
-      bool isFront = ((frontMask >> uint(f)) & 1u) != 0u;
-      if (isFront == (fronts == 1)) lone = f;
-    }
-    // Apex A and the lone face's corners X, Y, Z in its outward order.
-    vec2 A = ndc3, X = ndc0, Y = ndc2, Z = ndc1;
-    vec2 aA = at3, aX = at0, aY = at2, aZ = at1;
-    int cX = 0, cY = 2, cZ = 1;
-    if (lone == 0) { A = ndc2; X = ndc0; Y = ndc1; Z = ndc3; aA = at2; aX = at0; aY = at1; aZ = at3; cX = 0; cY = 1; cZ = 3; }
-    if (lone == 1) { A = ndc0; X = ndc1; Y = ndc2; Z = ndc3; aA = at0; aX = at1; aY = at2; aZ = at3; cX = 1; cY = 2; cZ = 3; }
-    if (lone == 2) { A = ndc1; X = ndc2; Y = ndc0; Z = ndc3; aA = at1; aX = at2; aY = at0; aZ = at3; cX = 2; cY = 0; cZ = 3; }
-    float area = cross2(Y - X, Z - X);
-    float wy = area != 0.0f ? cross2(A - X, Z - X) / area : 1.0f / 3.0f;
-    float wz = area != 0.0f ? cross2(Y - X, A - X) / area : 1.0f / 3.0f;
-    vec2 onFace = aX + wy * (aY - aX) + wz * (aZ - aX);
-    // Each triangle lies between the lone face and the face through its
-    // outline edge and the apex (emitFanTriangle).
-    uint thick = emitVertex(screenPieceVertex(params, A, fronts == 1 ? onFace : aA, fronts == 1 ? aA : onFace));
-    uint x = emitProfileVertex(params, X, aX, cX);
-    uint y = emitProfileVertex(params, Y, aY, cY);
-    uint z = emitProfileVertex(params, Z, aZ, cZ);
-    float turn = cross2(Y - X, Z - X);
-    emitFanTriangle(thick, x, y, A, X, Y, turn);
-    emitFanTriangle(thick, y, z, A, Y, Z, turn);
-    emitFanTriangle(thick, z, x, A, Z, X, turn);
-    return;
+  bool lone = fronts != 2;
+  // Class 1: the lone face (the one front face, or the one back face) is
+  // opposite the apex A (tetraFaceLacks); X, Y, Z are its corners in its
+  // outward order.
+  int loneFace = 0;
+  for (int f = 0; f < 4; ++f) {
+    bool isFront = ((frontMask >> uint(f)) & 1u) != 0u;
+    if (isFront == (fronts == 1)) loneFace = f;
   }
+  vec2 A = ndc3, X = ndc0, Y = ndc2, Z = ndc1;
+  vec2 aA = at3, aX = at0, aY = at2, aZ = at1;
+  int cX = 0, cY = 2, cZ = 1;
+  if (loneFace == 0) { A = ndc2; X = ndc0; Y = ndc1; Z = ndc3; aA = at2; aX = at0; aY = at1; aZ = at3; cX = 0; cY = 1; cZ = 3; }
+  if (loneFace == 1) { A = ndc0; X = ndc1; Y = ndc2; Z = ndc3; aA = at0; aX = at1; aY = at2; aZ = at3; cX = 1; cY = 2; cZ = 3; }
+  if (loneFace == 2) { A = ndc1; X = ndc2; Y = ndc0; Z = ndc3; aA = at1; aX = at2; aY = at0; aZ = at3; cX = 2; cY = 0; cZ = 3; }
+  float area = cross2(Y - X, Z - X);
+  float wy = area != 0.0f ? cross2(A - X, Z - X) / area : 1.0f / 3.0f;
+  float wz = area != 0.0f ? cross2(Y - X, A - X) / area : 1.0f / 3.0f;
+  vec2 onFace = aX + wy * (aY - aX) + wz * (aZ - aX);
   // Class 2: the front faces share the edge (p, q), the back faces (r, s):
   // r is the vertex only the first front face has (the second lacks it), s
   // the one only the second has.
@@ -223,20 +217,29 @@ CELLPROJ_FN void overlayTetra(ProjectionParams params, CellGeometry cell, uint f
   float denominator = cross2(pq, rs);
   float t = denominator != 0.0f ? clamp(cross2(R - P, rs) / denominator, 0.0f, 1.0f) : 0.5f;
   float u = denominator != 0.0f ? clamp(cross2(R - P, pq) / denominator, 0.0f, 1.0f) : 0.5f;
-  vec2 I = P + t * pq;
-  uint thick = emitVertex(screenPieceVertex(params, I, aP + t * (aQ - aP), aR + u * (aS - aR)));
-  uint vp = emitProfileVertex(params, P, aP, p);
-  uint vq = emitProfileVertex(params, Q, aQ, q);
-  uint vr = emitProfileVertex(params, R, aR, r);
-  uint vs = emitProfileVertex(params, S, aS, s);
-  // Outline (p, r, q, s): each edge lies in one front and one back face:
-  // the front faces are (p, q, r) and (p, q, s), the back ones (p, r, s)
-  // and (q, r, s).
-  float turn = cross2(R - P, Q - P) + cross2(Q - P, S - P);  // the outline's orientation
-  emitFanTriangle(thick, vp, vr, I, P, R, turn);
-  emitFanTriangle(thick, vr, vq, I, R, Q, turn);
-  emitFanTriangle(thick, vq, vs, I, Q, S, turn);
-  emitFanTriangle(thick, vs, vp, I, S, P, turn);
+  // Class 2's outline is (p, r, q, s): each edge lies in one front and one
+  // back face (the front faces are (p, q, r) and (p, q, s), the back ones
+  // (p, r, s) and (q, r, s)). Class 1's is the lone face's (X, Y, Z).
+  vec2 T = lone ? A : P + t * pq;
+  vec2 atFront = lone ? (fronts == 1 ? onFace : aA) : aP + t * (aQ - aP);
+  vec2 atBack = lone ? (fronts == 1 ? aA : onFace) : aR + u * (aS - aR);
+  vec2 O0 = lone ? X : P, O1 = lone ? Y : R, O2 = lone ? Z : Q;
+  vec2 a0 = lone ? aX : aP, a1 = lone ? aY : aR, a2 = lone ? aZ : aQ;
+  int c0 = lone ? cX : p, c1 = lone ? cY : r, c2 = lone ? cZ : q;
+  float turn = cross2(O1 - O0, O2 - O0) + (lone ? 0.0f : cross2(O2 - O0, S - O0));
+  uint thick = emitVertex(screenPieceVertex(params, T, atFront, atBack));
+  uint v0 = emitProfileVertex(params, O0, a0, c0);
+  uint v1 = emitProfileVertex(params, O1, a1, c1);
+  uint v2 = emitProfileVertex(params, O2, a2, c2);
+  emitFanTriangle(thick, v0, v1, T, O0, O1, turn);
+  emitFanTriangle(thick, v1, v2, T, O1, O2, turn);
+  if (lone) {
+    emitFanTriangle(thick, v2, v0, T, O2, O0, turn);
+  } else {
+    uint v3 = emitProfileVertex(params, S, aS, s);
+    emitFanTriangle(thick, v2, v3, T, O2, S, turn);
+    emitFanTriangle(thick, v3, v0, T, S, O0, turn);
+  }
 }
 
 // Hexahedra by class: the common view of a hexahedron whose six faces are

@@ -7,7 +7,7 @@
 
 CELLPROJ_SHARED_BEGIN
 
-// 48 bytes: projection (see cell_projection.h), colour method, cell count,
+// 44 bytes: projection (see cell_projection.h), colour method, cell count,
 // the ndc step of one pixel (2 / width, 2 / height), and the class list a
 // projection dispatch works through.
 struct FrameConstants {
@@ -18,7 +18,6 @@ struct FrameConstants {
   int ortho;
   int colorMethod;  // kColor* (transfer_table.h); engine/core/methods.h ColorMethod
   uint cellCount;
-  uint pass;  // project_cells.comp: 0 counts triangles per cell, 1 writes them
   float ndcPerPixelX;
   float ndcPerPixelY;
   // The projection shaders each take one class of cells (tetrahedra,

@@ -31,6 +31,13 @@ layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]
 layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
+// Fixed per pipeline (GpuRenderer, as for the raster stages): the colour
+// method (kColor*, equal to kMethod) and the pass (0: count the
+// triangles, 1: write them). lavapipe runs every side of a branch that its
+// lanes might take, taken or not, so a pipeline holds only its own
+// method's and pass's code (shell tets, thick-exact: write 75 -> 60 ms).
+layout(constant_id = 0) const int kMethod = 0;
+layout(constant_id = 1) const int kPass = 1;
 
 // The position in the drawn order of this invocation's cell, or
 // frame.cellCount when it has none.
@@ -39,9 +46,21 @@ uint listedCell() {
   return i < frame.listCount ? drawn[frame.cellCount + frame.listFirst + i] : frame.cellCount;
 }
 
+// The transfer function: from the buffer, or, where the shader defines
+// CELLPROJ_TRANSFER_CONSTANTS first, from specialization constants as
+// blend.frag reads it (transfer_constants.h), which lavapipe runs faster
+// but compiles slower. Measured on the default shell (thick-exact): the
+// tetrahedra's write took 24 ms from the buffer and 14 from constants, but
+// their pipeline took 95 -> 440 ms to make, and project_hex's two took
+// 1.0 -> 2.7 s (its write 31 -> 22 ms), so only project_tetra.comp takes
+// the constants.
+#ifdef CELLPROJ_TRANSFER_CONSTANTS
+#include "transfer_constants.h"
+#else
 int transferCount() { return table.count.x; }
 vec4 transferNode(int node) { return table.nodes[node]; }
 float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
+#endif
 #include "transfer_eval.h"
 
 // The current cell's first triangle slot, and what it has emitted so far;
@@ -78,22 +97,22 @@ uint storeVertex(ProjectedVertex v) {
 // the per-pixel methods its colour names its cell record and face
 // (RasterVertex).
 uint emitVertex(ProjectedVertex v) {
-  if (colorPerPixel(frame.colorMethod)) {
+  if (colorPerPixel(kMethod)) {
     v.color = perPixelVertexColor(cellRecord, cellFace);
     return storeVertex(v);
   }
   PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);
-  v.color = vertexColor(frame.colorMethod, segment.sFront, segment.sBack, segment.thickness);
+  v.color = vertexColor(kMethod, segment.sFront, segment.sBack, segment.thickness);
   return storeVertex(v);
 }
 
 // vertexColor at zero thickness: the transfer function's colour, opacity 0
 // (average) or its tau.
 uint emitCornerVertex(ProjectedVertex v, int corner) {
-  if (colorPerPixel(frame.colorMethod)) return emitVertex(v);
+  if (colorPerPixel(kMethod)) return emitVertex(v);
   uint point = corner < 4 ? cellPointsLow[corner] : cellPointsHigh[corner - 4];
   vec4 transfer = point < uint(pointTransfer.length()) ? pointTransfer[point] : evaluateTransfer(points[point].w);
-  v.color = frame.colorMethod == kColorAverage ? vec4(transfer.rgb, 0.0) : transfer;
+  v.color = kMethod == kColorAverage ? vec4(transfer.rgb, 0.0) : transfer;
   return storeVertex(v);
 }
 
