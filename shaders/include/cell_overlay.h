@@ -492,15 +492,24 @@ CELLPROJ_FN ivec2 emitHexTripod(ProjectionParams params, ScreenCell screen, Cell
   emitVertex(screenPieceVertex(params, t.q, beforeQ, atQ));
   // 8 on: the crossings in bit order; along a spoke (a cell edge) the
   // surface attributes are affine in ndc.
+  // The crossings' places first, then one loop that colours them, as many
+  // times as the cell has crossings: a SIMD device runs an unrolled
+  // vertex colour for every possible crossing, present or not.
+  vec2 crossingFront[9];
+  vec2 crossingBack[9];
   for (int m = 0; m < 9; ++m) {
-    if (((t.crossings >> uint(m)) & 1u) == 0u) continue;
     int a = m / 3;
     int b = m % 3;
     vec2 uv = tripodCrossingParameters(t, a, b);
-    vec2 front = mix(atP, screen.attributes[t.corners[2 * a + 1]], uv.x);
-    vec2 back = mix(atQ, screen.attributes[t.corners[2 * b]], uv.y);
+    crossingFront[m] = mix(atP, screen.attributes[t.corners[2 * a + 1]], uv.x);
+    crossingBack[m] = mix(atQ, screen.attributes[t.corners[2 * b]], uv.y);
     t.crossingAt[m] = t.p + uv.x * (t.h[2 * a + 1] - t.p);
-    emitVertex(screenPieceVertex(params, t.crossingAt[m], front, back));
+  }
+  uint remaining = t.crossings;
+  while (remaining != 0u) {
+    int m = findLSB(remaining);
+    remaining &= remaining - 1u;
+    emitVertex(screenPieceVertex(params, t.crossingAt[m], crossingFront[m], crossingBack[m]));
   }
   int emitted = 0;
   for (int i = 0; i < 3; ++i)
