@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Installs, from Debian 12 packages, whatever cellproj needs that is missing.
+# Installs, from Debian 12 packages, whatever cellproj needs that is missing
+# (./bootstrap.sh --peers: and what tools/vtk_peer.py needs).
 # Idempotent and quiet when everything is present. Needs root (or sudo) only
 # when something must be installed.
 set -euo pipefail
@@ -12,6 +13,9 @@ packages=(
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
   libglfw3-dev xvfb xauth x11-apps
 )
+# --peers: also VTK's Python bindings, for tools/vtk_peer.py (the peer
+# renderers that measurements compare against; the tests do not need them).
+[ "${1:-}" = "--peers" ] && packages+=(python3-vtk9)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

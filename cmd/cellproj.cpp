@@ -16,6 +16,7 @@ int runCheck(const std::vector<std::string>& args);
 int runRender(const std::vector<std::string>& args);
 int runBench(const std::vector<std::string>& args);
 int runView(const std::vector<std::string>& args);
+int runExport(const std::vector<std::string>& args);
 }
 
 namespace {
@@ -24,7 +25,8 @@ constexpr const char* kUsage =
     "usage: cellproj check MESH|SCENE.toml [--solution Q] [--cheap]\n"
     "       cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]... [--reference [linear|trilinear]]\n"
     "       cellproj bench SCENE.toml [--frames N] [--threads N] [--json]\n"
-    "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n";
+    "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n"
+    "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n";
 
 // The methods a scene's [render] keys take (--set render.KEY=NAME), from the
 // tables of engine/core/methods.h.
@@ -70,11 +72,12 @@ int main(int argc, char** argv) {
     if (command == "render") return cellproj::runRender(args);
     if (command == "bench") return cellproj::runBench(args);
     if (command == "view") return cellproj::runView(args);
+    if (command == "export") return cellproj::runExport(args);
     if (command == "-h" || command == "--help" || command == "help") {
       std::fputs(usage().c_str(), stdout);
       return 0;
     }
-    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view; --help for usage)\n", command.c_str());
+    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view, export; --help for usage)\n", command.c_str());
     return 2;
   } catch (const cellproj::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());

@@ -1,45 +1,6 @@
-// The tetrahedra of the frame (DESIGN.md §2 step 4), in a shader of their
-// own: Shirley–Tuchman's classes need no clipping (cell_overlay.h
-// overlayTetra), and a small shader keeps lavapipe's per-invocation cost
-// low (the general project_cells.comp pays for its local arrays in every
-// invocation). A tetrahedron's triangle count follows from its arrows, so
-// the CPU counts them and there is no count pass for tetrahedra. It works
-// through the frame's list of tetrahedra (FrameConstants.listFirst);
-// project_hex.comp and project_cells.comp take the other classes, and all
-// write at the offsets of one scan, so the sorted order holds across them.
+// Tetrahedra, the thick-vertex colour methods' overlay (include/project_tetra.h).
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
-#include "cell_projection.h"
-#include "frame_constants.h"
-#include "transfer_table.h"
-#include "zoo_faces.h"
-
-layout(local_size_x = 64) in;
-
 #define CELLPROJ_TRANSFER_CONSTANTS
-#include "project_output.h"
-#include "cell_overlay.h"
-
-void main() {
-  uint cell = listedCell();
-  if (cell >= frame.cellCount) return;
-  uint record = drawn[cell];
-  uvec4 info = cells[record].info;
-  uvec4 ids = cells[record].pointsLow;
-  vec4 p0 = points[ids.x], p1 = points[ids.y], p2 = points[ids.z], p3 = points[ids.w];
-  CellGeometry geometry;
-  geometry.points[0] = p0.xyz;
-  geometry.points[1] = p1.xyz;
-  geometry.points[2] = p2.xyz;
-  geometry.points[3] = p3.xyz;
-  geometry.scalars[0] = p0.w;
-  geometry.scalars[1] = p1.w;
-  geometry.scalars[2] = p2.w;
-  geometry.scalars[3] = p3.w;
-  beginCellOutput(offsets[cell], record, ids, uvec4(0u));
-  if (colorPerPixel(kMethod))
-    emitFrontFaces(projection, geometry, decodeCellFaces(info));
-  else
-    overlayTetra(projection, geometry, info.w);
-}
+#include "project_tetra.h"

@@ -27,7 +27,9 @@
 #include "spirv/preintegrate.comp.h"
 #include "spirv/project_cells.comp.h"
 #include "spirv/project_hex.comp.h"
+#include "spirv/project_hex_count.comp.h"
 #include "spirv/project_tetra.comp.h"
+#include "spirv/project_tetra_faces.comp.h"
 #include "spirv/scan.comp.h"
 #include "spirv/walk.frag.h"
 #include "spirv/walk.vert.h"
@@ -353,9 +355,16 @@ struct GpuRenderer::Impl {
       constants[0] = method;
       constants[1] = pass;
       static constexpr const char* kNames[] = {"project_tetra", "project_hex", "project_cells"};
-      const std::span<const uint32_t> spirv = c == ProjectClass::Tetra        ? std::span<const uint32_t>(spirv_project_tetra_comp)
-                                              : c == ProjectClass::HexByClass ? std::span<const uint32_t>(spirv_project_hex_comp)
-                                                                              : std::span<const uint32_t>(spirv_project_cells_comp);
+      // project_hex's passes, and project_tetra's per-vertex and per-pixel
+      // methods, are two shaders each (include/project_hex.h and
+      // project_tetra.h say why).
+      const bool perPixel = g::colorPerPixel(method);
+      const std::span<const uint32_t> spirv =
+          c == ProjectClass::Tetra ? (perPixel ? std::span<const uint32_t>(spirv_project_tetra_faces_comp)
+                                               : std::span<const uint32_t>(spirv_project_tetra_comp))
+          : c == ProjectClass::HexByClass ? (pass == 0 ? std::span<const uint32_t>(spirv_project_hex_count_comp)
+                                                       : std::span<const uint32_t>(spirv_project_hex_comp))
+                                          : std::span<const uint32_t>(spirv_project_cells_comp);
       pipeline = std::make_unique<gpu::ComputePipeline>(
           context, gpu::ComputePipelineDesc{spirv, kProjectBindings, sizeof(g::FrameConstants),
                                             concat(kNames[size_t(c)], " ", method, " pass ", pass), constants});

@@ -50,10 +50,10 @@ uint listedCell() {
 // CELLPROJ_TRANSFER_CONSTANTS first, from specialization constants as
 // blend.frag reads it (transfer_constants.h), which lavapipe runs faster
 // but compiles slower. Measured on the default shell (thick-exact): the
-// tetrahedra's write took 24 ms from the buffer and 14 from constants, but
-// their pipeline took 95 -> 440 ms to make, and project_hex's two took
-// 1.0 -> 2.7 s (its write 31 -> 22 ms), so only project_tetra.comp takes
-// the constants.
+// tetrahedra's write took 24 ms from the buffer and 14 from constants, and
+// their pipeline 95 -> 440 ms to make; project_hex's write went 46 -> 36 ms
+// on the combustor, but its pipeline took 4.8 s longer to make. So only
+// project_tetra.comp takes the constants.
 #ifdef CELLPROJ_TRANSFER_CONSTANTS
 #include "transfer_constants.h"
 #else

@@ -178,6 +178,55 @@ TEST(CellprojRender, BadCommandLines) {
   expectBadInput("bench " + scene + " --threads 0", "--threads needs 1 to 256");
 }
 
+// The first line of `check`'s report that starts with `prefix`, or "".
+std::string reportLine(const std::string& report, const std::string& prefix) {
+  const std::string text = "\n" + report;
+  const size_t at = text.find("\n" + prefix);
+  return at == std::string::npos ? "" : text.substr(at + 1, text.find('\n', at + 1) - at - 1);
+}
+
+TEST(CellprojExport, TheSceneMeshReadsBackWithItsCellsAndField) {
+  const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml";
+  const std::string whole = ::testing::TempDir() + "cellproj_export_shell.vtk";
+  const std::string tets = ::testing::TempDir() + "cellproj_export_shell_tets.vtk";
+  ASSERT_EQ(run("export " + scene + " -o " + whole).exitCode, 0);
+  ASSERT_EQ(run("export " + scene + " --tets -o " + tets).exitCode, 0);
+  const Result original = run("check " + scene);
+  const Result wholeBack = run("check " + whole);
+  const Result tetsBack = run("check " + tets);
+  ASSERT_EQ(wholeBack.exitCode, 0) << wholeBack.err;
+  ASSERT_EQ(tetsBack.exitCode, 0) << tetsBack.err;
+  EXPECT_EQ(reportLine(wholeBack.out, "cells: "), "cells: 19000 (tetra 0, pyramid 0, wedge 0, hexahedron 19000)");
+  EXPECT_EQ(reportLine(tetsBack.out, "cells: "), "cells: 114000 (tetra 114000, pyramid 0, wedge 0, hexahedron 0)");
+  EXPECT_EQ(reportLine(wholeBack.out, "points: "), "points: 21294");
+  EXPECT_EQ(reportLine(tetsBack.out, "points: "), "points: 21294");
+  // The field as the scene's, in full double precision.
+  const std::string field = reportLine(original.out, "field 's'");
+  ASSERT_FALSE(field.empty()) << original.out;
+  EXPECT_EQ(reportLine(wholeBack.out, "field 's'"), field);
+  EXPECT_EQ(reportLine(tetsBack.out, "field 's'"), field);
+  // The same shape: the tetrahedra fill the hexahedra, so the bounds agree.
+  EXPECT_EQ(reportLine(tetsBack.out, "bounds: "), reportLine(original.out, "bounds: "));
+  // The sidecar carries the scene's camera and its six transfer points.
+  FILE* sidecar = fopen((whole + ".json").c_str(), "r");
+  ASSERT_NE(sidecar, nullptr);
+  std::string json(4096, '\0');
+  json.resize(fread(json.data(), 1, json.size(), sidecar));
+  fclose(sidecar);
+  EXPECT_NE(json.find("\"eye\": [8.5216999999999992, 3.1341999999999999, 3.9403999999999999]"), std::string::npos) << json;
+  EXPECT_NE(json.find("\"width\": 641, \"height\": 465"), std::string::npos) << json;
+  const size_t transfer = json.find("\"transfer\": [");
+  ASSERT_NE(transfer, std::string::npos);
+  EXPECT_EQ(std::count(json.begin() + long(transfer), json.end(), '['), 7) << json;
+}
+
+TEST(CellprojExport, BadCommandLines) {
+  const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml";
+  expectBadInput("export " + scene, "needs SCENE.toml and -o OUT.vtk");
+  expectBadInput("export " + scene + " -o /nonexistent/x.vtk", "/nonexistent/x.vtk: -o: cannot be written");
+  expectBadInput("export " + scene + " --tetrahedra -o /tmp/x.vtk", "unexpected argument '--tetrahedra'");
+}
+
 // The number after "key": in bench's JSON (the first such key), or -1 with
 // a failure when there is none.
 double jsonNumber(const std::string& json, const std::string& key) {

@@ -1,0 +1,120 @@
+// `cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...`:
+// the scene's mesh as the renderer takes it (its field as the point
+// scalars "s", normalised where the scene says so) in a legacy VTK file
+// (binary, big-endian, as VTK writes them), so that another renderer can
+// draw the same thing; with --tets every cell as the tetrahedra of the one
+// split table (the `linear` truth's cells). Beside it, OUT.vtk.json holds
+// what else a peer needs: the camera (DESIGN.md §5's convention), the
+// transfer function as the GPU path takes it, and the background.
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cstdint>
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "engine/core/error.h"
+#include "engine/io/scene.h"
+#include "engine/mesh/zoo.h"
+#include "engine/render/scene_render.h"
+
+namespace cellproj {
+
+namespace {
+
+// VTK's legacy cell type codes for the zoo.
+int vtkCellType(CellType type) {
+  switch (type) {
+    case CellType::Tetra: return 10;
+    case CellType::Pyramid: return 14;
+    case CellType::Wedge: return 13;
+    case CellType::Hexahedron: return 12;
+  }
+  return 0;
+}
+
+template <class T>
+void writeBigEndian(std::ofstream& out, T value) {
+  auto bits = std::bit_cast<std::array<unsigned char, sizeof(T)>>(value);
+  if constexpr (std::endian::native == std::endian::little) std::reverse(bits.begin(), bits.end());
+  out.write(reinterpret_cast<const char*>(bits.data()), bits.size());
+}
+
+void writeVtk(const std::string& path, const Mesh& mesh, const std::vector<double>& scalar) {
+  std::ofstream out(path, std::ios::binary);
+  if (!out) throw InputError(path, "-o", "cannot be written");
+  out << "# vtk DataFile Version 3.0\ncellproj export\nBINARY\nDATASET UNSTRUCTURED_GRID\n";
+  out << "POINTS " << mesh.pointCount() << " double\n";
+  for (const Vec3& p : mesh.points)
+    for (int k = 0; k < 3; ++k) writeBigEndian(out, double(p[k]));
+  out << "\nCELLS " << mesh.cellCount() << " " << mesh.cellCount() + mesh.connectivity.size() << "\n";
+  for (size_t c = 0; c < mesh.cellCount(); ++c) {
+    const auto ids = mesh.cellVertices(c);
+    writeBigEndian(out, int32_t(ids.size()));
+    for (uint32_t id : ids) writeBigEndian(out, int32_t(id));
+  }
+  out << "\nCELL_TYPES " << mesh.cellCount() << "\n";
+  for (CellType type : mesh.cellTypes) writeBigEndian(out, int32_t(vtkCellType(type)));
+  out << "\nPOINT_DATA " << mesh.pointCount() << "\nSCALARS s double 1\nLOOKUP_TABLE default\n";
+  for (double s : scalar) writeBigEndian(out, s);
+  out << "\n";
+  if (!out) throw InputError(path, "-o", "could not be written in full");
+}
+
+void writeSidecar(const std::string& path, const Scene& scene, const glsl::TransferTable& transfer) {
+  std::FILE* out = std::fopen(path.c_str(), "w");
+  if (!out) throw InputError(path, "-o", "cannot be written");
+  const Camera& c = scene.camera;
+  std::fprintf(out, "{\n  \"camera\": {\"eye\": [%.17g, %.17g, %.17g], \"look_at\": [%.17g, %.17g, %.17g], ",
+               c.eye.x, c.eye.y, c.eye.z, c.lookAt.x, c.lookAt.y, c.lookAt.z);
+  std::fprintf(out, "\"up\": [%.17g, %.17g, %.17g], \"ortho\": %s, \"fov_y\": %.17g, \"ortho_height\": %.17g, ",
+               c.up.x, c.up.y, c.up.z, c.ortho ? "true" : "false", c.fovYDeg, c.orthoHeight);
+  std::fprintf(out, "\"width\": %d, \"height\": %d, \"near\": %.17g},\n", c.width, c.height, c.nearDepth);
+  std::fprintf(out, "  \"background\": [%.17g, %.17g, %.17g],\n", scene.background.x, scene.background.y,
+               scene.background.z);
+  std::fprintf(out, "  \"transfer\": [");
+  for (int k = 0; k < transfer.count.x; ++k)
+    std::fprintf(out, "%s[%.9g, %.9g, %.9g, %.9g, %.9g]", k ? ", " : "", transfer.scalars[k / 4][k % 4],
+                 transfer.nodes[k].x, transfer.nodes[k].y, transfer.nodes[k].z, transfer.nodes[k].w);
+  std::fprintf(out, "]\n}\n");
+  const bool failed = std::ferror(out) != 0;
+  if (std::fclose(out) != 0 || failed) throw InputError(path, "-o", "could not be written in full");
+}
+
+}  // namespace
+
+int runExport(const std::vector<std::string>& args) {
+  const std::string command = "cellproj export";
+  std::string scenePath, output;
+  std::vector<std::string> overrides;
+  bool tets = false;
+  for (size_t i = 0; i < args.size(); ++i) {
+    const std::string& a = args[i];
+    if (a == "-o" && i + 1 < args.size()) {
+      output = args[++i];
+    } else if (a == "--set" && i + 1 < args.size()) {
+      overrides.push_back(args[++i]);
+    } else if (a == "--tets") {
+      tets = true;
+    } else if (!a.empty() && a[0] != '-' && scenePath.empty()) {
+      scenePath = a;
+    } else {
+      throw InputError(command, "command line", concat("unexpected argument '", a, "'"));
+    }
+  }
+  if (scenePath.empty() || output.empty())
+    throw InputError(command, "command line", "needs SCENE.toml and -o OUT.vtk");
+  const Scene scene = loadScene(scenePath, overrides);
+  const LoadedMesh loaded = loadSceneMesh(scene);
+  RenderSetup setup = prepareRender(scene, loaded.mesh);
+  // The tetrahedra take the cells' point ids, so the scalars carry over.
+  const Mesh mesh = tets ? tetrahedralize(setup.renderMesh) : std::move(setup.renderMesh);
+  writeVtk(output, mesh, setup.scalar);
+  writeSidecar(output + ".json", scene, setup.transfer);
+  std::fprintf(stderr, "%s: %zu cells, %zu points\n", output.c_str(), mesh.cellCount(), mesh.pointCount());
+  return 0;
+}
+
+}  // namespace cellproj
