@@ -16,7 +16,7 @@
 
 namespace cellproj {
 
-static_assert(sizeof(glsl::FrameConstants) == 44, "FrameConstants is 44 bytes in std430");
+static_assert(sizeof(glsl::FrameConstants) == 48, "FrameConstants is 48 bytes in std430");
 static_assert(sizeof(glsl::CellRecord) == 48, "CellRecord is 48 bytes in std430");
 static_assert(sizeof(glsl::PreintegrationAxes) == 16, "PreintegrationAxes is 16 bytes (a push constant, a vec4)");
 

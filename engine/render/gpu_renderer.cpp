@@ -189,6 +189,11 @@ struct GpuRenderer::Impl {
   // neither the count pass nor the scan); otherwise the counts, which the
   // count pass completes for the other cells.
   std::vector<uint32_t> cpuLayout;
+  // The transfer function at the frame's near-plane crossings (its points
+  // past the mesh's meshPoints), and the table it is evaluated from.
+  std::vector<g::vec4> crossingTransfer;
+  size_t meshPoints;
+  g::TransferTable table;
   // layoutOnCpu's: per drawn cell its ProjectClass, and the class lists.
   std::vector<uint8_t> classOf;
   std::vector<uint32_t> classLists;
@@ -226,6 +231,8 @@ struct GpuRenderer::Impl {
         target(ctx, uint32_t(w), uint32_t(h), "target"),
         floorSet(ctx, floor.descriptorSetLayout()),
         floorCommands(ctx, "floor") {
+    meshPoints = mesh.pointCount();
+    this->table = table;
     for (int k = 0; k < 2; ++k)
       slots[k] = std::make_unique<FrameSlot>(ctx, mesh, projectLayout, scan, floor, k);
     const std::vector<uint32_t> splitWords = splitTableWords();
@@ -524,10 +531,18 @@ struct GpuRenderer::Impl {
     slot.viewMs = frame.viewMs;
     slot.sortMs = frame.sortMs;
     slot.sortParts = frame.sortParts;
-    fitRecords(slot, frame.points.size(), frame.records.size(), slot.cellCount);
+    // The near-plane crossings' transfer function, after the points
+    // (FrameConstants.crossingTransfer).
+    crossingTransfer.clear();
+    for (size_t p = meshPoints; p < frame.points.size(); ++p)
+      crossingTransfer.push_back(g::evaluateTransfer(table, frame.points[p].w));
+    slot.constants.crossingTransfer = uint32_t(frame.points.size());
+    fitRecords(slot, frame.points.size() + crossingTransfer.size(), frame.records.size(), slot.cellCount);
     slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, perPixel, &slot.classCounts);
     if (slot.cpuLaidOut) growTo(slot.cpuTotal);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
+    if (!crossingTransfer.empty())
+      slot.points.writeValues(std::span<const g::vec4>(crossingTransfer), frame.points.size() * sizeof(g::vec4));
     if (slot.cellCount > 0) {
       slot.cells.writeValues(std::span<const g::CellRecord>(frame.records));
       slot.drawn.writeValues(std::span<const uint32_t>(frame.drawn));

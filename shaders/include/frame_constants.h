@@ -7,7 +7,7 @@
 
 CELLPROJ_SHARED_BEGIN
 
-// 44 bytes: projection (see cell_projection.h), colour method, cell count,
+// 48 bytes: projection (see cell_projection.h), colour method, cell count,
 // the ndc step of one pixel (2 / width, 2 / height), and the class list a
 // projection dispatch works through.
 struct FrameConstants {
@@ -28,6 +28,10 @@ struct FrameConstants {
   // its lanes takes).
   uint listFirst;
   uint listCount;
+  // Where in the frame's point buffer the transfer function at its
+  // near-plane crossings begins (project_output.h emitCornerVertex): after
+  // the points, one vec4 per crossing, in their order.
+  uint crossingTransfer;
 };
 
 CELLPROJ_SHARED_END

@@ -21,8 +21,11 @@ layout(std430, binding = 6) buffer Status { uint overflowCells; uint capacityTri
 layout(std430, binding = 7) writeonly buffer Indices { uint indices[]; };
 // Per mesh point: the transfer function at its scalar (r, g, b, tau), made
 // once per mesh on the CPU (glsl::evaluateTransfer, the same float code).
-// Points past its end are the frame's near-plane crossings (cell_frame.h),
-// evaluated here.
+// Points past its end are the frame's near-plane crossings (cell_frame.h):
+// theirs follow the frame's points (FrameConstants.crossingTransfer), made
+// per frame by the same code. Evaluated here, the transfer function cost
+// every corner of every cell its code (lavapipe runs a branch for all
+// lanes): shell tets' write 19-21 -> 17 ms without it.
 layout(std430, binding = 8) readonly buffer PointTransfer { vec4 pointTransfer[]; };
 // The drawn cells back to front: the k-th is cells[drawn[k]] (the records
 // stay in the CPU's build order; only these indices are sorted). After
@@ -111,7 +114,8 @@ uint emitVertex(ProjectedVertex v) {
 uint emitCornerVertex(ProjectedVertex v, int corner) {
   if (colorPerPixel(kMethod)) return emitVertex(v);
   uint point = corner < 4 ? cellPointsLow[corner] : cellPointsHigh[corner - 4];
-  vec4 transfer = point < uint(pointTransfer.length()) ? pointTransfer[point] : evaluateTransfer(points[point].w);
+  const uint meshPoints = uint(pointTransfer.length());
+  vec4 transfer = point < meshPoints ? pointTransfer[point] : points[frame.crossingTransfer + point - meshPoints];
   v.color = kMethod == kColorAverage ? vec4(transfer.rgb, 0.0) : transfer;
   return storeVertex(v);
 }

@@ -427,6 +427,35 @@ TEST_F(GpuFrame, EyeInsideTrianglesMatchTheirCpuTwin) {
   EXPECT_LT(e.mean, 1e-6);
 }
 
+TEST_F(GpuFrame, EyeInsideThickExactVerticesMatchTheirCpuTwin) {
+  // As above with a thick-vertex method: the corners the near plane makes
+  // (points past the mesh's) take their colour from the transfer function
+  // the renderer evaluates per frame after the frame's points
+  // (FrameConstants.crossingTransfer), the mesh's corners from the table
+  // made once. Both must equal the twin's, which evaluates every vertex.
+  const LoadedMesh box = testing::linearBox({4, 4, 4});
+  const std::vector<double> scalar = box.mesh.findPointField("s")->values;
+  const g::TransferTable table = makeTransferTable(breakpointRows(), "test");
+  const Camera camera = testing::eyeInsideBoxCamera(48, 36);
+  GpuRenderer renderer(context(), box.mesh, scalar, table, camera.width, camera.height, SubdivideMode::Tets);
+  renderer.render(camera, ColorMethod::ThickExact, false, nullptr, nullptr);
+  CellFrameBuilder builder(box.mesh, scalar, SubdivideMode::Tets);
+  CellFrame frame;
+  builder.build(camera, ColorMethod::ThickExact, &frame);
+  ASSERT_GT(frame.points.size(), box.mesh.pointCount());  // there are crossings
+  const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, table, nullptr);
+  const std::vector<g::RasterVertex> gpuVertices = renderer.readTriangles();
+  ASSERT_EQ(gpuVertices.size(), vertices.size());
+  size_t differing = 0;
+  for (size_t k = 0; k < vertices.size(); ++k) {
+    const float geometry = glm::length(gpuVertices[k].geometry - vertices[k].geometry);
+    const float color = glm::length(gpuVertices[k].color - vertices[k].color);
+    differing += geometry > 1e-4f * (1.0f + glm::length(vertices[k].geometry)) ||
+                 color > 1e-5f * (1.0f + glm::length(vertices[k].color));
+  }
+  EXPECT_EQ(differing, 0u) << "of " << vertices.size();
+}
+
 TEST_F(GpuFrame, FlyThroughTheShell) {
   // 30 frames along a path that enters the default twisted shell, passes
   // through it and leaves: every frame against the reference, whose
