@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <array>
 #include <cstdio>
+#include <cstdlib>
 #include <string>
 #include <sys/wait.h>
 
@@ -218,6 +219,36 @@ TEST(CellprojExport, TheSceneMeshReadsBackWithItsCellsAndField) {
   const size_t transfer = json.find("\"transfer\": [");
   ASSERT_NE(transfer, std::string::npos);
   EXPECT_EQ(std::count(json.begin() + long(transfer), json.end(), '['), 7) << json;
+}
+
+TEST(CellprojExport, VtkPeerDrawsTheExportedBox) {
+  // tools/vtk_peer.py on what export wrote: VTK's ray caster reads the
+  // tetrahedra and the sidecar, and draws the box in the middle of the
+  // view. Needs python3-vtk9 (./bootstrap.sh --peers), which CI does not
+  // install: skipped there.
+  if (std::system("/usr/bin/python3 -c 'import vtk' >/dev/null 2>&1") != 0) GTEST_SKIP() << "python3-vtk9 absent";
+  const std::string mesh = ::testing::TempDir() + "cellproj_export_box.vtk";
+  const std::string image = ::testing::TempDir() + "cellproj_vtk_peer_box.png";
+  ASSERT_EQ(run("export " + std::string(CELLPROJ_SOURCE_DIR) +
+                "/scenes/box_linear.toml --tets --set camera.width=64 --set camera.height=48 -o " + mesh)
+                .exitCode,
+            0);
+  const std::string command = std::string(CELLPROJ_SOURCE_DIR) + "/tools/vtk_peer.py " + mesh + " --frames 2 -o " +
+                              image + " 2>/dev/null";
+  std::string json;
+  FILE* pipe = popen(command.c_str(), "r");
+  ASSERT_NE(pipe, nullptr);
+  std::array<char, 4096> buffer;
+  size_t got;
+  while ((got = fread(buffer.data(), 1, buffer.size(), pipe)) > 0) json.append(buffer.data(), got);
+  ASSERT_EQ(pclose(pipe), 0) << json;
+  EXPECT_NE(json.find("\"cells\": 384"), std::string::npos) << json;  // 64 hexahedra, 6 tetrahedra each
+  EXPECT_NE(json.find("\"frame_ms\": ["), std::string::npos) << json;
+  const cellproj::Image drawn = cellproj::readImage(image);
+  ASSERT_EQ(drawn.width, 64);
+  ASSERT_EQ(drawn.height, 48);
+  EXPECT_GT(drawn.at(32, 24).r + drawn.at(32, 24).g + drawn.at(32, 24).b, 0.05f);
+  EXPECT_LT(drawn.at(0, 0).r + drawn.at(0, 0).g + drawn.at(0, 0).b, 1e-6f);
 }
 
 TEST(CellprojExport, BadCommandLines) {
