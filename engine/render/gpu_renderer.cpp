@@ -192,8 +192,8 @@ struct GpuRenderer::Impl {
   // The transfer function at the frame's near-plane crossings (its points
   // past the mesh's meshPoints), and the table it is evaluated from.
   std::vector<g::vec4> crossingTransfer;
-  size_t meshPoints;
-  g::TransferTable table;
+  size_t meshPoints = 0;
+  g::TransferTable table{};
   // layoutOnCpu's: per drawn cell its ProjectClass, and the class lists.
   std::vector<uint8_t> classOf;
   std::vector<uint32_t> classLists;
