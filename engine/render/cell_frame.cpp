@@ -323,55 +323,91 @@ void CellFrameBuilder::addExteriorFaces(uint32_t cell, int f, uint32_t node) {
 void CellFrameBuilder::buildAdjacency() {
   // Per renderable, its face slots in order: what lies across each (a
   // renderable, or UINT32_MAX on the exterior) and which arrow decides the
-  // edge. Depends on the pool only, not on the view.
+  // edge. Depends on the pool only, not on the view. On the pool's
+  // threads: each renderable's slot count (a whole cell: one per triangle,
+  // one per quadrilateral whose neighbour is whole, else two; a
+  // tetrahedron: four), their prefix, then the slots.
   const uint32_t renderables = uint32_t(unsorted_.size());
   adjacencyOffsets_.resize(renderables + 1);
-  adjacency_.clear();
   slotCell_.resize(renderables);
-  exterior_.assign(renderables, 0);
-  uint32_t r = 0;
+  exterior_.resize(renderables);
   const size_t cellCount = mesh_.cellCount();
-  for (uint32_t cell = 0; cell < cellCount; ++cell) {
-    if (wholeIndex_[cell] == UINT32_MAX) continue;
-    adjacencyOffsets_[r] = uint32_t(adjacency_.size());
-    slotCell_[r] = cell;
-    const ZooType& zt = zoo(mesh_.cellTypes[cell]);
-    for (int f = 0; f < zt.faceCount; ++f) {
-      const uint32_t neighbour = topology_.neighbour(cell, f);
-      const uint8_t face = uint8_t(f << 2);
-      if (zt.faces[f].vertexCount == 3) {
-        adjacency_.push_back({across(cell, f, 0), uint8_t(face | kHalf0)});
-      } else if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
-        adjacency_.push_back({wholeIndex_[neighbour], uint8_t(face | kWholeQuad)});
-      } else {
-        adjacency_.push_back({across(cell, f, 0), uint8_t(face | kHalf0)});
-        adjacency_.push_back({across(cell, f, 1), uint8_t(face | kHalf1)});
+  const std::vector<CellPool::Block>& blocks = pool_.blocks();
+  threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
+    for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell) {
+      const uint32_t r = wholeIndex_[cell];
+      if (r == UINT32_MAX) continue;
+      const ZooType& zt = zoo(mesh_.cellTypes[cell]);
+      uint32_t slots = 0;
+      for (int f = 0; f < zt.faceCount; ++f) {
+        const uint32_t neighbour = topology_.neighbour(cell, f);
+        slots += zt.faces[f].vertexCount == 3 || (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) ? 1 : 2;
       }
-    }
-    ++r;
-  }
-  for (size_t b = 0; b < pool_.blocks().size(); ++b) {
-    const CellPool::Block& block = pool_.blocks()[b];
-    if (block.cell == UINT32_MAX) continue;
-    const uint32_t cell = block.cell;
-    const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
-    for (int t = 0; t < block.tetCount; ++t) {
-      adjacencyOffsets_[r] = uint32_t(adjacency_.size());
+      adjacencyOffsets_[r] = slots;
       slotCell_[r] = cell;
-      for (int f = 0; f < 4; ++f) {
-        const int8_t link = links.tetFace[t][f];
-        // Inside the block, or on the parent's local face g, half h.
-        const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
-        const uint32_t target = link >= 0 ? blockFirst_[b] + uint32_t(link) : across(cell, g, h);
-        adjacency_.push_back({target, uint8_t(f << 2 | kTetFace)});
-      }
-      ++r;
+    }
+  });
+  for (size_t b = 0; b < blocks.size(); ++b) {
+    if (blocks[b].cell == UINT32_MAX) continue;
+    for (int t = 0; t < blocks[b].tetCount; ++t) {
+      adjacencyOffsets_[blockFirst_[b] + uint32_t(t)] = 4;
+      slotCell_[blockFirst_[b] + uint32_t(t)] = blocks[b].cell;
     }
   }
-  adjacencyOffsets_[r] = uint32_t(adjacency_.size());
-  for (uint32_t k = 0; k < renderables; ++k)
-    for (uint32_t slot = adjacencyOffsets_[k]; slot < adjacencyOffsets_[k + 1]; ++slot)
-      exterior_[k] |= adjacency_[slot].target == UINT32_MAX;
+  uint32_t total = 0;
+  for (uint32_t r = 0; r < renderables; ++r) {
+    const uint32_t slots = adjacencyOffsets_[r];
+    adjacencyOffsets_[r] = total;
+    total += slots;
+  }
+  adjacencyOffsets_[renderables] = total;
+  adjacency_.resize(total);
+  threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
+    for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell) {
+      const uint32_t r = wholeIndex_[cell];
+      if (r == UINT32_MAX) continue;
+      const ZooType& zt = zoo(mesh_.cellTypes[cell]);
+      AdjacencySlot* slot = adjacency_.data() + adjacencyOffsets_[r];
+      bool exterior = false;
+      for (int f = 0; f < zt.faceCount; ++f) {
+        const uint32_t neighbour = topology_.neighbour(cell, f);
+        const uint8_t face = uint8_t(f << 2);
+        if (zt.faces[f].vertexCount == 3) {
+          *slot++ = {across(cell, f, 0), uint8_t(face | kHalf0)};
+        } else if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
+          *slot++ = {wholeIndex_[neighbour], uint8_t(face | kWholeQuad)};
+        } else {
+          *slot++ = {across(cell, f, 0), uint8_t(face | kHalf0)};
+          *slot++ = {across(cell, f, 1), uint8_t(face | kHalf1)};
+        }
+      }
+      for (uint32_t k = adjacencyOffsets_[r]; k < adjacencyOffsets_[r + 1]; ++k)
+        exterior |= adjacency_[k].target == UINT32_MAX;
+      exterior_[r] = exterior;
+    }
+  });
+  threads_->parallelFor(blocks.size(), [&](size_t begin, size_t end, int) {
+    for (size_t b = begin; b < end; ++b) {
+      const CellPool::Block& block = blocks[b];
+      if (block.cell == UINT32_MAX) continue;
+      const uint32_t cell = block.cell;
+      const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
+      for (int t = 0; t < block.tetCount; ++t) {
+        const uint32_t r = blockFirst_[b] + uint32_t(t);
+        AdjacencySlot* slot = adjacency_.data() + adjacencyOffsets_[r];
+        bool exterior = false;
+        for (int f = 0; f < 4; ++f) {
+          const int8_t link = links.tetFace[t][f];
+          // Inside the block, or on the parent's local face g, half h.
+          const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
+          const uint32_t target = link >= 0 ? blockFirst_[b] + uint32_t(link) : across(cell, g, h);
+          slot[f] = {target, uint8_t(f << 2 | kTetFace)};
+          exterior |= target == UINT32_MAX;
+        }
+        exterior_[r] = exterior;
+      }
+    }
+  });
 }
 
 void CellFrameBuilder::buildVisibilityGraph(Side toward) {
