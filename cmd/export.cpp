@@ -60,6 +60,7 @@ void writeVtk(const std::string& path, const Mesh& mesh, const std::vector<doubl
   out << "\nPOINT_DATA " << mesh.pointCount() << "\nSCALARS s double 1\nLOOKUP_TABLE default\n";
   for (double s : scalar) writeBigEndian(out, s);
   out << "\n";
+  out.close();
   if (!out) throw InputError(path, "-o", "could not be written in full");
 }
 
@@ -92,13 +93,17 @@ int runExport(const std::vector<std::string>& args) {
   bool tets = false;
   for (size_t i = 0; i < args.size(); ++i) {
     const std::string& a = args[i];
-    if (a == "-o" && i + 1 < args.size()) {
-      output = args[++i];
-    } else if (a == "--set" && i + 1 < args.size()) {
-      overrides.push_back(args[++i]);
+    if (a == "-o" || a == "--set") {
+      if (i + 1 >= args.size()) throw InputError(command, "command line", concat(a, " needs a value"));
+      if (a == "-o")
+        output = args[++i];
+      else
+        overrides.push_back(args[++i]);
     } else if (a == "--tets") {
       tets = true;
-    } else if (!a.empty() && a[0] != '-' && scenePath.empty()) {
+    } else if (!a.empty() && a[0] == '-') {
+      throw InputError(command, "command line", concat("unknown option '", a, "'"));
+    } else if (scenePath.empty()) {
       scenePath = a;
     } else {
       throw InputError(command, "command line", concat("unexpected argument '", a, "'"));
@@ -106,6 +111,8 @@ int runExport(const std::vector<std::string>& args) {
   }
   if (scenePath.empty() || output.empty())
     throw InputError(command, "command line", "needs SCENE.toml and -o OUT.vtk");
+  if (output.size() < 4 || output.compare(output.size() - 4, 4, ".vtk") != 0)
+    throw InputError(command, "command line", concat("-o ", output, ": the output is legacy VTK and must end in .vtk"));
   const Scene scene = loadScene(scenePath, overrides);
   const LoadedMesh loaded = loadSceneMesh(scene);
   RenderSetup setup = prepareRender(scene, loaded.mesh);

@@ -54,16 +54,28 @@ def main():
     try:
         with open(sidecar) as f:
             setup = json.load(f)
+    except (OSError, ValueError) as error:
+        fail(f"{sidecar}: whole file: {error}")
+    # Every key this script reads, checked here: bad input is one line.
+    try:
         camera, transfer = setup["camera"], setup["transfer"]
-    except (OSError, ValueError, KeyError) as error:
-        fail(f"{sidecar}: {error}")
+        for key in ("eye", "look_at", "up"):
+            if len(camera[key]) != 3:
+                raise ValueError(f"camera.{key} needs 3 numbers")
+        int(camera["width"]), int(camera["height"]), float(camera["fov_y"]), float(camera["ortho_height"])
+        if len(setup.get("background", [0, 0, 0])) != 3:
+            raise ValueError("background needs 3 numbers")
+        if not transfer or any(len(row) != 5 for row in transfer):
+            raise ValueError("transfer needs rows of 5 numbers (s, r, g, b, tau)")
+    except (KeyError, TypeError, ValueError) as error:
+        fail(f"{sidecar}: key {error}" if isinstance(error, KeyError) else f"{sidecar}: {error}")
 
     reader = vtk.vtkUnstructuredGridReader()
     reader.SetFileName(args.mesh)
     reader.Update()
     grid = reader.GetOutput()
     if grid is None or grid.GetNumberOfCells() == 0:
-        fail(f"{args.mesh}: no cells read")
+        fail(f"{args.mesh}: whole file: no cells read")
 
     color = vtk.vtkColorTransferFunction()
     opacity = vtk.vtkPiecewiseFunction()

@@ -301,7 +301,7 @@ struct HexTripod {
   uint qInFront;    // bit i: Q lies in F_i (closed)
   int triangles;
   int pieces;
-  vec2 crossingAt[9];  // the crossings' ndc, bit 3a + b (emitHexTripod's, once)
+  vec2 crossingAt[9];  // the crossings' ndc, bit 3a + b (emitHexTripod places all nine once; only set bits are read)
 };
 
 // The vertex count of piece F_i n B_j (at most 8).

@@ -8,8 +8,9 @@
 CELLPROJ_SHARED_BEGIN
 
 // 48 bytes: projection (see cell_projection.h), colour method, cell count,
-// the ndc step of one pixel (2 / width, 2 / height), and the class list a
-// projection dispatch works through.
+// the ndc step of one pixel (2 / width, 2 / height), the class list a
+// projection dispatch works through, and where the near-plane crossings'
+// transfer function lies (GpuRenderer fills it; CellFrameBuilder leaves 0).
 struct FrameConstants {
   float tanHalfX;
   float tanHalfY;

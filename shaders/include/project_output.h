@@ -1,5 +1,6 @@
-// GLSL only: what both projection shaders (project_tetra.comp,
-// project_cells.comp) declare, and the output hooks of cell_overlay.h.
+// GLSL only: what every projection shader (project_tetra.comp,
+// project_tetra_faces.comp, project_hex.comp, project_hex_count.comp,
+// project_cells.comp) declares, and the output hooks of cell_overlay.h.
 //
 // The k-th drawn cell (back to front) is cells[drawn[k]]; below, `cell` is
 // k. A cell owns the triangle slots [offsets[cell], offsets[cell] + count) of
@@ -35,7 +36,7 @@ layout(std430, binding = 9) readonly buffer Drawn { uint drawn[]; };
 
 layout(push_constant) uniform Push { FrameConstants frame; };
 // Fixed per pipeline (GpuRenderer, as for the raster stages): the colour
-// method (kColor*, equal to kMethod) and the pass (0: count the
+// method (kColor*, equal to frame.colorMethod) and the pass (0: count the
 // triangles, 1: write them). lavapipe runs every side of a branch that its
 // lanes might take, taken or not, so a pipeline holds only its own
 // method's and pass's code (shell tets, thick-exact: write 75 -> 60 ms).

@@ -255,7 +255,10 @@ TEST(CellprojExport, BadCommandLines) {
   const std::string scene = std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml";
   expectBadInput("export " + scene, "needs SCENE.toml and -o OUT.vtk");
   expectBadInput("export " + scene + " -o /nonexistent/x.vtk", "/nonexistent/x.vtk: -o: cannot be written");
-  expectBadInput("export " + scene + " --tetrahedra -o /tmp/x.vtk", "unexpected argument '--tetrahedra'");
+  expectBadInput("export " + scene + " --tetrahedra -o /tmp/x.vtk", "unknown option '--tetrahedra'");
+  expectBadInput("export " + scene + " -o", "-o needs a value");
+  expectBadInput("export " + scene + " -o /tmp/x.vtu", "must end in .vtk");
+  expectBadInput("export " + scene + " " + scene + " -o /tmp/x.vtk", "unexpected argument");
 }
 
 // The number after "key": in bench's JSON (the first such key), or -1 with
