@@ -24,17 +24,6 @@ namespace cellproj {
 
 namespace {
 
-// VTK's legacy cell type codes for the zoo.
-int vtkCellType(CellType type) {
-  switch (type) {
-    case CellType::Tetra: return 10;
-    case CellType::Pyramid: return 14;
-    case CellType::Wedge: return 13;
-    case CellType::Hexahedron: return 12;
-  }
-  return 0;
-}
-
 template <class T>
 void writeBigEndian(std::ofstream& out, T value) {
   auto bits = std::bit_cast<std::array<unsigned char, sizeof(T)>>(value);
@@ -56,7 +45,8 @@ void writeVtk(const std::string& path, const Mesh& mesh, const std::vector<doubl
     for (uint32_t id : ids) writeBigEndian(out, int32_t(id));
   }
   out << "\nCELL_TYPES " << mesh.cellCount() << "\n";
-  for (CellType type : mesh.cellTypes) writeBigEndian(out, int32_t(vtkCellType(type)));
+  // A zoo type's value is its VTK code (zoo.h).
+  for (CellType type : mesh.cellTypes) writeBigEndian(out, int32_t(type));
   out << "\nPOINT_DATA " << mesh.pointCount() << "\nSCALARS s double 1\nLOOKUP_TABLE default\n";
   for (double s : scalar) writeBigEndian(out, s);
   out << "\n";
