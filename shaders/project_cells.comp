@@ -10,13 +10,6 @@
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
-#include "cell_projection.h"
-#include "frame_constants.h"
-#include "transfer_table.h"
-#include "zoo_faces.h"
-
-layout(local_size_x = 64) in;
-
 #include "project_output.h"
 #include "cell_overlay.h"
 

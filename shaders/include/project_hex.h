@@ -15,13 +15,6 @@
 #ifndef CELLPROJ_PROJECT_HEX_H
 #define CELLPROJ_PROJECT_HEX_H
 
-#include "cell_projection.h"
-#include "frame_constants.h"
-#include "transfer_table.h"
-#include "zoo_faces.h"
-
-layout(local_size_x = 64) in;
-
 #include "project_output.h"
 #include "cell_overlay.h"
 
@@ -32,25 +25,7 @@ void main() {
   uvec4 info = cells[record].info;
   uvec4 low = cells[record].pointsLow;
   uvec4 high = cells[record].pointsHigh;
-  CellGeometry geometry;
-  vec4 p0 = points[low.x], p1 = points[low.y], p2 = points[low.z], p3 = points[low.w];
-  vec4 p4 = points[high.x], p5 = points[high.y], p6 = points[high.z], p7 = points[high.w];
-  geometry.points[0] = p0.xyz;
-  geometry.points[1] = p1.xyz;
-  geometry.points[2] = p2.xyz;
-  geometry.points[3] = p3.xyz;
-  geometry.points[4] = p4.xyz;
-  geometry.points[5] = p5.xyz;
-  geometry.points[6] = p6.xyz;
-  geometry.points[7] = p7.xyz;
-  geometry.scalars[0] = p0.w;
-  geometry.scalars[1] = p1.w;
-  geometry.scalars[2] = p2.w;
-  geometry.scalars[3] = p3.w;
-  geometry.scalars[4] = p4.w;
-  geometry.scalars[5] = p5.w;
-  geometry.scalars[6] = p6.w;
-  geometry.scalars[7] = p7.w;
+  CellGeometry geometry = recordGeometry(low, high, 8);
   int corner = hexTripodCorner(info);
   ivec2 lone = hexLoneFace(info);
 #ifdef CELLPROJ_HEX_COUNT

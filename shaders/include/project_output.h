@@ -12,6 +12,14 @@
 #ifndef CELLPROJ_PROJECT_OUTPUT_H
 #define CELLPROJ_PROJECT_OUTPUT_H
 
+#include "cell_projection.h"
+#include "frame_constants.h"
+#include "transfer_table.h"
+#include "zoo_faces.h"
+
+// One invocation per listed cell (GpuRenderer kProjectGroup).
+layout(local_size_x = 64) in;
+
 layout(std430, binding = 0) readonly buffer Points { vec4 points[]; };  // camera space xyz, w = scalar
 layout(std430, binding = 1) readonly buffer Cells { CellRecord cells[]; };
 layout(std430, binding = 2) buffer Counts { uint counts_[]; };         // triangles per cell; scan.comp reads
@@ -48,6 +56,22 @@ layout(constant_id = 1) const int kPass = 1;
 uint listedCell() {
   uint i = gl_GlobalInvocationID.x;
   return i < frame.listCount ? drawn[frame.cellCount + frame.listFirst + i] : frame.cellCount;
+}
+
+// A record's first `corners` corners (camera space) and their scalars,
+// through its point ids. Call it with a constant: the loop then unrolls
+// and every index is a constant (lavapipe spills arrays indexed at run
+// time). The corners past `corners` are left unset.
+CellGeometry recordGeometry(uvec4 low, uvec4 high, int corners) {
+  CellGeometry geometry;
+  for (int k = 0; k < 8; ++k) {
+    if (k < corners) {
+      vec4 p = points[k < 4 ? low[k] : high[k - 4]];
+      geometry.points[k] = p.xyz;
+      geometry.scalars[k] = p.w;
+    }
+  }
+  return geometry;
 }
 
 // The transfer function: from the buffer, or, where the shader defines

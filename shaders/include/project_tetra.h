@@ -17,13 +17,6 @@
 #ifndef CELLPROJ_PROJECT_TETRA_H
 #define CELLPROJ_PROJECT_TETRA_H
 
-#include "cell_projection.h"
-#include "frame_constants.h"
-#include "transfer_table.h"
-#include "zoo_faces.h"
-
-layout(local_size_x = 64) in;
-
 #include "project_output.h"
 #include "cell_overlay.h"
 
@@ -33,16 +26,7 @@ void main() {
   uint record = drawn[cell];
   uvec4 info = cells[record].info;
   uvec4 ids = cells[record].pointsLow;
-  vec4 p0 = points[ids.x], p1 = points[ids.y], p2 = points[ids.z], p3 = points[ids.w];
-  CellGeometry geometry;
-  geometry.points[0] = p0.xyz;
-  geometry.points[1] = p1.xyz;
-  geometry.points[2] = p2.xyz;
-  geometry.points[3] = p3.xyz;
-  geometry.scalars[0] = p0.w;
-  geometry.scalars[1] = p1.w;
-  geometry.scalars[2] = p2.w;
-  geometry.scalars[3] = p3.w;
+  CellGeometry geometry = recordGeometry(ids, uvec4(0u), 4);
   beginCellOutput(offsets[cell], record, ids, uvec4(0u));
 #ifdef CELLPROJ_FRONT_FACES
   emitFrontFaces(projection, geometry, decodeCellFaces(info));
