@@ -333,16 +333,21 @@ void CellFrameBuilder::buildAdjacency() {
   exterior_.resize(renderables);
   const size_t cellCount = mesh_.cellCount();
   const std::vector<CellPool::Block>& blocks = pool_.blocks();
+  // The whole renderable across a cell's face, or UINT32_MAX (none, or the
+  // neighbour is subdivided): a quadrilateral between two whole cells is
+  // one slot, any other a slot per half.
+  const auto wholeAcross = [&](uint32_t cell, int f) {
+    const uint32_t neighbour = topology_.neighbour(cell, f);
+    return neighbour == kNoCell ? UINT32_MAX : wholeIndex_[neighbour];
+  };
   threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
     for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell) {
       const uint32_t r = wholeIndex_[cell];
       if (r == UINT32_MAX) continue;
       const ZooType& zt = zoo(mesh_.cellTypes[cell]);
       uint32_t slots = 0;
-      for (int f = 0; f < zt.faceCount; ++f) {
-        const uint32_t neighbour = topology_.neighbour(cell, f);
-        slots += zt.faces[f].vertexCount == 3 || (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) ? 1 : 2;
-      }
+      for (int f = 0; f < zt.faceCount; ++f)
+        slots += zt.faces[f].vertexCount == 3 || wholeAcross(cell, f) != UINT32_MAX ? 1 : 2;
       adjacencyOffsets_[r] = slots;
       slotCell_[r] = cell;
     }
@@ -369,20 +374,22 @@ void CellFrameBuilder::buildAdjacency() {
       const ZooType& zt = zoo(mesh_.cellTypes[cell]);
       AdjacencySlot* slot = adjacency_.data() + adjacencyOffsets_[r];
       bool exterior = false;
+      const auto put = [&](uint32_t target, uint8_t code) {
+        *slot++ = {target, code};
+        exterior |= target == UINT32_MAX;
+      };
       for (int f = 0; f < zt.faceCount; ++f) {
-        const uint32_t neighbour = topology_.neighbour(cell, f);
+        const uint32_t whole = wholeAcross(cell, f);
         const uint8_t face = uint8_t(f << 2);
         if (zt.faces[f].vertexCount == 3) {
-          *slot++ = {across(cell, f, 0), uint8_t(face | kHalf0)};
-        } else if (neighbour != kNoCell && wholeIndex_[neighbour] != UINT32_MAX) {
-          *slot++ = {wholeIndex_[neighbour], uint8_t(face | kWholeQuad)};
+          put(across(cell, f, 0), uint8_t(face | kHalf0));
+        } else if (whole != UINT32_MAX) {
+          put(whole, uint8_t(face | kWholeQuad));
         } else {
-          *slot++ = {across(cell, f, 0), uint8_t(face | kHalf0)};
-          *slot++ = {across(cell, f, 1), uint8_t(face | kHalf1)};
+          put(across(cell, f, 0), uint8_t(face | kHalf0));
+          put(across(cell, f, 1), uint8_t(face | kHalf1));
         }
       }
-      for (uint32_t k = adjacencyOffsets_[r]; k < adjacencyOffsets_[r + 1]; ++k)
-        exterior |= adjacency_[k].target == UINT32_MAX;
       exterior_[r] = exterior;
     }
   });

@@ -160,8 +160,9 @@ struct GpuRenderer::Impl {
   // walk.vert/frag. The sets are made from floor's layout, which is defined
   // identically.
   std::array<std::array<std::unique_ptr<gpu::GraphicsPipeline>, 2>, kColorMethods> blends;
-  // The raster stages' constants: their two, then the transfer function's
-  // (transfer_table.h's ids), these filled once from the table.
+  // The raster and projection stages' constants: their two, then the
+  // transfer function's (transfer_table.h's ids), these filled once from
+  // the table.
   std::array<int32_t, size_t(g::kBlendConstants)> transferConstants{};
   gpu::GraphicsPipeline floor;
   // Shared by the slots: the GPU's own output (frames run one after the
