@@ -74,7 +74,7 @@ target_link_libraries(cellproj_gpu PUBLIC Vulkan::Vulkan)
 
 cellproj_module(render cellproj_gpu cellproj_reference cellproj_view cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
 cellproj_add_shaders(TARGET cellproj_render
-  SOURCES shaders/project_cells.comp shaders/project_tetra.comp shaders/project_tetra_faces.comp shaders/project_hex.comp shaders/project_hex_count.comp shaders/scan.comp shaders/preintegrate.comp shaders/blend.vert shaders/blend.frag shaders/walk.vert shaders/walk.frag shaders/floor.frag
+  SOURCES shaders/project_cells.comp shaders/project_tetra.comp shaders/project_tetra_faces.comp shaders/project_hex.comp shaders/project_hex_count.comp shaders/scan.comp shaders/walk_cells.comp shaders/preintegrate.comp shaders/blend.vert shaders/blend.frag shaders/walk.vert shaders/walk.frag shaders/floor.frag
   INCLUDE_DIRS shaders/include)
 
 find_package(glfw3 3.3 REQUIRED)

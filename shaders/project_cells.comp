@@ -28,13 +28,13 @@ void main() {
     geometry.scalars[k] = p.w;
   }
   if (kPass == 0) {
-    beginCellOutput(0u, drawn[cell], record.pointsLow, record.pointsHigh);
+    beginCellOutput(cell, 0u, drawn[cell], record.pointsLow, record.pointsHigh);
     ivec2 counts = overlayCell(projection, geometry, decodeCellFaces(record.info), false, kMaxCellTriangles);
     if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
     counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
     return;
   }
-  beginCellOutput(offsets[cell], drawn[cell], record.pointsLow, record.pointsHigh);
+  beginCellOutput(cell, offsets[cell], drawn[cell], record.pointsLow, record.pointsHigh);
   // The per-pixel methods need only the cell's front faces (their counts
   // come from the CPU: no count pass).
   if (colorPerPixel(kMethod))

@@ -1,10 +1,12 @@
 // The raster pass (DESIGN.md §2 step 5) of the per-pixel colour methods
 // (pixel-exact, preintegrated): the compute stage's triangles (front faces)
 // in submission (back-to-front) order, drawn indexed. Each vertex names its
-// cell record and face (RasterVertex.color), and this stage gathers what
-// the fragments' walk needs (walk_inputs.h) into flat attributes. Every
-// vertex of a triangle carries the same, so which one is provoking does not
-// matter. The per-vertex methods have blend.vert, without these attributes.
+// cell record, face and place in the drawn order (RasterVertex.color), and
+// this stage gathers what the fragments' walk needs (walk_inputs.h) into
+// flat attributes: the cell's part as walk_cells.comp made it, the face's
+// here. Every vertex of a triangle carries the same, so which one is
+// provoking does not matter. The per-vertex methods have blend.vert,
+// without these attributes.
 #version 450
 #extension GL_GOOGLE_include_directive : require
 
@@ -23,11 +25,43 @@ layout(std430, binding = kRasterVertices) readonly buffer Vertices { RasterVerte
 layout(std430, binding = kRasterPoints) readonly buffer Points { vec4 points[]; };
 layout(std430, binding = kRasterCells) readonly buffer Cells { CellRecord cells[]; };
 layout(std430, binding = kRasterSplits) readonly buffer Splits { uint splitWords[]; };
+layout(std430, binding = kRasterWalkOffsets) readonly buffer WalkOffsets { uint walkOffsets[]; };
+layout(std430, binding = kRasterWalkEntries) readonly buffer WalkEntries { vec4 walkEntries[]; };
 
 CellRecord walkRecord(uint record) { return cells[record]; }
 vec4 walkPoint(uint index) { return points[index]; }
 uint splitWord(uint index) { return splitWords[index]; }
 #include "walk_gather.h"
+
+RayTetra loadTetra(uint at) {
+  RayTetra tet;
+  tet.lambda0 = walkEntries[at];
+  tet.lambda1 = walkEntries[at + 1u];
+  tet.lambda2 = walkEntries[at + 2u];
+  tet.scalars = walkEntries[at + 3u];
+  return tet;
+}
+
+// The cell's part of the walk's inputs (walk_gather.h walkCellInputs), from
+// its walk_cells.comp entry.
+WalkInputs loadCellInputs(uint drawnIndex) {
+  uint at = walkOffsets[drawnIndex];
+  WalkInputs inputs = noWalkInputs();
+  inputs.reference = walkEntries[at];
+  inputs.t0 = loadTetra(at + 2u);
+  if (kTetraOnly != 0) {
+    inputs.tetraCount = 1u;
+    return inputs;
+  }
+  uint count = floatBitsToUint(walkEntries[at + 1u].x);
+  inputs.tetraCount = count;
+  if (count > 1u) inputs.t1 = loadTetra(at + 6u);
+  if (count > 2u) inputs.t2 = loadTetra(at + 10u);
+  if (count > 3u) inputs.t3 = loadTetra(at + 14u);
+  if (count > 4u) inputs.t4 = loadTetra(at + 18u);
+  if (count > 5u) inputs.t5 = loadTetra(at + 22u);
+  return inputs;
+}
 
 // WalkInputs, field by field (walk.frag reassembles it): (face,
 // tetraCount, orientation's bits), the face's corners, the reference,
@@ -42,7 +76,8 @@ void main() {
   // Our ndc has y up; the render target's viewport (engine/gpu, negative
   // height) maps y = +1 to row 0, the top.
   gl_Position = vec4(v.geometry.x, v.geometry.y, 0.5, 1.0);
-  WalkInputs walk = walkInputs(frameProjection(frame), kTetraOnly != 0, floatBitsToUint(v.color.x), floatBitsToUint(v.color.y));
+  WalkInputs walk = walkFaceInputs(frameProjection(frame), kTetraOnly != 0, floatBitsToUint(v.color.x),
+                                   floatBitsToUint(v.color.y), loadCellInputs(floatBitsToUint(v.color.z)));
   walkInfo = uvec3(walk.face, walk.tetraCount, floatBitsToUint(walk.orientation));
   walkCorners[0] = walk.corners01;
   walkCorners[1] = walk.corners23;

@@ -623,6 +623,13 @@ void CellFrameBuilder::setThreads(int threads) {
 
 void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame* frame) {
   Timer timer;
+  Timer part;
+  CellFrame::ViewParts& viewParts = frame->viewParts;
+  viewParts = {};
+  auto lap = [&part](double* ms) {
+    *ms += part.elapsedMs();
+    part.restart();
+  };
   const CameraFrame axes = cameraFrame(camera);
   const Vec3 eye = camera.eye;
   frame->points.resize(mesh_.pointCount());
@@ -658,6 +665,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     frame->nearZ += 2.0f * band;
   }
   const bool anyBehind = !(nearestZ > frame->nearZ);
+  lap(&viewParts.points);
   // DESIGN.md §2 steps 1-2: arrows and problem cells, then the pool.
   // Screen points only where faces may be drawn whole (setWholeCell).
   const bool wholeFaces = mode_ == SubdivideMode::None || mode_ == SubdivideMode::Problem;
@@ -692,6 +700,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       wanted_[cell] = front && behind;
     }
   }
+  lap(&viewParts.view);
   const double aspect = double(camera.width) / double(camera.height);
   const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
   glsl::FrameConstants& c = frame->constants;
@@ -713,17 +722,14 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   frame->view.cycleCells = 0;
   uint64_t subdividedThisFrame = 0, restoredThisFrame = 0;
   CellFrame::SortParts& parts = frame->sortParts;
-  Timer part;
-  auto lap = [&part](double* ms) {
-    *ms += part.elapsedMs();
-    part.restart();
-  };
   // Passes: the second and later only where `problem`'s sort met a cycle
   // whose whole cells it then subdivides (markCycleCells).
   for (int pass = 0;; ++pass) {
     frame->sortPasses = uint32_t(pass + 1);
     if (pass > 0) timer.restart();
+    if (pass > 0) part.restart();
     const PoolUpdate update = pool_.update(wanted_);
+    lap(&viewParts.pool);
     subdividedThisFrame += update.subdivided;
     restoredThisFrame += update.restored;
 
@@ -770,6 +776,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       workerCounts_[size_t(worker)] += exactHere;
     });
     const uint64_t exact = std::accumulate(workerCounts_.begin(), workerCounts_.end(), uint64_t(0));
+    lap(&viewParts.records);
     const float nearZ = frame->nearZ;
     clipped_.clear();
     for (size_t r = wholeCells; r < unsorted_.size(); ++r) {
@@ -786,6 +793,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       if (inFront > 0 && inFront < 4) clipped_.push_back(uint32_t(r));
     }
     frame->clippedNearPlane = clipped_.size();
+    lap(&viewParts.depths);
     const ViewStats& viewStats = view_.stats();
     FrameViewStats& stats = frame->view;
     stats.problemFaces = viewStats.problemFaces;

@@ -96,6 +96,13 @@ struct CellFrame {
   struct SortParts {
     double graph = 0, centroid = 0, gaps = 0, order = 0, gather = 0;
   } sortParts;
+  // viewMs in parts (ms, summed over the sort passes): camera-space points,
+  // the view state's arrows and problem cells (with the cells wanted
+  // subdivided), the pool update, the renderables' records, their depths
+  // (the sort's keys).
+  struct ViewParts {
+    double points = 0, view = 0, pool = 0, records = 0, depths = 0;
+  } viewParts;
 };
 
 // The zoo's split table (engine/mesh/zoo.h splitTable) as the raster

@@ -53,14 +53,14 @@ std::vector<g::RasterVertex> projectFrameOnCpu(const CellFrame& frame, const g::
   const g::ProjectionParams params = g::frameProjection(frame.constants);
   std::vector<g::RasterVertex> out;
   if (records) records->clear();
-  for (uint32_t r : frame.drawn) {
-    const g::CellProjection projected = projectRecord(frame, r);
+  for (uint32_t k = 0; k < uint32_t(frame.drawn.size()); ++k) {
+    const g::CellProjection projected = projectRecord(frame, frame.drawn[k]);
     const int triangles = std::min(projected.triangleCount, g::kMaxCellTriangles);
     if (records) records->insert(records->end(), projected.records.begin(), projected.records.begin() + triangles);
-    for (int k = 0; k < 3 * triangles; ++k) {
-      g::ProjectedVertex v = projected.vertices[k];
+    for (int t = 0; t < 3 * triangles; ++t) {
+      g::ProjectedVertex v = projected.vertices[t];
       if (g::colorPerPixel(frame.constants.colorMethod)) {
-        v.color = g::perPixelVertexColor(projected.records[size_t(k / 3)].x, projected.records[size_t(k / 3)].y);
+        v.color = g::perPixelVertexColor(projected.records[size_t(t / 3)].x, projected.records[size_t(t / 3)].y, k);
       } else {
         const g::PixelSegment segment = g::pixelSegment(params, v.surfaces, g::vec2(v.position));
         v.color = g::vertexColor(table, frame.constants.colorMethod, segment.sFront, segment.sBack, segment.thickness);

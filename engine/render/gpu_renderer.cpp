@@ -19,6 +19,7 @@
 #include "cell_overlay.h"
 #include "cell_walk.h"
 #include "raster_bindings.h"
+#include "walk_bindings.h"
 #include "preintegration.h"
 #include "transfer_eval.h"
 #include "spirv/blend.frag.h"
@@ -32,6 +33,7 @@
 #include "spirv/project_tetra_faces.comp.h"
 #include "spirv/scan.comp.h"
 #include "spirv/walk.frag.h"
+#include "spirv/walk_cells.comp.h"
 #include "spirv/walk.vert.h"
 
 namespace cellproj {
@@ -57,6 +59,8 @@ constexpr uint32_t kBlendBindings = uint32_t(g::kRasterBindingCount);
 constexpr uint32_t kProjectBindings = 10;
 constexpr uint32_t kPreintegrateBindings = 2;
 constexpr uint32_t kPreintegrateGroup = 64;  // local_size_x of preintegrate.comp
+constexpr uint32_t kWalkGroup = 64;          // local_size_x of walk_cells.comp
+constexpr std::array<int32_t, 1> kTetraOnlyConstants{1};
 
 // The preintegration table's axes for this data: its scalar range, and the
 // longest segment one cell can hold.
@@ -90,8 +94,12 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
 // sets, commands, timestamps and fence, and what finish() reports.
 struct FrameSlot {
   gpu::Buffer points, cells, counts, offsets, status, drawn;
-  // The projection shaders' set (all three take the same buffers) and the scan's.
-  gpu::DescriptorSet projectSet, scanSet;
+  // The per-pixel methods': per drawn cell where its walk entry begins
+  // (walk_cells.comp).
+  gpu::Buffer walkOffsets;
+  // The projection shaders' set (all three take the same buffers), the
+  // scan's and walk_cells.comp's.
+  gpu::DescriptorSet projectSet, scanSet, walkSet;
   // The raster pass's: its vertex stage reads this slot's points and
   // records (walk_gather.h).
   gpu::DescriptorSet blendSet;
@@ -119,7 +127,8 @@ struct FrameSlot {
   Timer submitted;  // submission
 
   FrameSlot(gpu::Context& ctx, const Mesh& mesh, const gpu::DescriptorSetLayout& projectLayout,
-            const gpu::ComputePipeline& scan, const gpu::GraphicsPipeline& raster, int index)
+            const gpu::ComputePipeline& scan, const gpu::ComputePipeline& walkCells, const gpu::GraphicsPipeline& raster,
+            int index)
       : points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                concat("points", index)),
         cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)),
@@ -128,8 +137,10 @@ struct FrameSlot {
         offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("offsets", index)),
         status(ctx, gpu::BufferIntent::Upload, sizeof(Status), concat("status", index)),
         drawn(ctx, gpu::BufferIntent::Upload, std::max<size_t>(8, mesh.cellCount() * 8), concat("drawn", index)),
+        walkOffsets(ctx, gpu::BufferIntent::Upload, 4, concat("walkOffsets", index)),
         projectSet(ctx, projectLayout),
         scanSet(ctx, scan.descriptorSetLayout()),
+        walkSet(ctx, walkCells.descriptorSetLayout()),
         blendSet(ctx, raster.descriptorSetLayout()),
         commands(ctx, concat("frame", index)),
         timestamps(ctx, 4),
@@ -151,6 +162,12 @@ struct GpuRenderer::Impl {
   gpu::DescriptorSetLayout projectLayout;
   std::array<std::array<std::array<std::unique_ptr<gpu::ComputePipeline>, 2>, kColorMethods>, 3> projects;
   gpu::ComputePipeline scan;
+  // The per-pixel methods' cell part of the walk's inputs, once per drawn
+  // cell (walk_cells.comp), into walkEntries (shared by the slots, as the
+  // vertices are): for the other cells, and for the tetrahedra
+  // (specialization constant 0 = 1). The sets are made from walkCells's
+  // layout, which walkTetra defines identically.
+  gpu::ComputePipeline walkCells, walkTetra;
   // The raster pass: a pipeline per colour method (specialization
   // constant 0) and per tetrahedra-only frame or not (constant 1), made
   // when a frame first draws with it, so that the fragment stage holds only
@@ -171,6 +188,7 @@ struct GpuRenderer::Impl {
   gpu::Buffer pointTransfer, vertices, indices, transfer, indirect, image;
   // The zoo's split table (splitTableWords), for the fragments' cell walk.
   gpu::Buffer splits;
+  gpu::Buffer walkEntries;
   // color = preintegrated: the table (its axes, then its entries), built on
   // the device by preintegrate.comp before the first frame that reads it.
   gpu::ComputePipeline preintegrate;
@@ -190,6 +208,10 @@ struct GpuRenderer::Impl {
   // neither the count pass nor the scan); otherwise the counts, which the
   // count pass completes for the other cells.
   std::vector<uint32_t> cpuLayout;
+  // The per-pixel methods': per drawn cell where its walk entry begins (in
+  // vec4s), and their total.
+  std::vector<uint32_t> walkLayout;
+  uint32_t walkTotal = 0;
   // The transfer function at the frame's near-plane crossings (its points
   // past the mesh's meshPoints), and the table it is evaluated from.
   std::vector<g::vec4> crossingTransfer;
@@ -210,6 +232,9 @@ struct GpuRenderer::Impl {
         height(h),
         projectLayout(ctx, kProjectBindings, VK_SHADER_STAGE_COMPUTE_BIT),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
+        walkCells(ctx, {spirv_walk_cells_comp, uint32_t(g::kWalkBindingCount), sizeof(g::FrameConstants), "walk_cells"}),
+        walkTetra(ctx, {spirv_walk_cells_comp, uint32_t(g::kWalkBindingCount), sizeof(g::FrameConstants),
+                        "walk_cells tetra", kTetraOnlyConstants}),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     {}, "floor"}),
         pointTransfer(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
@@ -225,6 +250,7 @@ struct GpuRenderer::Impl {
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
         splits(ctx, gpu::BufferIntent::Upload, size_t(g::kSplitEntries) * g::kSplitEntryWords * sizeof(uint32_t),
                "splits"),
+        walkEntries(ctx, gpu::BufferIntent::DeviceLocal, 16, "walkEntries"),
         preintegrate(ctx, {spirv_preintegrate_comp, kPreintegrateBindings, sizeof(g::PreintegrationAxes), "preintegrate"}),
         preintegration(ctx, gpu::BufferIntent::DeviceLocal, sizeof(g::vec4) * (1 + size_t(g::kPreintegratedEntries)),
                        "preintegration"),
@@ -235,7 +261,7 @@ struct GpuRenderer::Impl {
     meshPoints = mesh.pointCount();
     this->table = table;
     for (int k = 0; k < 2; ++k)
-      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, projectLayout, scan, floor, k);
+      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, projectLayout, scan, walkCells, floor, k);
     const std::vector<uint32_t> splitWords = splitTableWords();
     splits.writeValues(std::span<const uint32_t>(splitWords));
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
@@ -269,23 +295,28 @@ struct GpuRenderer::Impl {
   // The floor pass's set (kBlendBindings; floor.frag reads none of the
   // walk's buffers, which stand in for the slot's), again whenever a buffer
   // grows.
-  void bindRasterSets() { bindRasterSet(floorSet, splits, splits); }
+  void bindRasterSets() { bindRasterSet(floorSet, splits, splits, splits); }
 
-  // The raster pass's buffers by raster_bindings.h's names; points and
-  // cells: the frame slot's.
-  void bindRasterSet(gpu::DescriptorSet& set, const gpu::Buffer& points, const gpu::Buffer& cells) {
+  // The raster pass's buffers by raster_bindings.h's names; points, cells
+  // and walk offsets: the frame slot's.
+  void bindRasterSet(gpu::DescriptorSet& set, const gpu::Buffer& points, const gpu::Buffer& cells,
+                     const gpu::Buffer& walkOffsets) {
     set.bindStorageBuffer(g::kRasterVertices, vertices);
     set.bindStorageBuffer(g::kRasterPreintegration, preintegration);
     set.bindStorageBuffer(g::kRasterPoints, points);
     set.bindStorageBuffer(g::kRasterCells, cells);
     set.bindStorageBuffer(g::kRasterSplits, splits);
+    set.bindStorageBuffer(g::kRasterWalkOffsets, walkOffsets);
+    set.bindStorageBuffer(g::kRasterWalkEntries, walkEntries);
   }
 
   void bindSets(FrameSlot& slot) {
     slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
                                         &slot.status, &indices, &pointTransfer, &slot.drawn});
     slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
-    bindRasterSet(slot.blendSet, slot.points, slot.cells);
+    // walk_bindings.h's order.
+    slot.walkSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.drawn, &splits, &slot.walkOffsets, &walkEntries});
+    bindRasterSet(slot.blendSet, slot.points, slot.cells, slot.walkOffsets);
   }
 
   bool anyPending() const { return slots[0]->pending || slots[1]->pending; }
@@ -319,6 +350,8 @@ struct GpuRenderer::Impl {
     classOf.resize(cellCount);
     uint32_t running = 0;
     std::array<uint32_t, 3> counts{};
+    walkLayout.resize(perPixel ? cellCount : 0);
+    uint64_t walkRunning = 0;
     // The records' classes and triangle counts are bytes the builder made
     // in record order: here, in drawn order, a record's 64 bytes would be
     // a cache miss a cell (the per-pixel methods' counts still read them).
@@ -328,6 +361,10 @@ struct GpuRenderer::Impl {
           perPixel ? uint32_t(g::recordFrontTriangles(frame.records[r].info)) : frame.tetTriangles[r];
       cpuLayout[k] = complete ? running : count;
       running += count;
+      if (perPixel) {
+        walkLayout[k] = uint32_t(walkRunning);
+        walkRunning += g::walkEntryVec4s(frame.records[r].info.x);
+      }
       const ProjectClass c = frame.classes[r];
       classOf[k] = uint8_t(c);
       ++counts[size_t(c)];
@@ -337,6 +374,9 @@ struct GpuRenderer::Impl {
     std::array<uint32_t, 3> next{0, counts[0], counts[0] + counts[1]};
     for (uint32_t k = 0; k < cellCount; ++k) classLists[next[classOf[k]]++] = k;
     *classCounts = counts;
+    CELLPROJ_CHECK(walkRunning < (uint64_t(1) << 32) / sizeof(g::vec4), "too many cells for one frame's walk entries: ",
+                   walkRunning);
+    walkTotal = uint32_t(walkRunning);
     return running;
   }
 
@@ -351,6 +391,18 @@ struct GpuRenderer::Impl {
     capacityTriangles = uint32_t(
         std::min(indices.size() / (3 * sizeof(uint32_t)), vertices.size() / (3 * sizeof(g::RasterVertex))));
     for (auto& slot : slots) bindSets(*slot);
+    bindRasterSets();
+  }
+
+  // Sizes walkEntries for walkTotal and the slot's offsets for its cells
+  // (growing the shared entries waits for every pending frame first).
+  void fitWalk(FrameSlot& slot) {
+    if (slot.walkOffsets.ensureSize(std::max<size_t>(1, slot.cellCount) * sizeof(uint32_t))) bindSets(slot);
+    const VkDeviceSize bytes = std::max<VkDeviceSize>(1, walkTotal) * sizeof(g::vec4);
+    if (bytes <= walkEntries.size()) return;
+    if (anyPending()) context.waitIdle();
+    walkEntries.ensureSize(bytes * 3 / 2);
+    for (auto& s : slots) bindSets(*s);
     bindRasterSets();
   }
 
@@ -448,6 +500,22 @@ struct GpuRenderer::Impl {
       dispatchClass(ProjectClass::Tetra, 1);
       dispatchClass(ProjectClass::HexByClass, 1);
       dispatchClass(ProjectClass::General, 1);
+      if (g::colorPerPixel(constants.colorMethod)) {
+        // The cells' walk entries, beside the triangles (walk.vert reads
+        // both), by the class lists: the tetrahedra's, then the others'.
+        const uint32_t tetras = slot.classCounts[size_t(ProjectClass::Tetra)];
+        const std::array<std::pair<uint32_t, uint32_t>, 2> lists{{{0, tetras}, {tetras, cellCount - tetras}}};
+        for (int k = 0; k < 2; ++k) {
+          if (lists[size_t(k)].second == 0) continue;
+          const gpu::ComputePipeline& pipeline = k == 0 ? walkTetra : walkCells;
+          constants.listFirst = lists[size_t(k)].first;
+          constants.listCount = lists[size_t(k)].second;
+          commands.bindPipeline(pipeline);
+          commands.bindDescriptorSet(pipeline, slot.walkSet);
+          commands.pushConstants(pipeline, constants);
+          commands.dispatch((constants.listCount + kWalkGroup - 1) / kWalkGroup);
+        }
+      }
       timestamps.end(commands, "write");
       commands.barrier({gpu::kComputeWriteToShaderRead, gpu::kComputeWriteToIndexRead});
     }
@@ -541,6 +609,7 @@ struct GpuRenderer::Impl {
     fitRecords(slot, frame.points.size() + crossingTransfer.size(), frame.records.size(), slot.cellCount);
     slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, perPixel, &slot.classCounts);
     if (slot.cpuLaidOut) growTo(slot.cpuTotal);
+    if (perPixel) fitWalk(slot);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
     if (!crossingTransfer.empty())
       slot.points.writeValues(std::span<const g::vec4>(crossingTransfer), frame.points.size() * sizeof(g::vec4));
@@ -549,6 +618,7 @@ struct GpuRenderer::Impl {
       slot.drawn.writeValues(std::span<const uint32_t>(frame.drawn));
       slot.drawn.writeValues(std::span<const uint32_t>(classLists), frame.drawn.size() * sizeof(uint32_t));
       (slot.cpuLaidOut ? slot.offsets : slot.counts).writeValues(std::span<const uint32_t>(cpuLayout));
+      if (perPixel) slot.walkOffsets.writeValues(std::span<const uint32_t>(walkLayout));
     }
     slot.uploadMs = upload.elapsedMs();
     submitSlot(slot);

@@ -57,11 +57,12 @@ struct RasterVertex {
 };
 
 // The colour of a per-pixel method's vertex: x holds the bits of its cell
-// record's index, y those of its face (faceCornerWord, zoo_faces.h), which
-// blend.vert reads back with floatBitsToUint. The bits are only moved,
-// never computed on (a record index is a denormal float).
-CELLPROJ_FN vec4 perPixelVertexColor(uint record, uint face) {
-  return vec4(uintBitsToFloat(record), uintBitsToFloat(face), 0.0f, 0.0f);
+// record's index, y those of its face (faceCornerWord, zoo_faces.h), z
+// those of the cell's place in the drawn order (its walk_cells.comp
+// entry's), which walk.vert reads back with floatBitsToUint. The bits are
+// only moved, never computed on (a record index is a denormal float).
+CELLPROJ_FN vec4 perPixelVertexColor(uint record, uint face, uint drawnIndex) {
+  return vec4(uintBitsToFloat(record), uintBitsToFloat(face), uintBitsToFloat(drawnIndex), 0.0f);
 }
 
 CELLPROJ_FN RasterVertex rasterVertex(ProjectedVertex v) {

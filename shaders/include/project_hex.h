@@ -29,13 +29,13 @@ void main() {
   int corner = hexTripodCorner(info);
   ivec2 lone = hexLoneFace(info);
 #ifdef CELLPROJ_HEX_COUNT
-  beginCellOutput(0u, record, low, high);
+  beginCellOutput(cell, 0u, record, low, high);
   ivec2 counts = corner >= 0 ? overlayHexTripod(projection, geometry, decodeCellFaces(info), corner, false, kMaxCellTriangles)
                              : overlayHexLoneFace(projection, geometry, info, lone, false);
   if (counts.x > kMaxCellTriangles) atomicAdd(overflowCells, 1u);
   counts_[cell] = uint(min(counts.x, kMaxCellTriangles));
 #else
-  beginCellOutput(offsets[cell], record, low, high);
+  beginCellOutput(cell, offsets[cell], record, low, high);
   if (colorPerPixel(kMethod))
     emitFrontFaces(projection, geometry, decodeCellFaces(info));
   else if (corner >= 0)

@@ -96,14 +96,16 @@ float transferScalar(int node) { return table.scalars[node / 4][node % 4]; }
 uvec4 cellPointsLow;
 uvec4 cellPointsHigh;
 uint cellRecord;
+uint cellDrawn;  // its place in the drawn order
 uint cellFace;  // setTriangleFace's
 uint outputBase;
 uint outputVertices;
 uint outputTriangles;
 ProjectionParams projection;
 
-void beginCellOutput(uint firstTriangle, uint record, uvec4 pointsLow, uvec4 pointsHigh) {
+void beginCellOutput(uint drawnIndex, uint firstTriangle, uint record, uvec4 pointsLow, uvec4 pointsHigh) {
   cellRecord = record;
+  cellDrawn = drawnIndex;
   cellFace = kNoFace;
   cellPointsLow = pointsLow;
   cellPointsHigh = pointsHigh;
@@ -126,7 +128,7 @@ uint storeVertex(ProjectedVertex v) {
 // (RasterVertex).
 uint emitVertex(ProjectedVertex v) {
   if (colorPerPixel(kMethod)) {
-    v.color = perPixelVertexColor(cellRecord, cellFace);
+    v.color = perPixelVertexColor(cellRecord, cellFace, cellDrawn);
     return storeVertex(v);
   }
   PixelSegment segment = pixelSegment(projection, v.surfaces, v.position.xy);

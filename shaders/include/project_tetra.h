@@ -27,7 +27,7 @@ void main() {
   uvec4 info = cells[record].info;
   uvec4 ids = cells[record].pointsLow;
   CellGeometry geometry = recordGeometry(ids, uvec4(0u), 4);
-  beginCellOutput(offsets[cell], record, ids, uvec4(0u));
+  beginCellOutput(cell, offsets[cell], record, ids, uvec4(0u));
 #ifdef CELLPROJ_FRONT_FACES
   emitFrontFaces(projection, geometry, decodeCellFaces(info));
 #else

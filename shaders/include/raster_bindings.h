@@ -15,7 +15,9 @@ const int kRasterPreintegration = 1;  // the preintegrated table (axes, entries)
 const int kRasterPoints = 2;          // the frame's camera-space points (walk_gather.h, walk.vert)
 const int kRasterCells = 3;           // the frame's cell records (walk_gather.h, walk.vert)
 const int kRasterSplits = 4;          // the zoo's split table (splitTableWords, walk_gather.h, walk.vert)
-const int kRasterBindingCount = 5;
+const int kRasterWalkOffsets = 5;     // per drawn cell, where its walk_cells.comp entry begins (walk.vert)
+const int kRasterWalkEntries = 6;     // the cells' walk entries (walk_cells.comp, walk.vert)
+const int kRasterBindingCount = 7;
 
 CELLPROJ_SHARED_END
 

@@ -39,15 +39,15 @@ CELLPROJ_FN RayTetra cellRayTetra(ProjectionParams params, vec4 reference, CellP
                   cellPoint(points, (word >> 16u) & 255u), cellPoint(points, word >> 24u));
 }
 
-// The walk's inputs for triangles of `record` in `face` (tetraOnly: the
-// frame's cells are all tetrahedra). A zoo cell's tetrahedra are its
-// split's (splitEntry, recordDiagonalMask). Every corner is projected as
-// the projection shaders project it, bit for bit, in one function, so that
-// two faces that share an edge see the same corners.
-CELLPROJ_FN WalkInputs walkInputs(ProjectionParams params, bool tetraOnly, uint record, uint face) {
+// The walk's inputs that a cell's triangles share (walkInputs without the
+// face: its reference and tetrahedra; tetraOnly: the frame's cells are all
+// tetrahedra). A zoo cell's tetrahedra are its split's (splitEntry,
+// recordDiagonalMask). Made once per cell on the device (walk_cells.comp),
+// where once per vertex it was 60 % of the per-pixel raster pass on
+// lavapipe (the default shell, problem + pixel-exact: 160 of 270 ms).
+CELLPROJ_FN WalkInputs walkCellInputs(ProjectionParams params, bool tetraOnly, uint record) {
   WalkInputs inputs = noWalkInputs();
   CellRecord cell = walkRecord(record);
-  inputs.face = face;
   bool tetra = tetraOnly || cell.info.x == 4u;
   CellPoints points = cellPoints(cell, tetra);
   inputs.reference = rayReference(params, vec3(points.q0));
@@ -65,7 +65,19 @@ CELLPROJ_FN WalkInputs walkInputs(ProjectionParams params, bool tetraOnly, uint 
     if (count > 4u) inputs.t4 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 5u));
     if (count > 5u) inputs.t5 = cellRayTetra(params, inputs.reference, points, splitWord(entry + 6u));
   }
+  return inputs;
+}
+
+// Completes a cell's inputs (walkCellInputs) for its triangles in `face`:
+// the face's corners and orientation. Every corner is projected as the
+// projection shaders project it, bit for bit, in one function, so that
+// two faces that share an edge see the same corners.
+CELLPROJ_FN WalkInputs walkFaceInputs(ProjectionParams params, bool tetraOnly, uint record, uint face,
+                                      WalkInputs inputs) {
+  inputs.face = face;
   if (face == kNoFace) return inputs;
+  CellRecord cell = walkRecord(record);
+  CellPoints points = cellPoints(cell, tetraOnly || cell.info.x == 4u);
   bool quad = (face >> 24u) != 255u;
   vec2 p0 = cornerNdc(params, points, face & 255u);
   vec2 p1 = cornerNdc(params, points, (face >> 8u) & 255u);
@@ -75,6 +87,12 @@ CELLPROJ_FN WalkInputs walkInputs(ProjectionParams params, bool tetraOnly, uint 
   inputs.corners01 = vec4(p0, p1);
   inputs.corners23 = vec4(p2, p3);
   return inputs;
+}
+
+// The walk's inputs for triangles of `record` in `face` (the CPU twin's;
+// the device splits them between walk_cells.comp and walk.vert).
+CELLPROJ_FN WalkInputs walkInputs(ProjectionParams params, bool tetraOnly, uint record, uint face) {
+  return walkFaceInputs(params, tetraOnly, record, face, walkCellInputs(params, tetraOnly, record));
 }
 
 CELLPROJ_SHARED_END

@@ -88,11 +88,28 @@ void BM_FrameBuild(benchmark::State& state) {
   builder.build(camera, ColorMethod::ThickExact, &frame);
   int n = 1;
   double viewMs = 0, sortMs = 0;
+  CellFrame::ViewParts parts;
+  CellFrame::SortParts sortParts;
   for (auto _ : state) {
     builder.build(orbitCamera(camera, 2.0 * n++), ColorMethod::ThickExact, &frame);
     viewMs += frame.viewMs;
     sortMs += frame.sortMs;
+    parts.points += frame.viewParts.points;
+    parts.view += frame.viewParts.view;
+    parts.pool += frame.viewParts.pool;
+    parts.records += frame.viewParts.records;
+    parts.depths += frame.viewParts.depths;
+    sortParts.centroid += frame.sortParts.centroid;
+    sortParts.gather += frame.sortParts.gather;
   }
+  const double frames = double(n - 1);
+  state.counters["points_ms"] = parts.points / frames;
+  state.counters["arrows_ms"] = parts.view / frames;
+  state.counters["pool_ms"] = parts.pool / frames;
+  state.counters["records_ms"] = parts.records / frames;
+  state.counters["depths_ms"] = parts.depths / frames;
+  state.counters["centroid_ms"] = sortParts.centroid / frames;
+  state.counters["gather_ms"] = sortParts.gather / frames;
   state.counters["pool_cells"] = double(frame.view.poolCells);
   state.counters["unclassed"] = double(frame.tetrahedralizedCells);
   state.counters["drawn"] = double(frame.drawn.size());
@@ -127,10 +144,15 @@ void BM_Sort(benchmark::State& state) {
   builder.build(camera, ColorMethod::ThickExact, &frame);
   int n = 1;
   std::vector<double> sortMs, graph, centroid, gapMs, order, gather;
-  uint64_t cycles = 0, gaps = 0, fragments = 0;
+  uint64_t cycles = 0, gaps = 0, fragments = 0, passes = 0, cycleCells = 0, changed = 0;
+  std::vector<double> viewMs;
   for (auto _ : state) {
     builder.build(orbitCamera(camera, 2.0 * n++), ColorMethod::ThickExact, &frame);
     sortMs.push_back(frame.sortMs);
+    viewMs.push_back(frame.viewMs);
+    passes += frame.sortPasses;
+    cycleCells += frame.view.cycleCells;
+    changed += frame.view.subdivided + frame.view.restored;
     graph.push_back(frame.sortParts.graph);
     centroid.push_back(frame.sortParts.centroid);
     gapMs.push_back(frame.sortParts.gaps);
@@ -146,6 +168,10 @@ void BM_Sort(benchmark::State& state) {
   };
   const double frames = double(n - 1);
   state.counters["sort_ms"] = median(sortMs);
+  state.counters["view_ms"] = median(viewMs);
+  state.counters["passes"] = double(passes) / frames;
+  state.counters["cycle_cells"] = double(cycleCells) / frames;
+  state.counters["changed"] = double(changed) / frames;
   state.counters["graph_ms"] = median(graph);
   state.counters["centroid_ms"] = median(centroid);
   state.counters["gaps_ms"] = median(gapMs);
