@@ -39,11 +39,14 @@ Side FilteredPlane::sideOfEye(const Vec3& eye, const Vec3& b, const Vec3& c, boo
     // exact normal, within 8 eps of the permanent of the computed one per
     // component (the differences' and the products' roundings); |D| is at
     // least |det| - bound. So the sign holds while the eye moves less than
-    // (|det| - bound) / |n|, with |n| bounded by its 1-norm (no square
-    // root); the last factor covers the rounding of this quotient and of
-    // the caller's path length.
-    const Vec3 n = glm::abs(normal_);
-    const double gradient = (n.x + n.y + n.z) + 8.0 * kEpsilon * (permanent_.x + permanent_.y + permanent_.z);
+    // (|det| - bound) / |n|, with |n| bounded by the computed normal's
+    // length (its rounding, a few eps, covered by 1e-14) plus that error's
+    // 1-norm; the last factor covers the rounding of this quotient and of
+    // the caller's path length. (The 1-norm in place of the length, which
+    // saved a square root, kept 0.80 of the planes at 931,000 cells
+    // against 0.85: BM_ViewUpdate/7/2, 31 -> 29 ms.)
+    const double gradient = glm::length(normal_) * (1.0 + 1e-14) +
+                            8.0 * kEpsilon * (permanent_.x + permanent_.y + permanent_.z);
     *slack = std::abs(det) > bound && gradient > 0 ? (std::abs(det) - bound) / gradient * (1.0 - 1e-9) : 0.0;
   }
   if (det > bound) return Side::Positive;
