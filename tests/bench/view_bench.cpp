@@ -84,9 +84,13 @@ void BM_FrameBuild(benchmark::State& state) {
   builder.setThreads(int(state.range(1)));
   CellFrame frame;
   const Camera camera = shellCamera();
-  // The first frame subdivides every problem cell and grows the buffers.
+  // The first frame subdivides every problem cell and grows the buffers;
+  // the second grows the other half of each pair the builder and the frame
+  // swap (records, drawn order), which took 230-310 ms at 931,000 cells
+  // and, timed, added 17 ms to the mean of 16 frames.
   builder.build(camera, ColorMethod::ThickExact, &frame);
-  int n = 1;
+  builder.build(orbitCamera(camera, 2.0), ColorMethod::ThickExact, &frame);
+  int n = 2;
   double viewMs = 0, sortMs = 0;
   CellFrame::ViewParts parts;
   CellFrame::SortParts sortParts;
@@ -102,7 +106,7 @@ void BM_FrameBuild(benchmark::State& state) {
     sortParts.centroid += frame.sortParts.centroid;
     sortParts.gather += frame.sortParts.gather;
   }
-  const double frames = double(n - 1);
+  const double frames = double(n - 2);
   state.counters["points_ms"] = parts.points / frames;
   state.counters["arrows_ms"] = parts.view / frames;
   state.counters["pool_ms"] = parts.pool / frames;
@@ -114,8 +118,8 @@ void BM_FrameBuild(benchmark::State& state) {
   state.counters["unclassed"] = double(frame.tetrahedralizedCells);
   state.counters["drawn"] = double(frame.drawn.size());
   state.counters["whole"] = double(frame.otherCells);
-  state.counters["view_ms"] = viewMs / double(n - 1);
-  state.counters["sort_ms"] = sortMs / double(n - 1);
+  state.counters["view_ms"] = viewMs / frames;
+  state.counters["sort_ms"] = sortMs / frames;
 }
 // BM_FrameBuild/N/T: T threads (CellFrameBuilder::setThreads).
 BENCHMARK(BM_FrameBuild)
@@ -141,8 +145,10 @@ void BM_Sort(benchmark::State& state) {
   CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), mode, sort);
   CellFrame frame;
   const Camera camera = shellCamera();
+  // Two frames grow both halves of the swapped buffers (BM_FrameBuild).
   builder.build(camera, ColorMethod::ThickExact, &frame);
-  int n = 1;
+  builder.build(orbitCamera(camera, 2.0), ColorMethod::ThickExact, &frame);
+  int n = 2;
   std::vector<double> sortMs, graph, centroid, gapMs, order, gather;
   uint64_t cycles = 0, gaps = 0, fragments = 0, passes = 0, cycleCells = 0, changed = 0;
   std::vector<double> viewMs;
@@ -166,7 +172,7 @@ void BM_Sort(benchmark::State& state) {
     std::sort(v.begin(), v.end());
     return v[v.size() / 2];
   };
-  const double frames = double(n - 1);
+  const double frames = double(n - 2);
   state.counters["sort_ms"] = median(sortMs);
   state.counters["view_ms"] = median(viewMs);
   state.counters["passes"] = double(passes) / frames;
