@@ -178,7 +178,6 @@ bool rowSpan(const glm::dvec2& a, const glm::dvec2& b, const glm::dvec2& c, doub
 
 ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mesh), topology_(topology) {
   const size_t faceCount = topology.faces.size();
-  planes_.resize(2 * faceCount);
   planeIds_.resize(2 * faceCount);
   arrows_.assign(2 * faceCount, 0);
   quads_.resize(faceCount);
@@ -190,7 +189,6 @@ ViewState::ViewState(const Mesh& mesh, const FaceTopology& topology) : mesh_(mes
     for (int half = 0; half < (face.count == 4 ? 2 : 1); ++half) {
       const std::array<uint32_t, 3> ids = planeIdsOf(mesh, cell, face, half);
       planeIds_[2 * fi + half] = ids;
-      planes_[2 * fi + half] = FilteredPlane(mesh.points[ids[0]], mesh.points[ids[1]], mesh.points[ids[2]]);
     }
   }
   const size_t cellCount = mesh.cellCount();
@@ -345,7 +343,7 @@ void ViewState::update(const Camera& camera, ThreadPool* pool, std::span<const g
           const size_t p = 2 * fi + half;
           const std::array<uint32_t, 3>& ids = planeIds_[p];
           const Vec3 &b = mesh_.points[ids[1]], &c = mesh_.points[ids[2]];
-          const FilteredPlane& plane = planes_[p];
+          const FilteredPlane plane(mesh_.points[ids[0]], b, c);
           bool exact = false;
           double slack = 0;
           const Side side = camera.ortho ? plane.sideOfViewDirection(direction, b, c, &exact)

@@ -141,12 +141,13 @@ class ViewState {
 
   const Mesh& mesh_;
   const FaceTopology& topology_;
-  // Per distinct face: its planes (2 per face: the halves, or the triangle
-  // and an unused slot) and their global vertex ids, oriented as the face's
-  // first cell sees it; the arrows of the last update. Made again each
-  // frame instead, the planes made a full face pass 1.8x as slow (85
-  // against 46 ms at 931,000 cells on one thread): kept.
-  std::vector<FilteredPlane> planes_;
+  // Per distinct face: its planes' global vertex ids (2 per face: the
+  // halves, or the triangle and an unused slot), oriented as the face's
+  // first cell sees it; the arrows of the last update. A plane is made
+  // from its points when its arrow is decided (update), not kept: with
+  // most arrows kept from frame to frame, the kept planes (72 bytes each,
+  // 410 MB at 931,000 cells) cost a cache miss per plane decided, 60 % of
+  // the test's time.
   std::vector<std::array<uint32_t, 3>> planeIds_;
   std::vector<uint8_t> quadConvex_;  // per distinct face (projectedConvex)
   std::vector<uint8_t> quads_;       // per distinct face: 1 for a quadrilateral
