@@ -99,11 +99,14 @@ int runBench(const std::vector<std::string>& args) {
   std::vector<double> view, sort, upload, gpuMs, total, floorMs, countMs, scanMs, writeMs, rasterMs;
   std::vector<double> sortGraph, sortCentroid, sortGaps, sortOrder, sortGather;
   GpuFrameStats stats;
-  // One frame to warm up (pipelines, buffer growth), not counted; its view
-  // statistics are the scene camera's.
+  // Two frames to warm up (pipelines, buffer growth: the frames alternate
+  // between two slots, and the builder between two record arrays), not
+  // counted; the view statistics are the scene camera's.
   renderer.render(scene.camera, setup.color, false, &stats, nullptr);
   const FrameViewStats home = stats.view;
   const uint32_t homeSortPasses = stats.sortPasses;
+  renderer.render(scene.camera, setup.color, false, &stats, nullptr);
+  const uint64_t warmAllocations = stats.view.poolAllocations;
   std::vector<double> subdivided, restored;
   for (int frame = 0; frame < frames; ++frame) {
     GpuFrameTimings t, f;
@@ -166,7 +169,7 @@ int runBench(const std::vector<std::string>& args) {
                 (unsigned long long)home.problemCells, (unsigned long long)home.foldConflictCells,
                 (unsigned long long)home.cycleCells, homeSortPasses, (unsigned long long)home.alwaysSubdivided,
                 (unsigned long long)home.subdividedCells, (unsigned long long)home.poolCells, median(subdivided),
-                median(restored), (unsigned long long)(stats.view.poolAllocations - home.poolAllocations),
+                median(restored), (unsigned long long)(stats.view.poolAllocations - warmAllocations),
                 (unsigned long long)home.exactArrows, (unsigned long long)stats.sortEdges,
                 (unsigned long long)stats.cycleBreaks, (unsigned long long)stats.gapEdges,
                 (unsigned long long)stats.exteriorFragments, (unsigned long long)stats.drawnCells, (unsigned long long)stats.triangles,

@@ -102,7 +102,7 @@ void Buffer::create() {
 
 bool Buffer::ensureSize(VkDeviceSize minimumBytes) {
   if (minimumBytes <= size_) return false;
-  size_ = std::max(minimumBytes, size_ + size_ / 2);
+  size_ = std::max(minimumBytes + minimumBytes / 4, size_ + size_ / 2);
   create();
   return true;
 }

@@ -54,9 +54,13 @@ class Buffer {
   bool hostVisible() const { return mapped_ != nullptr; }
 
   // Recreates the buffer when it is smaller than minimumBytes, with
-  // max(minimumBytes, 1.5 * size()) bytes, and returns true; else returns
-  // false and changes nothing. The old buffer must be idle (its last
-  // submission's fence waited for).
+  // max(1.25 * minimumBytes, 1.5 * size()) bytes, and returns true; else
+  // returns false and changes nothing. The old buffer must be idle (its
+  // last submission's fence waited for). The quarter over what is asked:
+  // grown to exactly one frame's need, a frame buffer grew again at the
+  // next frame that needed a little more, and the first writes to new
+  // memory (its pages' first touch) took 116-139 ms of a 300,000-cell
+  // frame's upload on lavapipe, against 5-8 ms.
   bool ensureSize(VkDeviceSize minimumBytes);
 
   // Host access, Upload and Readback buffers only (std::logic_error

@@ -778,20 +778,30 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     const uint64_t exact = std::accumulate(workerCounts_.begin(), workerCounts_.end(), uint64_t(0));
     lap(&viewParts.records);
     const float nearZ = frame->nearZ;
-    clipped_.clear();
-    for (size_t r = wholeCells; r < unsorted_.size(); ++r) {
-      const glsl::uvec4& ids = unsorted_[r].pointsLow;
-      glsl::vec3 centroid(0.0f);
-      int inFront = 0;
-      for (int k = 0; k < 4; ++k) {
-        const glsl::vec4& p = frame->points[ids[k]];
-        inFront += p.z > nearZ;
-        centroid += glsl::vec3(p);
+    // The tetrahedra's depths; those across the near plane (only where a
+    // point lies behind it), in renderable order.
+    threads_->parallelFor(unsorted_.size() - wholeCells, [&](size_t begin, size_t end, int) {
+      for (size_t r = wholeCells + begin; r < wholeCells + end; ++r) {
+        const glsl::uvec4& ids = unsorted_[r].pointsLow;
+        glsl::vec3 centroid(0.0f);
+        int inFront = 0;
+        for (int k = 0; k < 4; ++k) {
+          const glsl::vec4& p = frame->points[ids[k]];
+          inFront += p.z > nearZ;
+          centroid += glsl::vec3(p);
+        }
+        centroid *= 0.25f;
+        depths_[r] = inFront == 0 ? std::nanf("") : camera.ortho ? centroid.z : glm::dot(centroid, centroid);
       }
-      centroid *= 0.25f;
-      depths_[r] = inFront == 0 ? std::nanf("") : camera.ortho ? centroid.z : glm::dot(centroid, centroid);
-      if (inFront > 0 && inFront < 4) clipped_.push_back(uint32_t(r));
-    }
+    });
+    clipped_.clear();
+    if (anyBehind)
+      for (size_t r = wholeCells; r < unsorted_.size(); ++r) {
+        const glsl::uvec4& ids = unsorted_[r].pointsLow;
+        int inFront = 0;
+        for (int k = 0; k < 4; ++k) inFront += frame->points[ids[k]].z > nearZ;
+        if (inFront > 0 && inFront < 4) clipped_.push_back(uint32_t(r));
+      }
     frame->clippedNearPlane = clipped_.size();
     lap(&viewParts.depths);
     const ViewStats& viewStats = view_.stats();

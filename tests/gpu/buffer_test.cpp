@@ -67,7 +67,7 @@ TEST_F(GpuBuffer, ResizeAndHostAccessAreChecked) {
   EXPECT_TRUE(buffer.ensureSize(1001));
   EXPECT_EQ(buffer.size(), 1500u);  // grows by half at least
   EXPECT_TRUE(buffer.ensureSize(10000));
-  EXPECT_EQ(buffer.size(), 10000u);
+  EXPECT_EQ(buffer.size(), 12500u);  // a quarter more than asked
   const std::vector<float> values(2500, 1.5f);
   gpu::uploadValues(context(), buffer, std::span<const float>(values));
   EXPECT_EQ(gpu::readBuffer<float>(context(), buffer, values.size()), values);
