@@ -12,6 +12,7 @@
 #ifndef CELLPROJ_ENGINE_CORE_THREAD_POOL_H
 #define CELLPROJ_ENGINE_CORE_THREAD_POOL_H
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstddef>
@@ -66,6 +67,40 @@ class ThreadPool {
   Call call_ = nullptr;
   void* context_ = nullptr;
 };
+
+// An exclusive prefix sum on the pool, in fixed chunks: count(i) for i in
+// [0, n), then write(i, offset) for each i with offset the sum of count(j)
+// over j < i; returns the total. Each is called in index order within a
+// chunk, the chunks in any order and on any thread, so both must touch
+// only i's own data (count is called twice per i: keep it cheap). The
+// result is the same on any number of threads. chunkSums: the caller's
+// scratch, so that nothing is allocated once it has grown.
+template <class Count, class Write>
+uint64_t exclusiveScan(ThreadPool& pool, size_t n, std::vector<uint64_t>* chunkSums, Count&& count, Write&& write) {
+  // Enough chunks to balance the threads, few enough that the serial sum
+  // over them costs nothing.
+  const size_t chunks = std::max<size_t>(1, std::min<size_t>(n / 4096, 16 * size_t(pool.threads())));
+  chunkSums->assign(chunks + 1, 0);
+  auto begin = [&](size_t c) { return n * c / chunks; };
+  pool.parallelFor(chunks, [&](size_t first, size_t last, int) {
+    for (size_t c = first; c < last; ++c) {
+      uint64_t sum = 0;
+      for (size_t i = begin(c); i < begin(c + 1); ++i) sum += count(i);
+      (*chunkSums)[c + 1] = sum;
+    }
+  });
+  for (size_t c = 0; c < chunks; ++c) (*chunkSums)[c + 1] += (*chunkSums)[c];
+  pool.parallelFor(chunks, [&](size_t first, size_t last, int) {
+    for (size_t c = first; c < last; ++c) {
+      uint64_t offset = (*chunkSums)[c];
+      for (size_t i = begin(c); i < begin(c + 1); ++i) {
+        write(i, offset);
+        offset += count(i);
+      }
+    }
+  });
+  return (*chunkSums)[chunks];
+}
 
 }  // namespace cellproj
 

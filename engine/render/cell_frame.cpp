@@ -728,7 +728,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     frame->sortPasses = uint32_t(pass + 1);
     if (pass > 0) timer.restart();
     if (pass > 0) part.restart();
-    const PoolUpdate update = pool_.update(wanted_);
+    const PoolUpdate update = pool_.update(wanted_, threads_.get());
     lap(&viewParts.pool);
     subdividedThisFrame += update.subdivided;
     restoredThisFrame += update.restored;
@@ -739,11 +739,12 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     const std::vector<uint8_t>& subdivided = pool_.subdivided();
     wholeIndex_.resize(cellCount);
     wholeCell_.resize(cellCount);
-    uint32_t renderables = 0;
-    for (uint32_t cell = 0; cell < cellCount; ++cell) {
-      wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : renderables;
-      if (!subdivided[cell]) wholeCell_[renderables++] = cell;
-    }
+    uint32_t renderables = uint32_t(exclusiveScan(
+        *threads_, cellCount, &chunkSums_, [&](size_t cell) { return uint64_t(!subdivided[cell]); },
+        [&](size_t cell, uint64_t at) {
+          wholeIndex_[cell] = subdivided[cell] ? UINT32_MAX : uint32_t(at);
+          if (!subdivided[cell]) wholeCell_[at] = uint32_t(cell);
+        }));
     const size_t wholeCells = renderables;
     wholeRenderables_ = renderables;
     const std::vector<CellPool::Block>& blocks = pool_.blocks();
@@ -940,17 +941,23 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
   // depth) are not drawn and get none.
   const uint32_t whole = wholeRenderables_;
   unclassedAt_.resize(whole);
-  const uint32_t base = uint32_t(unsorted_.size());
-  uint32_t records = base;
-  uint64_t unclassed = 0;
-  for (uint32_t r = 0; r < whole; ++r) {
-    const uint32_t count = std::isnan(depths_[r]) ? 0u : uint32_t(unclassedTets_[r]);
-    unclassedAt_[r] = records << 3 | count;
-    records += count;
-    unclassed += count > 0;
-  }
-  if (unclassed == 0) return;
-  CELLPROJ_CHECK(records < (1u << 29), "too many tetrahedra for one frame: ", records);
+  const uint64_t base = unsorted_.size();
+  auto tetsOf = [&](size_t r) { return std::isnan(depths_[r]) ? uint64_t(0) : uint64_t(unclassedTets_[r]); };
+  // Packed words only below 2^29 records (checked on the total below;
+  // words past it are never read).
+  const uint64_t made = exclusiveScan(*threads_, whole, &chunkSums_, tetsOf, [&](size_t r, uint64_t at) {
+    unclassedAt_[r] = uint32_t((base + at) << 3 | tetsOf(r));
+  });
+  if (made == 0) return;
+  CELLPROJ_CHECK(base + made < (1u << 29), "too many tetrahedra for one frame: ", base + made);
+  const uint32_t records = uint32_t(base + made);
+  workerCounts_.assign(size_t(threads_->threads()), 0);
+  threads_->parallelFor(whole, [&](size_t begin, size_t end, int worker) {
+    uint64_t cells = 0;
+    for (size_t r = begin; r < end; ++r) cells += tetsOf(r) > 0;
+    workerCounts_[size_t(worker)] += cells;
+  });
+  const uint64_t unclassed = std::accumulate(workerCounts_.begin(), workerCounts_.end(), uint64_t(0));
   unsorted_.resize(records);
   tetBackBits_.resize(records);
   tetTriangles_.resize(records);
@@ -1012,11 +1019,9 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
     }
   });
   unclassedDrawn_.resize(drawnCount);
-  uint32_t slots = 0;
-  for (size_t k = 0; k < drawnCount; ++k) {
-    unclassedDrawn_[k] = slots;
-    slots += std::max(unclassedRecords_[k] & 7u, 1u);
-  }
+  const uint64_t slots = exclusiveScan(
+      *threads_, drawnCount, &chunkSums_, [&](size_t k) { return uint64_t(std::max(unclassedRecords_[k] & 7u, 1u)); },
+      [&](size_t k, uint64_t at) { unclassedDrawn_[k] = uint32_t(at); });
   expandedDrawn_.resize(slots);
   threads_->parallelFor(drawnCount, [&](size_t begin, size_t end, int) {
     for (size_t k = begin; k < end; ++k) {

@@ -222,6 +222,7 @@ class CellFrameBuilder {
   CellPool pool_;
   std::vector<uint8_t> wanted_;
   StrongComponents components_;
+  std::vector<uint64_t> chunkSums_;  // exclusiveScan's scratch
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
   bool byClass_ = true;
   uint32_t wholeRenderables_ = 0;  // this frame's whole cells come first among the renderables

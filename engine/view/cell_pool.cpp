@@ -14,14 +14,22 @@ CellPool::CellPool(const Mesh& mesh, size_t blockCapacity)
   for (size_t k = blockCapacity; k-- > 0;) freeBlocks_.push_back(uint32_t(k));
 }
 
-PoolUpdate CellPool::update(std::span<const uint8_t> wanted) {
+PoolUpdate CellPool::update(std::span<const uint8_t> wanted, ThreadPool* threads) {
   CELLPROJ_CHECK(wanted.size() == subdivided_.size(), "pool update with ", wanted.size(), " flags for ",
                  subdivided_.size(), " cells");
   PoolUpdate result;
-  for (uint32_t cell = 0; cell < wanted.size(); ++cell) {
-    const uint8_t want = wanted[cell] != 0;
-    if (want == subdivided_[cell]) continue;
-    if (want) {
+  // The changed cells in cell order (the pass over every flag is what a
+  // frame costs here; the changes are few).
+  ThreadPool serial(1);
+  changed_.resize(wanted.size());
+  auto differs = [&](size_t cell) { return uint64_t((wanted[cell] != 0) != (subdivided_[cell] != 0)); };
+  const uint64_t changes = exclusiveScan(threads ? *threads : serial, wanted.size(), &chunkSums_, differs,
+                                         [&](size_t cell, uint64_t at) {
+                                           if (differs(cell)) changed_[at] = uint32_t(cell);
+                                         });
+  for (uint64_t k = 0; k < changes; ++k) {
+    const uint32_t cell = changed_[k];
+    if (wanted[cell] != 0) {
       subdivide(cell);
       ++result.subdivided;
     } else {

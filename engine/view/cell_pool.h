@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "engine/core/methods.h"
+#include "engine/core/thread_pool.h"
 #include "engine/mesh/mesh.h"
 #include "engine/mesh/zoo.h"
 
@@ -36,8 +37,11 @@ class CellPool {
   // allocations(), only when a frame needs them).
   CellPool(const Mesh& mesh, size_t blockCapacity);
 
-  // wanted[cell] != 0: the cell is to be subdivided this frame.
-  PoolUpdate update(std::span<const uint8_t> wanted);
+  // wanted[cell] != 0: the cell is to be subdivided this frame. threads:
+  // where the changed cells are looked for (null: the caller's thread);
+  // they are then changed in cell order, so the blocks are the same
+  // either way.
+  PoolUpdate update(std::span<const uint8_t> wanted, ThreadPool* threads = nullptr);
 
   const std::vector<uint8_t>& subdivided() const { return subdivided_; }
   size_t subdividedCount() const { return activeBlocks_; }
@@ -58,6 +62,9 @@ class CellPool {
   uint32_t blockOf(uint32_t cell) const { return blockOf_[cell]; }
 
  private:
+  // update's: the changed cells, in order, and the scan's chunk sums.
+  std::vector<uint32_t> changed_;
+  std::vector<uint64_t> chunkSums_;
   void subdivide(uint32_t cell);
   void restore(uint32_t cell);
 
