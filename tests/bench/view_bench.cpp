@@ -151,11 +151,13 @@ void BM_Sort(benchmark::State& state) {
   int n = 2;
   std::vector<double> sortMs, graph, centroid, gapMs, order, gather;
   uint64_t cycles = 0, gaps = 0, fragments = 0, passes = 0, cycleCells = 0, changed = 0;
-  std::vector<double> viewMs;
+  std::vector<double> viewMs, poolMs, recordsMs;
   for (auto _ : state) {
     builder.build(orbitCamera(camera, 2.0 * n++), ColorMethod::ThickExact, &frame);
     sortMs.push_back(frame.sortMs);
     viewMs.push_back(frame.viewMs);
+    poolMs.push_back(frame.viewParts.pool);
+    recordsMs.push_back(frame.viewParts.records);
     passes += frame.sortPasses;
     cycleCells += frame.view.cycleCells;
     changed += frame.view.subdivided + frame.view.restored;
@@ -175,6 +177,8 @@ void BM_Sort(benchmark::State& state) {
   const double frames = double(n - 2);
   state.counters["sort_ms"] = median(sortMs);
   state.counters["view_ms"] = median(viewMs);
+  state.counters["pool_ms"] = median(poolMs);
+  state.counters["records_ms"] = median(recordsMs);
   state.counters["passes"] = double(passes) / frames;
   state.counters["cycle_cells"] = double(cycleCells) / frames;
   state.counters["changed"] = double(changed) / frames;
