@@ -26,12 +26,6 @@ struct FaceKeyHash {
 
 }  // namespace
 
-uint32_t FaceTopology::neighbour(uint32_t cellIndex, int localFace) const {
-  const FaceRecord& face = faces[faceOf(cellIndex, localFace)];
-  if (face.cellCount != 2) return kNoCell;
-  return face.cells[0] == cellIndex ? face.cells[1] : face.cells[0];
-}
-
 FaceTopology buildFaceTopology(const Mesh& mesh) {
   FaceTopology topology;
   const size_t cellCount = mesh.cellCount();
@@ -112,6 +106,14 @@ FaceTopology buildFaceTopology(const Mesh& mesh) {
     if (record.cellCount == 1) topology.exteriorFaces.push_back(faceIndex);
     if (record.cellCount > 2) topology.nonManifoldFaces.push_back(faceIndex);
   }
+  topology.cellNeighbours.resize(topology.cellFaces.size());
+  for (uint32_t cellIndex = 0; cellIndex < cellCount; ++cellIndex)
+    for (uint32_t k = topology.cellFaceOffsets[cellIndex]; k < topology.cellFaceOffsets[cellIndex + 1]; ++k) {
+      const FaceRecord& face = topology.faces[topology.cellFaces[k]];
+      topology.cellNeighbours[k] = face.cellCount != 2      ? kNoCell
+                                   : face.cells[0] == cellIndex ? face.cells[1]
+                                                                : face.cells[0];
+    }
   return topology;
 }
 

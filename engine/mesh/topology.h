@@ -32,10 +32,17 @@ struct FaceTopology {
   // reduced to tetrahedra. All three count as interior, each pointing at the
   // cell of the other side (for the quad, the first triangle's cell).
   std::vector<std::array<uint32_t, 3>> splitQuads;
+  // Per (cell, local face), as cellFaces: the cell across, or kNoCell. Kept
+  // flat rather than read through the face records (16 bytes a face, read
+  // at random by the frame's records: 45 MB at 931,000 cells, and the
+  // records went 32 -> 25 ms a frame on 2 threads without them).
+  std::vector<uint32_t> cellNeighbours;
 
   uint32_t faceOf(uint32_t cellIndex, int localFace) const { return cellFaces[cellFaceOffsets[cellIndex] + localFace]; }
   // The cell across `localFace` of `cellIndex`, or kNoCell.
-  uint32_t neighbour(uint32_t cellIndex, int localFace) const;
+  uint32_t neighbour(uint32_t cellIndex, int localFace) const {
+    return cellNeighbours[cellFaceOffsets[cellIndex] + uint32_t(localFace)];
+  }
 };
 
 FaceTopology buildFaceTopology(const Mesh& mesh);

@@ -51,10 +51,6 @@ CellFrameBuilder::CellFrameBuilder(const Mesh& mesh, std::vector<double> scalar,
       view_(mesh_, topology_),
       pool_(mesh_, initialBlocks(mesh_, mode)),
       wanted_(mesh_.cellCount(), 0) {
-  neighbours_.resize(topology_.cellFaces.size());
-  for (uint32_t cell = 0; cell < mesh_.cellCount(); ++cell)
-    for (uint32_t k = topology_.cellFaceOffsets[cell]; k < topology_.cellFaceOffsets[cell + 1]; ++k)
-      neighbours_[k] = topology_.neighbour(cell, int(k - topology_.cellFaceOffsets[cell]));
   masks_.resize(mesh_.cellCount());
   for (size_t cell = 0; cell < masks_.size(); ++cell)
     masks_[cell] = uint8_t(diagonalMask(mesh_.cellTypes[cell], mesh_.cellVertices(cell)));
@@ -109,7 +105,7 @@ bool CellFrameBuilder::setWholeCell(uint32_t cell, uint32_t r, const CellFrame& 
     }
     if ((mask >> quad++) & 1u) diagonalBits |= 1u << f;
     const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
-    const uint32_t neighbour = neighbours_[topology_.cellFaceOffsets[cell] + uint32_t(f)];
+    const uint32_t neighbour = topology_.neighbour(cell, f);
     const bool whole = mode_ != SubdivideMode::Faces && first == second && !((warpedQuads_[cell] >> f) & 1u) &&
                        (neighbour == kNoCell || !pool_.subdivided()[neighbour]) &&
                        view_.projectedConvex(cell, f);
@@ -290,7 +286,7 @@ uint64_t CellFrameBuilder::setSplitTetra(uint32_t cell, const std::array<uint32_
 }
 
 uint32_t CellFrameBuilder::across(uint32_t cell, int localFace, int half) const {
-  const uint32_t neighbour = neighbours_[topology_.cellFaceOffsets[cell] + uint32_t(localFace)];
+  const uint32_t neighbour = topology_.neighbour(cell, localFace);
   if (neighbour == kNoCell) return UINT32_MAX;
   if (wholeIndex_[neighbour] != UINT32_MAX) return wholeIndex_[neighbour];
   // The neighbour's tetrahedron on the same half of the same face.
@@ -341,7 +337,7 @@ void CellFrameBuilder::buildAdjacency() {
   // neighbour is subdivided): a quadrilateral between two whole cells is
   // one slot, any other a slot per half.
   const auto wholeAcross = [&](uint32_t cell, int f) {
-    const uint32_t neighbour = neighbours_[topology_.cellFaceOffsets[cell] + uint32_t(f)];
+    const uint32_t neighbour = topology_.neighbour(cell, f);
     return neighbour == kNoCell ? UINT32_MAX : wholeIndex_[neighbour];
   };
   threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {

@@ -224,10 +224,6 @@ class CellFrameBuilder {
   StrongComponents components_;
   std::vector<uint64_t> chunkSums_;  // exclusiveScan's scratch
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
-  // Per cell face (topology_.cellFaceOffsets), the cell across it or
-  // kNoCell: FaceTopology::neighbour without its face record, which the
-  // records read at random (16 bytes a face, 45 MB at 931,000 cells).
-  std::vector<uint32_t> neighbours_;
   bool byClass_ = true;
   uint32_t wholeRenderables_ = 0;  // this frame's whole cells come first among the renderables
   // tetrahedralizeUnclassed's: per renderable the split's tetrahedron count
