@@ -60,7 +60,6 @@ constexpr uint32_t kProjectBindings = 10;
 constexpr uint32_t kPreintegrateBindings = 2;
 constexpr uint32_t kPreintegrateGroup = 64;  // local_size_x of preintegrate.comp
 constexpr uint32_t kWalkGroup = 64;          // local_size_x of walk_cells.comp
-constexpr std::array<int32_t, 1> kTetraOnlyConstants{1};
 
 // The preintegration table's axes for this data: its scalar range, and the
 // longest segment one cell can hold.
@@ -127,8 +126,8 @@ struct FrameSlot {
   Timer submitted;  // submission
 
   FrameSlot(gpu::Context& ctx, const Mesh& mesh, const gpu::DescriptorSetLayout& projectLayout,
-            const gpu::ComputePipeline& scan, const gpu::ComputePipeline& walkCells, const gpu::GraphicsPipeline& raster,
-            int index)
+            const gpu::ComputePipeline& scan, const gpu::DescriptorSetLayout& walkSetLayout,
+            const gpu::GraphicsPipeline& raster, int index)
       : points(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
                concat("points", index)),
         cells(ctx, gpu::BufferIntent::Upload, std::max<size_t>(48, mesh.cellCount() * sizeof(g::CellRecord)),
@@ -140,7 +139,7 @@ struct FrameSlot {
         walkOffsets(ctx, gpu::BufferIntent::Upload, 4, concat("walkOffsets", index)),
         projectSet(ctx, projectLayout),
         scanSet(ctx, scan.descriptorSetLayout()),
-        walkSet(ctx, walkCells.descriptorSetLayout()),
+        walkSet(ctx, walkSetLayout),
         blendSet(ctx, raster.descriptorSetLayout()),
         commands(ctx, concat("frame", index)),
         timestamps(ctx, 4),
@@ -164,10 +163,12 @@ struct GpuRenderer::Impl {
   gpu::ComputePipeline scan;
   // The per-pixel methods' cell part of the walk's inputs, once per drawn
   // cell (walk_cells.comp), into walkEntries (shared by the slots, as the
-  // vertices are): for the other cells, and for the tetrahedra
-  // (specialization constant 0 = 1). The sets are made from walkCells's
-  // layout, which walkTetra defines identically.
-  gpu::ComputePipeline walkCells, walkTetra;
+  // vertices are): a pipeline for the other cells and one for the
+  // tetrahedra (specialization constant 0 = 1), made when a per-pixel frame
+  // first needs it. Their sets are made from walkSetLayout, which both
+  // define identically.
+  gpu::DescriptorSetLayout walkSetLayout;
+  std::array<std::unique_ptr<gpu::ComputePipeline>, 2> walkPipelines;
   // The raster pass: a pipeline per colour method (specialization
   // constant 0) and per tetrahedra-only frame or not (constant 1), made
   // when a frame first draws with it, so that the fragment stage holds only
@@ -232,9 +233,7 @@ struct GpuRenderer::Impl {
         height(h),
         projectLayout(ctx, kProjectBindings, VK_SHADER_STAGE_COMPUTE_BIT),
         scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
-        walkCells(ctx, {spirv_walk_cells_comp, uint32_t(g::kWalkBindingCount), sizeof(g::FrameConstants), "walk_cells"}),
-        walkTetra(ctx, {spirv_walk_cells_comp, uint32_t(g::kWalkBindingCount), sizeof(g::FrameConstants),
-                        "walk_cells tetra", kTetraOnlyConstants}),
+        walkSetLayout(ctx, uint32_t(g::kWalkBindingCount), VK_SHADER_STAGE_COMPUTE_BIT),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     {}, "floor"}),
         pointTransfer(ctx, gpu::BufferIntent::Upload, std::max<size_t>(16, mesh.pointCount() * sizeof(g::vec4)),
@@ -261,7 +260,7 @@ struct GpuRenderer::Impl {
     meshPoints = mesh.pointCount();
     this->table = table;
     for (int k = 0; k < 2; ++k)
-      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, projectLayout, scan, walkCells, floor, k);
+      slots[k] = std::make_unique<FrameSlot>(ctx, mesh, projectLayout, scan, walkSetLayout, floor, k);
     const std::vector<uint32_t> splitWords = splitTableWords();
     splits.writeValues(std::span<const uint32_t>(splitWords));
     capacityTriangles = uint32_t(indices.size() / (3 * sizeof(uint32_t)));
@@ -406,6 +405,18 @@ struct GpuRenderer::Impl {
     bindRasterSets();
   }
 
+  const gpu::ComputePipeline& walkPipeline(bool tetraOnly) {
+    auto& pipeline = walkPipelines[tetraOnly ? 1 : 0];
+    if (!pipeline) {
+      static constexpr std::array<int32_t, 1> kTetraOnly{1};
+      pipeline = std::make_unique<gpu::ComputePipeline>(
+          context, gpu::ComputePipelineDesc{spirv_walk_cells_comp, uint32_t(g::kWalkBindingCount),
+                                            sizeof(g::FrameConstants), tetraOnly ? "walk_cells tetra" : "walk_cells",
+                                            tetraOnly ? std::span<const int32_t>(kTetraOnly) : std::span<const int32_t>()});
+    }
+    return *pipeline;
+  }
+
   const gpu::ComputePipeline& projectPipeline(ProjectClass c, int method, int pass) {
     CELLPROJ_CHECK(method >= 0 && size_t(method) < projects[0].size() && (pass == 0 || pass == 1),
                    "colour method or pass out of range");
@@ -507,7 +518,7 @@ struct GpuRenderer::Impl {
         const std::array<std::pair<uint32_t, uint32_t>, 2> lists{{{0, tetras}, {tetras, cellCount - tetras}}};
         for (int k = 0; k < 2; ++k) {
           if (lists[size_t(k)].second == 0) continue;
-          const gpu::ComputePipeline& pipeline = k == 0 ? walkTetra : walkCells;
+          const gpu::ComputePipeline& pipeline = walkPipeline(k == 0);
           constants.listFirst = lists[size_t(k)].first;
           constants.listCount = lists[size_t(k)].second;
           commands.bindPipeline(pipeline);
