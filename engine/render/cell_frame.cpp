@@ -945,28 +945,25 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
   auto tetsOf = [&](size_t r) { return std::isnan(depths_[r]) ? uint64_t(0) : uint64_t(unclassedTets_[r]); };
   // Packed words only below 2^29 records (checked on the total below;
   // words past it are never read).
-  const uint64_t made = exclusiveScan(*threads_, whole, &chunkSums_, tetsOf, [&](size_t r, uint64_t at) {
+  const uint64_t newTets = exclusiveScan(*threads_, whole, &chunkSums_, tetsOf, [&](size_t r, uint64_t at) {
     unclassedAt_[r] = uint32_t((base + at) << 3 | tetsOf(r));
   });
-  if (made == 0) return;
-  CELLPROJ_CHECK(base + made < (1u << 29), "too many tetrahedra for one frame: ", base + made);
-  const uint32_t records = uint32_t(base + made);
-  workerCounts_.assign(size_t(threads_->threads()), 0);
-  threads_->parallelFor(whole, [&](size_t begin, size_t end, int worker) {
-    uint64_t cells = 0;
-    for (size_t r = begin; r < end; ++r) cells += tetsOf(r) > 0;
-    workerCounts_[size_t(worker)] += cells;
-  });
-  const uint64_t unclassed = std::accumulate(workerCounts_.begin(), workerCounts_.end(), uint64_t(0));
+  if (newTets == 0) return;
+  CELLPROJ_CHECK(base + newTets < (1u << 29), "too many tetrahedra for one frame: ", base + newTets);
+  const uint32_t records = uint32_t(base + newTets);
   unsorted_.resize(records);
   tetBackBits_.resize(records);
   tetTriangles_.resize(records);
   classes_.resize(records);
   depths_.resize(records);
-  threads_->parallelFor(whole, [&](size_t begin, size_t end, int) {
+  // Per worker, the cells it cuts (their sum: the frame's unclassed cells).
+  workerCounts_.assign(size_t(threads_->threads()), 0);
+  threads_->parallelFor(whole, [&](size_t begin, size_t end, int worker) {
+    uint64_t cut = 0;
     for (size_t r = begin; r < end; ++r) {
       const uint32_t count = unclassedAt_[r] & 7u, first = unclassedAt_[r] >> 3;
       if (count == 0) continue;
+      ++cut;
       const uint32_t cell = wholeCell_[r];
       const CellType type = mesh_.cellTypes[cell];
       const TetSplit& split = splitTable(type, masks_[cell]);
@@ -1007,7 +1004,9 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
         tetTriangles_[first + i] = triangles[pick];
       }
     }
+    workerCounts_[size_t(worker)] += cut;
   });
+  const uint64_t unclassed = std::accumulate(workerCounts_.begin(), workerCounts_.end(), uint64_t(0));
   // Each drawn cell's packed word (read once, in the sorted order), then
   // its first slot in the new order.
   const size_t drawnCount = frame->drawn.size();
