@@ -13,6 +13,7 @@
 #include "cell_projection.h"
 #include "frame_constants.h"
 #include "raster_bindings.h"
+#include "walk_bindings.h"
 #include "transfer_table.h"
 #include "zoo_faces.h"
 
@@ -48,18 +49,18 @@ WalkInputs loadCellInputs(uint drawnIndex) {
   uint at = walkOffsets[drawnIndex];
   WalkInputs inputs = noWalkInputs();
   inputs.reference = walkEntries[at];
-  inputs.t0 = loadTetra(at + 2u);
+  inputs.t0 = loadTetra(walkEntryTetra(at, 0u));
   if (kTetraOnly != 0) {
     inputs.tetraCount = 1u;
     return inputs;
   }
   uint count = floatBitsToUint(walkEntries[at + 1u].x);
   inputs.tetraCount = count;
-  if (count > 1u) inputs.t1 = loadTetra(at + 6u);
-  if (count > 2u) inputs.t2 = loadTetra(at + 10u);
-  if (count > 3u) inputs.t3 = loadTetra(at + 14u);
-  if (count > 4u) inputs.t4 = loadTetra(at + 18u);
-  if (count > 5u) inputs.t5 = loadTetra(at + 22u);
+  if (count > 1u) inputs.t1 = loadTetra(walkEntryTetra(at, 1u));
+  if (count > 2u) inputs.t2 = loadTetra(walkEntryTetra(at, 2u));
+  if (count > 3u) inputs.t3 = loadTetra(walkEntryTetra(at, 3u));
+  if (count > 4u) inputs.t4 = loadTetra(walkEntryTetra(at, 4u));
+  if (count > 5u) inputs.t5 = loadTetra(walkEntryTetra(at, 5u));
   return inputs;
 }
 

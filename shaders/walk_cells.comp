@@ -3,9 +3,8 @@
 // tetrahedra as seen along the camera's rays), once per drawn cell, for
 // walk.vert to read instead of making it again at each vertex of each of
 // the cell's triangles. Cell k's (drawn order) entry begins at
-// walkOffsets[k]: the reference, then (tetraCount's bits, 0, 0, 0), then
-// per tetrahedron its RayTetra's four vectors (GpuRenderer sizes the
-// entries: 2 + 4 x the cell type's most tetrahedra). Dispatched over a
+// walkOffsets[k], laid out as walk_bindings.h says (GpuRenderer sizes the
+// entries by walkEntryVec4s). Dispatched over a
 // class list as the projection shaders are (FrameConstants.listFirst): the
 // tetrahedra with kTetraOnly = 1, the other cells with 0, so that a
 // tetrahedron's lanes do not run a split's six tetrahedra (lavapipe runs
@@ -52,10 +51,10 @@ void main() {
   walkEntries[at] = walk.reference;
   walkEntries[at + 1u] = vec4(uintBitsToFloat(walk.tetraCount), 0.0, 0.0, 0.0);
   uint count = walk.tetraCount;
-  storeTetra(at + 2u, walk.t0);
-  if (count > 1u) storeTetra(at + 6u, walk.t1);
-  if (count > 2u) storeTetra(at + 10u, walk.t2);
-  if (count > 3u) storeTetra(at + 14u, walk.t3);
-  if (count > 4u) storeTetra(at + 18u, walk.t4);
-  if (count > 5u) storeTetra(at + 22u, walk.t5);
+  storeTetra(walkEntryTetra(at, 0u), walk.t0);
+  if (count > 1u) storeTetra(walkEntryTetra(at, 1u), walk.t1);
+  if (count > 2u) storeTetra(walkEntryTetra(at, 2u), walk.t2);
+  if (count > 3u) storeTetra(walkEntryTetra(at, 3u), walk.t3);
+  if (count > 4u) storeTetra(walkEntryTetra(at, 4u), walk.t4);
+  if (count > 5u) storeTetra(walkEntryTetra(at, 5u), walk.t5);
 }

@@ -13,11 +13,15 @@ const int kWalkSplits = 3;   // the zoo's split table (splitTableWords)
 const int kWalkOffsets = 4;  // per drawn cell: where its entry begins, in vec4s
 const int kWalkEntries = 5;  // the entries (walk_cells.comp), which walk.vert reads
 const int kWalkBindingCount = 6;
-// An entry's size in vec4s for a cell of `vertexCount` vertices: the
-// reference, the count, and 4 per tetrahedron of its type's largest split.
+// An entry, from its first vec4 `at`: at, the reference; at + 1, (the
+// tetrahedron count's bits, 0, 0, 0); then tetrahedron t's RayTetra
+// (lambda0, lambda1, lambda2, scalars) from walkEntryTetra(at, t).
+CELLPROJ_FN uint walkEntryTetra(uint at, uint t) { return at + 2u + 4u * t; }
+// An entry's size in vec4s for a cell of `vertexCount` vertices: room for
+// its type's largest split.
 CELLPROJ_FN uint walkEntryVec4s(uint vertexCount) {
   uint tetras = vertexCount == 4u ? 1u : vertexCount == 5u ? 2u : vertexCount == 6u ? 3u : 6u;
-  return 2u + 4u * tetras;
+  return walkEntryTetra(0u, tetras);
 }
 
 CELLPROJ_SHARED_END
