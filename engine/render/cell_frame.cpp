@@ -340,31 +340,26 @@ void CellFrameBuilder::buildAdjacency() {
     const uint32_t neighbour = topology_.neighbour(cell, f);
     return neighbour == kNoCell ? UINT32_MAX : wholeIndex_[neighbour];
   };
-  threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
-    for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell) {
-      const uint32_t r = wholeIndex_[cell];
-      if (r == UINT32_MAX) continue;
-      const ZooType& zt = zoo(mesh_.cellTypes[cell]);
-      uint32_t slots = 0;
-      for (int f = 0; f < zt.faceCount; ++f)
-        slots += zt.faces[f].vertexCount == 3 || wholeAcross(cell, f) != UINT32_MAX ? 1 : 2;
-      adjacencyOffsets_[r] = slots;
-      slotCell_[r] = cell;
-    }
+  // Whole renderables first (wholeCell_, in cell order), then the blocks'
+  // tetrahedra.
+  const auto slotCount = [&](size_t r) {
+    if (r >= wholeRenderables_) return uint64_t(4);
+    const uint32_t cell = wholeCell_[r];
+    const ZooType& zt = zoo(mesh_.cellTypes[cell]);
+    uint64_t slots = 0;
+    for (int f = 0; f < zt.faceCount; ++f)
+      slots += zt.faces[f].vertexCount == 3 || wholeAcross(cell, f) != UINT32_MAX ? 1 : 2;
+    return slots;
+  };
+  const uint32_t total = uint32_t(exclusiveScan(*threads_, renderables, &chunkSums_, slotCount, [&](size_t r, uint64_t at) {
+    adjacencyOffsets_[r] = uint32_t(at);
+    if (r < wholeRenderables_) slotCell_[r] = wholeCell_[r];
+  }));
+  threads_->parallelFor(blocks.size(), [&](size_t begin, size_t end, int) {
+    for (size_t b = begin; b < end; ++b)
+      if (blocks[b].cell != UINT32_MAX)
+        for (int t = 0; t < blocks[b].tetCount; ++t) slotCell_[blockFirst_[b] + uint32_t(t)] = blocks[b].cell;
   });
-  for (size_t b = 0; b < blocks.size(); ++b) {
-    if (blocks[b].cell == UINT32_MAX) continue;
-    for (int t = 0; t < blocks[b].tetCount; ++t) {
-      adjacencyOffsets_[blockFirst_[b] + uint32_t(t)] = 4;
-      slotCell_[blockFirst_[b] + uint32_t(t)] = blocks[b].cell;
-    }
-  }
-  uint32_t total = 0;
-  for (uint32_t r = 0; r < renderables; ++r) {
-    const uint32_t slots = adjacencyOffsets_[r];
-    adjacencyOffsets_[r] = total;
-    total += slots;
-  }
   adjacencyOffsets_[renderables] = total;
   adjacency_.resize(total);
   threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
@@ -420,10 +415,12 @@ void CellFrameBuilder::buildAdjacency() {
 void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   // Positive: edges from the cell behind, across a face it sees as
   // front-facing; Negative: from the cell in front, across its back faces.
-  // On the plane gives no edge from either side.
+  // On the plane gives no edge from either side. On the pool's threads:
+  // each renderable's edges go first to its own face slots (at most one
+  // per slot), then are packed in renderable order, so the graph is the
+  // same on any number of threads.
   const uint32_t renderables = uint32_t(unsorted_.size());
   edgeOffsets_.resize(renderables + 1);
-  edges_.clear();
   exteriorFaces_.clear();
   const bool collect = sort_ == SortMode::Sxmpvo;
   // With toward = Positive, each renderable's count of edges into it: its
@@ -431,46 +428,71 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   // seen from the other end, counted where the cell's arrows are at hand).
   const bool count = toward == Side::Positive;
   const Side away = toward == Side::Positive ? Side::Negative : Side::Positive;
-  inDegree_.assign(count ? renderables : 0, 0);
-  for (uint32_t r = 0; r < renderables; ++r) {
-    edgeOffsets_[r] = uint32_t(edges_.size());
+  inDegree_.resize(count ? renderables : 0);
+  slotEdges_.resize(adjacency_.size());
+  edgeCounts_.resize(renderables);
+  // The slot's arrow, oriented outward of r.
+  const auto slotSide = [this](uint32_t r, AdjacencySlot slot) {
+    const int f = slot.code >> 2;
+    const uint8_t kind = slot.code & 3u;
+    if (kind == kTetFace) {
+      const uint32_t front = unsorted_[r].info.w, back = tetBackBits_[r];
+      return (front >> f) & 1u ? Side::Positive : (back >> f) & 1u ? Side::Negative : Side::OnPlane;
+    }
     const uint32_t cell = slotCell_[r];
-    const uint32_t front = unsorted_[r].info.w, back = tetBackBits_[r];
-    uint32_t in = 0;
+    if (kind == kWholeQuad) {
+      // Two whole cells: one edge, only when both halves agree (a fold
+      // seen from both sides orders nothing).
+      const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
+      return first == second ? first : Side::OnPlane;
+    }
+    return view_.arrow(cell, f, kind == kHalf1 ? 1 : 0);
+  };
+  threads_->parallelFor(renderables, [&](size_t begin, size_t end, int) {
+    for (uint32_t r = uint32_t(begin); r < uint32_t(end); ++r) {
+      uint32_t out = 0, in = 0;
+      uint32_t* edges = slotEdges_.data() + adjacencyOffsets_[r];
+      for (uint32_t k = adjacencyOffsets_[r]; k < adjacencyOffsets_[r + 1]; ++k) {
+        const AdjacencySlot slot = adjacency_[k];
+        if (slot.target == UINT32_MAX) continue;
+        const Side side = slotSide(r, slot);
+        if (side == toward) edges[out++] = slot.target;
+        in += side == away;
+      }
+      edgeCounts_[r] = out;
+      if (count) inDegree_[r] = in;
+    }
+  });
+  const uint64_t total = exclusiveScan(
+      *threads_, renderables, &chunkSums_, [&](size_t r) { return uint64_t(edgeCounts_[r]); },
+      [&](size_t r, uint64_t at) { edgeOffsets_[r] = uint32_t(at); });
+  edgeOffsets_[renderables] = uint32_t(total);
+  edges_.resize(total);
+  threads_->parallelFor(renderables, [&](size_t begin, size_t end, int) {
+    for (size_t r = begin; r < end; ++r)
+      std::copy_n(slotEdges_.data() + adjacencyOffsets_[r], edgeCounts_[r], edges_.data() + edgeOffsets_[r]);
+  });
+  if (!collect) return;
+  // sxmpvo: the exterior faces, in renderable and slot order.
+  for (uint32_t r = 0; r < renderables; ++r) {
+    if (!exterior_[r]) continue;
     for (uint32_t k = adjacencyOffsets_[r]; k < adjacencyOffsets_[r + 1]; ++k) {
       const AdjacencySlot slot = adjacency_[k];
+      if (slot.target != UINT32_MAX) continue;
       const int f = slot.code >> 2;
       const uint8_t kind = slot.code & 3u;
-      // The slot's arrow, oriented outward of r.
-      Side side;
       if (kind == kTetFace) {
-        side = (front >> f) & 1u ? Side::Positive : (back >> f) & 1u ? Side::Negative : Side::OnPlane;
-      } else if (kind == kWholeQuad) {
-        // Two whole cells: one edge, only when both halves agree (a fold
-        // seen from both sides orders nothing).
-        const Side first = view_.arrow(cell, f, 0), second = view_.arrow(cell, f, 1);
-        side = first == second ? first : Side::OnPlane;
-      } else {
-        side = view_.arrow(cell, f, kind == kHalf1 ? 1 : 0);
+        const Side side = slotSide(r, slot);
+        // Flat on the screen (on the plane): no face.
+        if (side == Side::OnPlane) continue;
+        const auto& v = zoo(CellType::Tetra).faces[f].vertices;
+        const glsl::uvec4& ids = unsorted_[r].pointsLow;
+        exteriorFaces_.push_back({{ids[v[0]], ids[v[1]], ids[v[2]]}, r, uint32_t(side == Side::Positive)});
+      } else if (kind == kHalf0) {
+        addExteriorFaces(slotCell_[r], f, r);  // both halves of a quadrilateral, each with its arrow
       }
-      if (slot.target == UINT32_MAX) {
-        if (!collect) continue;
-        if (kind == kTetFace && side != Side::OnPlane) {
-          // Flat on the screen (on the plane): no face.
-          const auto& v = zoo(CellType::Tetra).faces[f].vertices;
-          const glsl::uvec4& ids = unsorted_[r].pointsLow;
-          exteriorFaces_.push_back({{ids[v[0]], ids[v[1]], ids[v[2]]}, r, uint32_t(side == Side::Positive)});
-        } else if (kind == kHalf0) {
-          addExteriorFaces(cell, f, r);  // both halves of a quadrilateral, each with its arrow
-        }
-        continue;
-      }
-      if (side == toward) edges_.push_back(slot.target);
-      in += side == away;
     }
-    if (count) inDegree_[r] = in;
   }
-  edgeOffsets_[renderables] = uint32_t(edges_.size());
 }
 
 bool CellFrameBuilder::inDegreesMatchEdges() const {
@@ -842,7 +864,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       double centroidMs = 0;
       auto centroidOrder = [&]() {
         Timer centroid;
-        sorter_.sortBackToFront(depths_, &fallback_);
+        sorter_.sortBackToFront(depths_, &fallback_, threads_.get());
         centroidMs = centroid.elapsedMs();
         return std::span<const uint32_t>(fallback_);
       };
@@ -887,7 +909,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       parts.order -= centroidMs;
       parts.centroid += centroidMs;
     } else {
-      sorter_.sortBackToFront(depths_, &order_);
+      sorter_.sortBackToFront(depths_, &order_, threads_.get());
       lap(&parts.centroid);
     }
     frame->sortMs += timer.elapsedMs();

@@ -252,6 +252,9 @@ class CellFrameBuilder {
   // each block's first tetrahedron; the graph.
   std::vector<uint32_t> wholeIndex_, blockFirst_;
   std::vector<uint32_t> edgeOffsets_, edges_, fallback_, inDegree_;
+  // buildVisibilityGraph's scratch: each renderable's edges at its face
+  // slots, and their count.
+  std::vector<uint32_t> slotEdges_, edgeCounts_;
   std::vector<uint8_t> exterior_;  // per renderable: it has an exterior face (made with the slots)
   std::vector<uint32_t> exteriorNodes_;  // mpvonc: the exterior renderables, their depths
   std::vector<float> exteriorDepths_;
