@@ -198,7 +198,7 @@ void BM_Sort(benchmark::State& state) {
 BENCHMARK(BM_Sort)
     ->ArgsProduct({{1, 3, 7}, {0, 1, 2, 3}, {0}})
     ->ArgsProduct({{1, 3}, {0, 1, 2, 3}, {1}})
-    ->ArgsProduct({{7}, {1, 3}, {2}})
+    ->ArgsProduct({{7}, {1, 2, 3}, {2}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(5);
