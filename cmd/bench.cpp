@@ -78,6 +78,7 @@ int runBench(const std::vector<std::string>& args) {
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
                        setup.subdivide, setup.sort, setup.warpTolerance);
   renderer.setThreads(threads);
+  renderer.setCycles(setup.cycles);
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
 
   // Triangles per cell type, from the CPU twin of the compute stage on the
@@ -85,6 +86,7 @@ int runBench(const std::vector<std::string>& args) {
   std::map<std::string, std::pair<uint64_t, uint64_t>> perType;  // type -> (cells, triangles)
   {
     CellFrameBuilder builder(setup.renderMesh, setup.scalar, setup.subdivide, setup.sort, setup.warpTolerance);
+    builder.setCycles(setup.cycles);
     CellFrame frame;
     builder.build(scene.camera, setup.color, &frame);
     const std::vector<uint32_t> triangles = countTrianglesOnCpu(frame);
@@ -146,7 +148,7 @@ int runBench(const std::vector<std::string>& args) {
   const double floorMedian = median(floorMs), totalMedian = median(total);
   if (json) {
     std::printf("{\"scene\": \"%s\", \"device\": \"%s\", \"width\": %d, \"height\": %d, \"frames\": %d, \"threads\": %d, "
-                "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", "
+                "\"subdivide\": \"%s\", \"sort\": \"%s\", \"color\": \"%s\", \"cycles\": \"%s\", "
                 "\"frame_ms\": {\"view\": %.3f, \"sort\": %.3f, \"upload\": %.3f, \"gpu\": %.3f, \"total\": %.3f, "
                 "\"pipelined\": %.3f}, "
                 "\"sort_parts_ms\": {\"graph\": %.3f, \"centroid\": %.3f, \"gaps\": %.3f, \"order\": %.3f, "
@@ -161,7 +163,8 @@ int runBench(const std::vector<std::string>& args) {
                 "\"drawn_cells\": %llu, \"triangles\": %llu, \"clipped_near_plane\": %llu, \"culled_near_plane\": %llu, "
                 "\"overflow_cells\": %llu, \"warped_quads_split\": %llu, ",
                 scenePath.c_str(), context.deviceName().c_str(), scene.camera.width, scene.camera.height, frames,
-                renderer.threads(), name(scene.subdivide), name(scene.sort), name(scene.color), median(view), median(sort),
+                renderer.threads(), name(scene.subdivide), name(scene.sort), name(scene.color),
+                name(scene.cycles), median(view), median(sort),
                 median(upload), median(gpuMs), totalMedian, median(periods), median(sortGraph), median(sortCentroid),
                 median(sortGaps), median(sortOrder), median(sortGather), median(countMs), median(scanMs), median(writeMs),
                 median(rasterMs), floorMedian, floorMedian > 0 ? totalMedian / floorMedian : 0.0,

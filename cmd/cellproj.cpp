@@ -41,7 +41,7 @@ std::string methodLines() {
 
 std::string usage() {
   return std::string(kUsage) + "methods (cheap to exact):\n" + methodLines<cellproj::SubdivideMode>() +
-         methodLines<cellproj::SortMode>() + methodLines<cellproj::ColorMethod>();
+         methodLines<cellproj::SortMode>() + methodLines<cellproj::ColorMethod>() + methodLines<cellproj::CycleMode>();
 }
 
 // glibc gives the top of its heaps back to the system once more than

@@ -54,6 +54,7 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
   GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
                        setup.subdivide, setup.sort, setup.warpTolerance);
+  renderer.setCycles(setup.cycles);
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   GpuFrameStats stats;
   GpuFrameTimings timings;

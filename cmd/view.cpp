@@ -174,6 +174,7 @@ int runView(const std::vector<std::string>& args) {
     renderer = std::make_unique<GpuRenderer>(context, setup.renderMesh, setup.scalar, setup.transfer,
                                              scene.camera.width, scene.camera.height, setup.subdivide, setup.sort, setup.warpTolerance);
     renderer->setClearColor(background);
+    renderer->setCycles(setup.cycles);
   };
   makeRenderer();
   if (const std::string warning = sortWarning(scene, *renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());

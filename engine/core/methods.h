@@ -1,5 +1,5 @@
-// The three axes of choice (DESIGN.md §3: subdivide, sort, color), each one
-// table of {name, value, implemented, description}. The scene loader, the
+// The three axes of choice (DESIGN.md §3: subdivide, sort, color), and how
+// `problem`'s pool meets visibility cycles (`cycles`), each one table of {name, value, implemented, description}. The scene loader, the
 // renderer, `view`'s key cycling, `bench --json`, the usage text and the
 // README's list all read these tables, so that a new method is one entry
 // here plus its code (pbrt registers each integrator once in the same way).
@@ -18,6 +18,7 @@ namespace cellproj {
 
 enum class SubdivideMode : uint8_t { None, Problem, Faces, Tets };
 enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc, Sxmpvo };
+enum class CycleMode : uint8_t { Break, Split };
 // The values are the shaders' kColor* (transfer_table.h; engine/render
 // static_asserts that they agree).
 enum class ColorMethod : uint8_t { Average = 0, PixelExp = 1, ThickExact = 2, Preintegrated = 3, PixelExact = 4 };
@@ -58,6 +59,22 @@ struct Methods<SortMode> {
       {"mpvo", SortMode::Mpvo, true, "Williams' MPVO over shared faces; exact on convex meshes"},
       {"mpvonc", SortMode::Mpvonc, true, "MPVONC, depth first from the exterior cells; approximate on non-convex"},
       {"sxmpvo", SortMode::Sxmpvo, true, "MPVO with edges across gaps from scan-converted exterior faces; exact"},
+  };
+};
+
+// What `problem` and `faces` do with the whole cells on a visibility cycle
+// of the graph sorts (centroid has no cycles to meet).
+template <>
+struct Methods<CycleMode> {
+  static constexpr std::string_view key = "cycles";
+  static constexpr MethodEntry<CycleMode> entries[] = {
+      {"break", CycleMode::Break, true,
+       "problem's cells on a visibility cycle stay whole and the sort breaks each cycle (mpvo and sxmpvo at a "
+       "cell the cycle's walk meets again, mpvonc by not following the edge that closes it): one sort, "
+       "approximate where they overlap"},
+      {"split", CycleMode::Split, true,
+       "problem's cells on a visibility cycle are split into tetrahedra and the pool sorted again (the graph's "
+       "strong components, at most 3 more times): no cycle left"},
   };
 };
 

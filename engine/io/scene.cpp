@@ -361,6 +361,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     reader.method(&scene.subdivide);
     reader.method(&scene.sort);
     reader.method(&scene.color);
+    reader.method(&scene.cycles);
     reader.number("warp_tolerance", &scene.warpTolerance);
     if (!(scene.warpTolerance >= 0))
       reader.fail("warp_tolerance", reader.get("warp_tolerance"), "warp_tolerance must be a non-negative number");

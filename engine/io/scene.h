@@ -51,6 +51,7 @@ struct Scene {
   SubdivideMode subdivide = SubdivideMode::Problem;
   SortMode sort = SortMode::Mpvonc;
   ColorMethod color = ColorMethod::ThickExact;
+  CycleMode cycles = CycleMode::Split;
   // Quadrilaterals of whole cells warped past this (engine/geom quadWarp,
   // the measure `cellproj check` reports) are taken as their two triangles;
   // infinity (the key absent) keeps the paper's choice, every non-problem

@@ -913,7 +913,7 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       lap(&parts.centroid);
     }
     frame->sortMs += timer.elapsedMs();
-    const size_t marked = problemMode && sort_ != SortMode::Centroid && frame->cycleBreaks > 0 && pass < kCyclePasses
+    const size_t marked = problemMode && cycles_ == CycleMode::Split && sort_ != SortMode::Centroid && frame->cycleBreaks > 0 && pass < kCyclePasses
                               ? markCycleCells(wholeCells)
                               : 0;
     if (marked == 0) break;

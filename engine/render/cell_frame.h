@@ -123,9 +123,12 @@ class CellFrameBuilder {
   void build(const Camera& camera, ColorMethod color, CellFrame* frame);
 
   // `problem` and `faces`: a visibility cycle has no back-to-front order, and breaking
-  // it draws some pixel's cells out of order. So a frame whose sort broke a
+  // it draws some pixel's cells out of order. So with `cycles = split` (the
+  // default) a frame whose sort broke a
   // cycle subdivides the whole cells on every cycle (the graph's strong
-  // components) and sorts again, at most kCyclePasses more times. A frame
+  // components) and sorts again, at most kCyclePasses more times; with
+  // `break` the sort's own break stands (one sort: on the 299,250-cell
+  // shell 395,000 pool cells instead of 883,000). A frame
   // depends on its view alone (no cells kept from earlier frames): on the
   // default shell's orbit, cells kept for 16 frames made half the frames
   // sort twice all the same, and their expiry churned 5,000 cells at once.
@@ -145,6 +148,8 @@ class CellFrameBuilder {
   // `subdivide = faces` (the paper's face-subdivision alternative) always
   // keeps the overlay.
   void setWholeCellsByClass(bool on) { byClass_ = on; }
+  // `render.cycles` (above; default split).
+  void setCycles(CycleMode cycles) { cycles_ = cycles; }
 
   // The threads the CPU half is split over (default: the hardware's).
   // A frame is the same for every count.
@@ -225,6 +230,7 @@ class CellFrameBuilder {
   std::vector<uint64_t> chunkSums_;  // exclusiveScan's scratch
   std::vector<uint8_t> masks_;  // per cell: its diagonal mask (zoo.h), made once
   bool byClass_ = true;
+  CycleMode cycles_ = CycleMode::Split;
   uint32_t wholeRenderables_ = 0;  // this frame's whole cells come first among the renderables
   // tetrahedralizeUnclassed's: per renderable the split's tetrahedron count
   // if it is a whole cell no class takes (0: kept; set by setWholeCell); per

@@ -716,6 +716,7 @@ GpuRenderer::~GpuRenderer() = default;
 void GpuRenderer::setThreads(int threads) { impl_->builder.setThreads(threads); }
 int GpuRenderer::threads() const { return impl_->builder.threads(); }
 void GpuRenderer::setWholeCellsByClass(bool on) { impl_->builder.setWholeCellsByClass(on); }
+void GpuRenderer::setCycles(CycleMode cycles) { impl_->builder.setCycles(cycles); }
 
 void GpuRenderer::submit(const Camera& camera, ColorMethod color) { impl_->submitFrame(camera, color, false); }
 

@@ -71,6 +71,8 @@ class GpuRenderer {
   // overlay class takes go to the general overlay instead of their
   // tetrahedra.
   void setWholeCellsByClass(bool on);
+  // CellFrameBuilder::setCycles (`render.cycles`, default split).
+  void setCycles(CycleMode cycles);
 
   // Renders one frame. With readback, returns the image (premultiplied
   // RGBA, row 0 at the top); without, an empty image (benchmarks).

@@ -63,6 +63,7 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   setup.renderMesh = sceneMesh;
   setup.subdivide = scene.subdivide;
   setup.sort = scene.sort;
+  setup.cycles = scene.cycles;
   setup.scalar = scalar;
   return setup;
 }

@@ -20,6 +20,7 @@ struct RenderSetup {
   SubdivideMode subdivide = SubdivideMode::None;  // `render.subdivide`
   SortMode sort = SortMode::Centroid;              // `render.sort`
   ColorMethod color = ColorMethod::ThickExact;     // `render.color`
+  CycleMode cycles = CycleMode::Split;             // `render.cycles`
   double warpTolerance = std::numeric_limits<double>::infinity();  // `render.warp_tolerance`
   std::vector<double> scalar;   // per point of renderMesh
   glsl::TransferTable transfer;

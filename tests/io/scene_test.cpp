@@ -70,8 +70,9 @@ TEST(Scene, ReadsEverySection) {
 TEST(Scene, SetOverridesAnyKey) {
   Scene scene = loadScene(writeTempFile("ok.toml", kScene),
                           {"render.sort=sxmpvo", "camera.width=100", "mesh.params.tets=true", "camera.eye=[1, 2, 3]",
-                           "render.background=[0.5, 0.5, 0.5]"});
+                           "render.background=[0.5, 0.5, 0.5]", "render.cycles=break"});
   EXPECT_EQ(scene.sort, SortMode::Sxmpvo);
+  EXPECT_EQ(scene.cycles, CycleMode::Break);
   EXPECT_EQ(scene.camera.width, 100);
   EXPECT_TRUE(scene.box.tets);
   EXPECT_EQ(scene.camera.eye, Vec3(1, 2, 3));
@@ -90,6 +91,7 @@ TEST(Scene, WrongTypeAndValue) {
   expectSceneError(replaced(kScene, "sort = \"centroid\"", "sort = \"bubble\""), {}, "key render.sort",
                    "unknown value 'bubble'");
   expectSceneError(kScene, {"render.color=fancy"}, "key render.color", "unknown value 'fancy'");
+  expectSceneError(kScene, {"render.cycles=ignore"}, "key render.cycles", "unknown value 'ignore' (one of break, split)");
   expectSceneError(kScene, {"camera.near=0"}, "key camera.near", "near must be a positive depth");
   expectSceneError(kScene, {"render.warp_tolerance=-0.1"}, "key render.warp_tolerance", "non-negative");
   expectSceneError(kScene, {"camera.near=-1.5"}, "key camera.near", "near must be a positive depth");

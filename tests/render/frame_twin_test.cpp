@@ -269,6 +269,25 @@ TEST(FrameTwin, ProblemIsAsExactAsTetsOnTheShell) {
     }
     EXPECT_LE(errors[1].max, 1.2 * errors[0].max) << methodName(sort);
     EXPECT_LE(errors[1].mean, 1.5 * errors[0].mean) << methodName(sort);
+    // `cycles = break`: the cycle cells stay whole, one sort, and the
+    // order's error is back (measured 1.4e-4 mean / 0.18 max against
+    // split's 8.7e-7 / 0.0042 on the GPU path).
+    CellFrameBuilder builder(setup.renderMesh, setup.scalar, SubdivideMode::Problem, sort);
+    builder.setCycles(CycleMode::Break);
+    CellFrame frame;
+    builder.build(scene.camera, ColorMethod::PixelExact, &frame);
+    std::vector<g::uvec2> records;
+    const std::vector<g::RasterVertex> vertices = projectFrameOnCpu(frame, setup.transfer, &records);
+    const ImageErrors broken = compareImages(
+        rasterizeOnCpu(frame, vertices, setup.transfer, scene.camera.width, scene.camera.height, records), truth);
+    std::printf("problem, %s, cycles = break: mean %.2e max %.2e; %llu records, %llu cycles broken\n",
+                methodName(sort).data(), broken.mean, broken.max, (unsigned long long)frame.records.size(),
+                (unsigned long long)frame.cycleBreaks);
+    EXPECT_EQ(frame.sortPasses, 1u) << methodName(sort);
+    EXPECT_EQ(frame.view.cycleCells, 0u) << methodName(sort);
+    EXPECT_GT(frame.cycleBreaks, 0u) << methodName(sort);
+    EXPECT_GT(broken.mean, 10 * errors[1].mean) << methodName(sort);
+    EXPECT_LT(broken.mean, 1e-3) << methodName(sort);
   }
 }
 
