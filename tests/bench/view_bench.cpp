@@ -135,14 +135,16 @@ BENCHMARK(BM_FrameBuild)
 // or `tets` makes it: state.range(0) scales the shell as above,
 // state.range(1): 0 centroid, 1 mpvo, 2 mpvonc, 3 sxmpvo; state.range(2):
 // 0 problem, 1 tets, 2 none (whole cells: a pool with cycles, the graph
-// sorts' cycle breaks).
+// sorts' cycle breaks), 3 problem with `cycles = break` (one sort).
 void BM_Sort(benchmark::State& state) {
   const LoadedMesh mesh = shell(int(state.range(0)));
   const SortMode sorts[4] = {SortMode::Centroid, SortMode::Mpvo, SortMode::Mpvonc, SortMode::Sxmpvo};
   const SortMode sort = sorts[state.range(1)];
-  const SubdivideMode modes[3] = {SubdivideMode::Problem, SubdivideMode::Tets, SubdivideMode::None};
+  const SubdivideMode modes[4] = {SubdivideMode::Problem, SubdivideMode::Tets, SubdivideMode::None,
+                                  SubdivideMode::Problem};
   const SubdivideMode mode = modes[state.range(2)];
   CellFrameBuilder builder(mesh.mesh, std::vector<double>(mesh.mesh.pointCount(), 0.5), mode, sort);
+  if (state.range(2) == 3) builder.setCycles(CycleMode::Break);
   CellFrame frame;
   const Camera camera = shellCamera();
   // Two frames grow both halves of the swapped buffers (BM_FrameBuild).
@@ -198,7 +200,7 @@ void BM_Sort(benchmark::State& state) {
 BENCHMARK(BM_Sort)
     ->ArgsProduct({{1, 3, 7}, {0, 1, 2, 3}, {0}})
     ->ArgsProduct({{1, 3}, {0, 1, 2, 3}, {1}})
-    ->ArgsProduct({{7}, {1, 2, 3}, {2}})
+    ->ArgsProduct({{7}, {1, 2, 3}, {2, 3}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime()
     ->Iterations(5);
