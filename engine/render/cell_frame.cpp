@@ -288,13 +288,14 @@ uint64_t CellFrameBuilder::setSplitTetra(uint32_t cell, const std::array<uint32_
 uint32_t CellFrameBuilder::across(uint32_t cell, int localFace, int half) const {
   const uint32_t neighbour = topology_.neighbour(cell, localFace);
   if (neighbour == kNoCell) return UINT32_MAX;
-  if (wholeIndex_[neighbour] != UINT32_MAX) return wholeIndex_[neighbour];
+  const uint32_t block = pool_.blockOf(neighbour);
+  if (block == UINT32_MAX) return neighbour;
   // The neighbour's tetrahedron on the same half of the same face.
   const FaceRecord& face = topology_.faces[topology_.faceOf(cell, localFace)];
   const int otherFace = face.localFaces[face.cells[0] == neighbour ? 0 : 1];
   const int otherHalf = view_.faceHalf(neighbour, otherFace, view_.faceHalf(cell, localFace, half));
   const int8_t u = splitLinks(mesh_.cellTypes[neighbour], masks_[neighbour]).faceHalfTet[otherFace][otherHalf];
-  return u < 0 ? UINT32_MAX : blockFirst_[pool_.blockOf(neighbour)] + uint32_t(u);
+  return u < 0 ? UINT32_MAX : stableTet(block, u);
 }
 
 void CellFrameBuilder::addExteriorFaces(uint32_t cell, int f, uint32_t node) {
@@ -320,95 +321,85 @@ void CellFrameBuilder::addExteriorFaces(uint32_t cell, int f, uint32_t node) {
   }
 }
 
-void CellFrameBuilder::buildAdjacency() {
-  // Per renderable, its face slots in order: what lies across each (a
-  // renderable, or UINT32_MAX on the exterior) and which arrow decides the
-  // edge. Depends on the pool only, not on the view. On the pool's
-  // threads: each renderable's slot count (a whole cell: one per triangle,
-  // one per quadrilateral whose neighbour is whole, else two; a
-  // tetrahedron: four), their prefix, then the slots.
-  const uint32_t renderables = uint32_t(unsorted_.size());
-  adjacencyOffsets_.resize(renderables + 1);
-  slotCell_.resize(renderables);
-  exterior_.resize(renderables);
-  const size_t cellCount = mesh_.cellCount();
-  const std::vector<CellPool::Block>& blocks = pool_.blocks();
-  // The whole renderable across a cell's face, or UINT32_MAX (none, or the
-  // neighbour is subdivided): a quadrilateral between two whole cells is
-  // one slot, any other a slot per half.
-  const auto wholeAcross = [&](uint32_t cell, int f) {
-    const uint32_t neighbour = topology_.neighbour(cell, f);
-    return neighbour == kNoCell ? UINT32_MAX : wholeIndex_[neighbour];
-  };
-  // Whole renderables first (wholeCell_, in cell order), then the blocks'
-  // tetrahedra.
-  const auto slotCount = [&](size_t r) {
-    if (r >= wholeRenderables_) return uint64_t(4);
-    const uint32_t cell = wholeCell_[r];
+void CellFrameBuilder::refreshFaceSlots(uint32_t cell) {
+  const uint32_t block = pool_.blockOf(cell);
+  if (block == UINT32_MAX) {
+    // Whole: a slot per triangle, per quadrilateral whose neighbour is
+    // whole, else per half.
     const ZooType& zt = zoo(mesh_.cellTypes[cell]);
-    uint64_t slots = 0;
-    for (int f = 0; f < zt.faceCount; ++f)
-      slots += zt.faces[f].vertexCount == 3 || wholeAcross(cell, f) != UINT32_MAX ? 1 : 2;
-    return slots;
-  };
-  const uint32_t total = uint32_t(exclusiveScan(*threads_, renderables, &chunkSums_, slotCount, [&](size_t r, uint64_t at) {
-    adjacencyOffsets_[r] = uint32_t(at);
-    if (r < wholeRenderables_) slotCell_[r] = wholeCell_[r];
-  }));
-  threads_->parallelFor(blocks.size(), [&](size_t begin, size_t end, int) {
-    for (size_t b = begin; b < end; ++b)
-      if (blocks[b].cell != UINT32_MAX)
-        for (int t = 0; t < blocks[b].tetCount; ++t) slotCell_[blockFirst_[b] + uint32_t(t)] = blocks[b].cell;
-  });
-  adjacencyOffsets_[renderables] = total;
-  adjacency_.resize(total);
-  threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
-    for (uint32_t cell = uint32_t(begin); cell < uint32_t(end); ++cell) {
-      const uint32_t r = wholeIndex_[cell];
-      if (r == UINT32_MAX) continue;
+    AdjacencySlot* slot = faceSlots_.data() + cellSlotFirst_[cell];
+    uint8_t count = 0;
+    for (int f = 0; f < zt.faceCount; ++f) {
+      const uint8_t face = uint8_t(f << 2);
+      const uint32_t neighbour = topology_.neighbour(cell, f);
+      if (zt.faces[f].vertexCount == 3) {
+        slot[count++] = {across(cell, f, 0), uint8_t(face | kHalf0)};
+      } else if (neighbour != kNoCell && pool_.blockOf(neighbour) == UINT32_MAX) {
+        slot[count++] = {neighbour, uint8_t(face | kWholeQuad)};
+      } else {
+        slot[count++] = {across(cell, f, 0), uint8_t(face | kHalf0)};
+        slot[count++] = {across(cell, f, 1), uint8_t(face | kHalf1)};
+      }
+    }
+    cellSlotCount_[cell] = count;
+    return;
+  }
+  const CellPool::Block& b = pool_.blocks()[block];
+  const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
+  for (int t = 0; t < b.tetCount; ++t) {
+    AdjacencySlot* slot = faceSlots_.data() + blockSlotBase() + (size_t(block) * kMaxSplitTets + size_t(t)) * 4;
+    for (int f = 0; f < 4; ++f) {
+      const int8_t link = links.tetFace[t][f];
+      // Inside the block, or on the parent's local face g, half h.
+      const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
+      slot[f] = {link >= 0 ? stableTet(block, link) : across(cell, g, h), uint8_t(f << 2 | kTetFace)};
+    }
+  }
+}
+
+void CellFrameBuilder::updateFaceSlots() {
+  const size_t cellCount = mesh_.cellCount();
+  const size_t blockSlots = pool_.blocks().size() * kMaxSplitTets * 4;
+  bool all = !faceSlotsValid_ || !faceSlotsKept_;
+  if (!faceSlotsValid_) {
+    // Each cell's slots at a fixed place, room for every face's halves.
+    cellSlotFirst_.resize(cellCount);
+    cellSlotCount_.assign(cellCount, 0);
+    refreshMark_.assign(cellCount, 0);
+    uint32_t at = 0;
+    for (size_t cell = 0; cell < cellCount; ++cell) {
+      cellSlotFirst_[cell] = at;
       const ZooType& zt = zoo(mesh_.cellTypes[cell]);
-      AdjacencySlot* slot = adjacency_.data() + adjacencyOffsets_[r];
-      bool exterior = false;
-      const auto put = [&](uint32_t target, uint8_t code) {
-        *slot++ = {target, code};
-        exterior |= target == UINT32_MAX;
-      };
-      for (int f = 0; f < zt.faceCount; ++f) {
-        const uint32_t whole = wholeAcross(cell, f);
-        const uint8_t face = uint8_t(f << 2);
-        if (zt.faces[f].vertexCount == 3) {
-          put(across(cell, f, 0), uint8_t(face | kHalf0));
-        } else if (whole != UINT32_MAX) {
-          put(whole, uint8_t(face | kWholeQuad));
-        } else {
-          put(across(cell, f, 0), uint8_t(face | kHalf0));
-          put(across(cell, f, 1), uint8_t(face | kHalf1));
-        }
-      }
-      exterior_[r] = exterior;
+      for (int f = 0; f < zt.faceCount; ++f) at += zt.faces[f].vertexCount == 3 ? 1 : 2;
     }
-  });
-  threads_->parallelFor(blocks.size(), [&](size_t begin, size_t end, int) {
-    for (size_t b = begin; b < end; ++b) {
-      const CellPool::Block& block = blocks[b];
-      if (block.cell == UINT32_MAX) continue;
-      const uint32_t cell = block.cell;
-      const SplitLinks& links = splitLinks(mesh_.cellTypes[cell], masks_[cell]);
-      for (int t = 0; t < block.tetCount; ++t) {
-        const uint32_t r = blockFirst_[b] + uint32_t(t);
-        AdjacencySlot* slot = adjacency_.data() + adjacencyOffsets_[r];
-        bool exterior = false;
-        for (int f = 0; f < 4; ++f) {
-          const int8_t link = links.tetFace[t][f];
-          // Inside the block, or on the parent's local face g, half h.
-          const int g = (-1 - link) >> 1, h = (-1 - link) & 1;
-          const uint32_t target = link >= 0 ? blockFirst_[b] + uint32_t(link) : across(cell, g, h);
-          slot[f] = {target, uint8_t(f << 2 | kTetFace)};
-          exterior |= target == UINT32_MAX;
-        }
-        exterior_[r] = exterior;
+    cellSlots_ = at;
+    faceSlotsValid_ = true;
+  }
+  // The pool's blocks grew: their slots follow the cells' (the kept
+  // blocks' slots stay where they are).
+  if (faceSlots_.size() != cellSlots_ + blockSlots) faceSlots_.resize(cellSlots_ + blockSlots);
+  if (all) {
+    threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
+      for (size_t cell = begin; cell < end; ++cell) refreshFaceSlots(uint32_t(cell));
+    });
+    return;
+  }
+  // A cell whose state changed, and each neighbour across its faces: their
+  // slots name it (a whole neighbour, or its block's tetrahedra). Made in
+  // cell order, where neighbours' data lie close (3 -> 13 ms for 85,000
+  // cells in the order marked, at 931,000 cells).
+  for (uint32_t cell : pool_.changed()) {
+    refreshMark_[cell] = 1;
+    const int faces = zoo(mesh_.cellTypes[cell]).faceCount;
+    for (int f = 0; f < faces; ++f)
+      if (const uint32_t neighbour = topology_.neighbour(cell, f); neighbour != kNoCell) refreshMark_[neighbour] = 1;
+  }
+  threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
+    for (size_t cell = begin; cell < end; ++cell)
+      if (refreshMark_[cell]) {
+        refreshFaceSlots(uint32_t(cell));
+        refreshMark_[cell] = 0;
       }
-    }
   });
 }
 
@@ -429,8 +420,36 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   const bool count = toward == Side::Positive;
   const Side away = toward == Side::Positive ? Side::Negative : Side::Positive;
   inDegree_.resize(count ? renderables : 0);
-  slotEdges_.resize(adjacency_.size());
   edgeCounts_.resize(renderables);
+  exterior_.resize(renderables);
+  // Each renderable's slots (faceSlots_ from slotFirst_[r]) and the first
+  // of its places in slotEdges_ (slotOffsets_, as many as it has slots).
+  const size_t cellCount = mesh_.cellCount();
+  slotFirst_.resize(renderables);
+  slotOffsets_.resize(renderables + 1);
+  const uint64_t slotTotal = exclusiveScan(
+      *threads_, renderables, &chunkSums_,
+      [&](size_t r) { return r < wholeRenderables_ ? uint64_t(cellSlotCount_[wholeCell_[r]]) : uint64_t(4); },
+      [&](size_t r, uint64_t at) {
+        slotOffsets_[r] = uint32_t(at);
+        if (r < wholeRenderables_) slotFirst_[r] = cellSlotFirst_[wholeCell_[r]];
+      });
+  slotOffsets_[renderables] = uint32_t(slotTotal);
+  const std::vector<CellPool::Block>& blocks = pool_.blocks();
+  threads_->parallelFor(blocks.size(), [&](size_t begin, size_t end, int) {
+    for (size_t b = begin; b < end; ++b)
+      if (blocks[b].cell != UINT32_MAX)
+        for (int t = 0; t < blocks[b].tetCount; ++t)
+          slotFirst_[blockFirst_[b] + uint32_t(t)] = uint32_t(blockSlotBase() + (b * kMaxSplitTets + size_t(t)) * 4);
+  });
+  slotEdges_.resize(slotTotal);
+  // A slot's stable target (a cell, or a block's tetrahedron) as this
+  // frame's renderable.
+  const auto renderable = [&](uint32_t target) {
+    if (target < cellCount) return wholeIndex_[target];
+    const uint32_t tet = target - uint32_t(cellCount);
+    return blockFirst_[tet / kMaxSplitTets] + tet % kMaxSplitTets;
+  };
   // The slot's arrow, oriented outward of r.
   const auto slotSide = [this](uint32_t r, AdjacencySlot slot) {
     const int f = slot.code >> 2;
@@ -439,7 +458,7 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
       const uint32_t front = unsorted_[r].info.w, back = tetBackBits_[r];
       return (front >> f) & 1u ? Side::Positive : (back >> f) & 1u ? Side::Negative : Side::OnPlane;
     }
-    const uint32_t cell = slotCell_[r];
+    const uint32_t cell = wholeCell_[r];
     if (kind == kWholeQuad) {
       // Two whole cells: one edge, only when both halves agree (a fold
       // seen from both sides orders nothing).
@@ -451,15 +470,21 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   threads_->parallelFor(renderables, [&](size_t begin, size_t end, int) {
     for (uint32_t r = uint32_t(begin); r < uint32_t(end); ++r) {
       uint32_t out = 0, in = 0;
-      uint32_t* edges = slotEdges_.data() + adjacencyOffsets_[r];
-      for (uint32_t k = adjacencyOffsets_[r]; k < adjacencyOffsets_[r + 1]; ++k) {
-        const AdjacencySlot slot = adjacency_[k];
-        if (slot.target == UINT32_MAX) continue;
+      bool exterior = false;
+      uint32_t* edges = slotEdges_.data() + slotOffsets_[r];
+      const AdjacencySlot* slots = faceSlots_.data() + slotFirst_[r];
+      for (uint32_t k = 0; k < slotOffsets_[r + 1] - slotOffsets_[r]; ++k) {
+        const AdjacencySlot slot = slots[k];
+        if (slot.target == UINT32_MAX) {
+          exterior = true;
+          continue;
+        }
         const Side side = slotSide(r, slot);
-        if (side == toward) edges[out++] = slot.target;
+        if (side == toward) edges[out++] = renderable(slot.target);
         in += side == away;
       }
       edgeCounts_[r] = out;
+      exterior_[r] = exterior;
       if (count) inDegree_[r] = in;
     }
   });
@@ -470,14 +495,15 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
   edges_.resize(total);
   threads_->parallelFor(renderables, [&](size_t begin, size_t end, int) {
     for (size_t r = begin; r < end; ++r)
-      std::copy_n(slotEdges_.data() + adjacencyOffsets_[r], edgeCounts_[r], edges_.data() + edgeOffsets_[r]);
+      std::copy_n(slotEdges_.data() + slotOffsets_[r], edgeCounts_[r], edges_.data() + edgeOffsets_[r]);
   });
   if (!collect) return;
   // sxmpvo: the exterior faces, in renderable and slot order.
   for (uint32_t r = 0; r < renderables; ++r) {
     if (!exterior_[r]) continue;
-    for (uint32_t k = adjacencyOffsets_[r]; k < adjacencyOffsets_[r + 1]; ++k) {
-      const AdjacencySlot slot = adjacency_[k];
+    const AdjacencySlot* slots = faceSlots_.data() + slotFirst_[r];
+    for (uint32_t k = 0; k < slotOffsets_[r + 1] - slotOffsets_[r]; ++k) {
+      const AdjacencySlot slot = slots[k];
       if (slot.target != UINT32_MAX) continue;
       const int f = slot.code >> 2;
       const uint8_t kind = slot.code & 3u;
@@ -489,7 +515,7 @@ void CellFrameBuilder::buildVisibilityGraph(Side toward) {
         const glsl::uvec4& ids = unsorted_[r].pointsLow;
         exteriorFaces_.push_back({{ids[v[0]], ids[v[1]], ids[v[2]]}, r, uint32_t(side == Side::Positive)});
       } else if (kind == kHalf0) {
-        addExteriorFaces(slotCell_[r], f, r);  // both halves of a quadrilateral, each with its arrow
+        addExteriorFaces(wholeCell_[r], f, r);  // both halves of a quadrilateral, each with its arrow
       }
     }
   }
@@ -851,11 +877,9 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     frame->sortEdges = frame->cycleBreaks = frame->gapEdges = frame->exteriorFragments = 0;
     part.restart();
     if (sort_ != SortMode::Centroid) {
-      // The slots depend on the pool only: made again when it changed.
-      if (!adjacencyValid_ || update.subdivided + update.restored > 0) {
-        buildAdjacency();
-        adjacencyValid_ = true;
-      }
+      // The slots depend on the pool only: those of the cells it changed
+      // and of their neighbours are made again.
+      updateFaceSlots();
       buildVisibilityGraph(sort_ == SortMode::Mpvonc ? Side::Negative : Side::Positive);
       lap(&parts.graph);
       const uint32_t nodes = uint32_t(unsorted_.size());
@@ -1065,7 +1089,7 @@ size_t CellFrameBuilder::markCycleCells(size_t wholeCells) {
   size_t marked = 0;
   for (uint32_t r = 0; r < wholeCells; ++r) {
     if (components_.size(components_.component(r)) < 2) continue;
-    const uint32_t cell = slotCell_[r];
+    const uint32_t cell = wholeCell_[r];
     marked += !wanted_[cell];
     wanted_[cell] = 1;
   }

@@ -148,6 +148,9 @@ class CellFrameBuilder {
   // `subdivide = faces` (the paper's face-subdivision alternative) always
   // keeps the overlay.
   void setWholeCellsByClass(bool on) { byClass_ = on; }
+  // Off, every pass makes every cell's face slots again instead of the
+  // changed cells' and their neighbours' (tests compare; default on).
+  void setFaceSlotsKept(bool kept) { faceSlotsKept_ = kept; }
   // `render.cycles` (above; default split).
   void setCycles(CycleMode cycles) { cycles_ = cycles; }
 
@@ -196,8 +199,24 @@ class CellFrameBuilder {
   // takes by its split's tetrahedra (records appended), in the order their
   // shared faces' arrows give.
   void tetrahedralizeUnclassed(const Camera& camera, CellFrame* frame);
-  // The renderables' face slots (adjacency_), from the pool alone.
-  void buildAdjacency();
+  // The face slots (faceSlots_), from the pool alone: every cell's on
+  // first use, then those of the cells the pool changed and of their
+  // neighbours (issue 12: an orbiting pool changes ~3 % of its cells a
+  // frame). refreshFaceSlots makes one cell's: its own as a whole cell,
+  // or its block's tetrahedra's.
+  void updateFaceSlots();
+  void refreshFaceSlots(uint32_t cell);
+  // What lies across half `half` of a cell's local face, as a stable id
+  // (stableTet), UINT32_MAX on the exterior.
+  uint32_t across(uint32_t cell, int localFace, int half) const;
+  // Stable ids, whatever the frame's renderable order: a whole cell is its
+  // cell index; tetrahedron t of pool block b is cellCount + b *
+  // kMaxSplitTets + t.
+  uint32_t stableTet(uint32_t block, int t) const {
+    return uint32_t(mesh_.cellCount() + size_t(block) * kMaxSplitTets + size_t(t));
+  }
+  // Where the blocks' slots start in faceSlots_ (after every cell's).
+  size_t blockSlotBase() const { return cellSlots_; }
   // sxmpvo: the exterior triangles of whole cell `cell` (renderable node)
   // on its local face f, each half of a quadrilateral with its own arrow.
   void addExteriorFaces(uint32_t cell, int f, uint32_t node);
@@ -208,10 +227,6 @@ class CellFrameBuilder {
   // cycle of the graph just sorted: marked wanted; returns how many were
   // not wanted already.
   size_t markCycleCells(size_t wholeCells);
-  // The renderable across half `half` of `cell`'s local face: the whole
-  // neighbour, or the neighbour's tetrahedron on that half; UINT32_MAX on
-  // the exterior.
-  uint32_t across(uint32_t cell, int localFace, int half) const;
 
   Mesh mesh_;
   FaceTopology topology_;
@@ -265,18 +280,23 @@ class CellFrameBuilder {
   std::vector<uint32_t> exteriorNodes_;  // mpvonc: the exterior renderables, their depths
   std::vector<float> exteriorDepths_;
   MpvoSorter mpvo_;
-  // Per renderable, at adjacencyOffsets_: a slot per face (a whole cell's
-  // quadrilateral next to a subdivided cell or the exterior: per half);
-  // code = local face << 2 | kind. slotCell_: the mesh cell of each
-  // renderable.
+  // The face slots, at places that do not move with the frame's numbering:
+  // cell c's from cellSlotFirst_[c] (cellSlotCount_[c] of them while it is
+  // whole: a slot per face, a quadrilateral next to a subdivided cell or
+  // the exterior one per half), then pool block b's tetrahedron t's four
+  // from blockSlotBase() + 4 (b kMaxSplitTets + t). code = local face << 2
+  // | kind. Per frame, slotFirst_ and slotOffsets_ give each renderable's
+  // slots and its place in slotEdges_.
   static constexpr uint8_t kHalf0 = 0, kHalf1 = 1, kWholeQuad = 2, kTetFace = 3;
   struct AdjacencySlot {
-    uint32_t target;  // the renderable across, UINT32_MAX on the exterior
+    uint32_t target;  // the stable id across (stableTet), UINT32_MAX on the exterior
     uint8_t code;
   };
-  std::vector<AdjacencySlot> adjacency_;
-  std::vector<uint32_t> adjacencyOffsets_, slotCell_;
-  bool adjacencyValid_ = false;
+  std::vector<AdjacencySlot> faceSlots_;
+  std::vector<uint32_t> cellSlotFirst_, slotFirst_, slotOffsets_;
+  std::vector<uint8_t> cellSlotCount_, refreshMark_;
+  size_t cellSlots_ = 0;
+  bool faceSlotsValid_ = false, faceSlotsKept_ = true;
   // sxmpvo
   std::vector<ExteriorFace> exteriorFaces_;
   GapEdgeBuilder gapBuilder_;

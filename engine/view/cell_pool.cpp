@@ -27,6 +27,7 @@ PoolUpdate CellPool::update(std::span<const uint8_t> wanted, ThreadPool* threads
                                          [&](size_t cell, uint64_t at) {
                                            if (differs(cell)) changed_[at] = uint32_t(cell);
                                          });
+  changedCount_ = changes;
   for (uint64_t k = 0; k < changes; ++k) {
     const uint32_t cell = changed_[k];
     if (wanted[cell] != 0) {

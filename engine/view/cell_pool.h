@@ -44,6 +44,8 @@ class CellPool {
   PoolUpdate update(std::span<const uint8_t> wanted, ThreadPool* threads = nullptr);
 
   const std::vector<uint8_t>& subdivided() const { return subdivided_; }
+  // The cells the last update subdivided or restored, in cell order.
+  std::span<const uint32_t> changed() const { return {changed_.data(), changedCount_}; }
   size_t subdividedCount() const { return activeBlocks_; }
   // Tetrahedra of the active blocks.
   size_t tetCount() const { return activeTets_; }
@@ -64,6 +66,7 @@ class CellPool {
  private:
   // update's: the changed cells, in order, and the scan's chunk sums.
   std::vector<uint32_t> changed_;
+  size_t changedCount_ = 0;
   std::vector<uint64_t> chunkSums_;
   void subdivide(uint32_t cell);
   void restore(uint32_t cell);

@@ -67,5 +67,34 @@ TEST(Threads, TheFrameIsTheSameOnEveryThreadCount) {
   }
 }
 
+TEST(FaceSlots, KeptSlotsAreTheSlotsMadeAfresh) {
+  // The face slots are made again only for the cells the pool changed and
+  // their neighbours (CellFrameBuilder::updateFaceSlots): frame after frame
+  // of an orbit, with `problem`'s cycle passes (a second pool update in a
+  // frame), a jump and the eye inside, the frame is the one made from
+  // every cell's slots afresh.
+  const Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/twisted_shell.toml", {});
+  const SceneMesh sceneMesh = prepareSceneMesh(scene, false);
+  const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
+  Camera inside = scene.camera;
+  inside.eye = {0.0, -1.0, 1.5};
+  for (SortMode sort : {SortMode::Mpvonc, SortMode::Mpvo, SortMode::Sxmpvo}) {
+    CellFrameBuilder kept(setup.renderMesh, setup.scalar, SubdivideMode::Problem, sort);
+    CellFrameBuilder fresh(setup.renderMesh, setup.scalar, SubdivideMode::Problem, sort);
+    fresh.setFaceSlotsKept(false);
+    CellFrame a, b;
+    uint64_t changed = 0;
+    for (int frame = 0; frame < 8; ++frame) {
+      const Camera camera = frame == 7 ? inside : orbitCamera(scene.camera, frame == 5 ? 40.0 : 2.0 * frame);
+      kept.build(camera, ColorMethod::PixelExact, &a);
+      fresh.build(camera, ColorMethod::PixelExact, &b);
+      if (frame > 0) changed += a.view.subdivided + a.view.restored;
+      expectSameFrame(a, b, std::string(methodName(sort)) + " frame " + std::to_string(frame));
+      EXPECT_EQ(a.sortEdges, b.sortEdges);
+    }
+    EXPECT_GT(changed, 1000u) << methodName(sort);  // the pool did change
+  }
+}
+
 }  // namespace
 }  // namespace cellproj
