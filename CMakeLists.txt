@@ -78,7 +78,7 @@ cellproj_add_shaders(TARGET cellproj_render
   INCLUDE_DIRS shaders/include)
 
 find_package(glfw3 3.3 REQUIRED)
-add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp cmd/view.cpp cmd/export.cpp)
+add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp cmd/view.cpp cmd/export.cpp cmd/regress.cpp)
 target_link_libraries(cellproj PRIVATE cellproj_render cellproj_reference cellproj_io glfw)
 
 if(CELLPROJ_TESTS)

@@ -12,6 +12,7 @@ packages=(
   libopenimageio-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
   libglfw3-dev xvfb xauth x11-apps
+  chromium
 )
 # --peers: also VTK's Python bindings, for tools/vtk_peer.py (the peer
 # renderers that measurements compare against; the tests do not need them).

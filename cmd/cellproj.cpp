@@ -17,6 +17,7 @@ int runRender(const std::vector<std::string>& args);
 int runBench(const std::vector<std::string>& args);
 int runView(const std::vector<std::string>& args);
 int runExport(const std::vector<std::string>& args);
+int runRegress(const std::vector<std::string>& args);
 }
 
 namespace {
@@ -26,7 +27,8 @@ constexpr const char* kUsage =
     "       cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]... [--reference [linear|trilinear]]\n"
     "       cellproj bench SCENE.toml [--frames N] [--threads N] [--json]\n"
     "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n"
-    "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n";
+    "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n"
+    "       cellproj regress [SCENE.toml|DIR]... [--out DIR] [--cache DIR] [--jobs N] [--device NAME]\n";
 
 // The methods a scene's [render] keys take (--set render.KEY=NAME), from the
 // tables of engine/core/methods.h.
@@ -73,11 +75,12 @@ int main(int argc, char** argv) {
     if (command == "bench") return cellproj::runBench(args);
     if (command == "view") return cellproj::runView(args);
     if (command == "export") return cellproj::runExport(args);
+    if (command == "regress") return cellproj::runRegress(args);
     if (command == "-h" || command == "--help" || command == "help") {
       std::fputs(usage().c_str(), stdout);
       return 0;
     }
-    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view, export; --help for usage)\n", command.c_str());
+    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view, export, regress; --help for usage)\n", command.c_str());
     return 2;
   } catch (const cellproj::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());

@@ -72,3 +72,15 @@ target_link_libraries(bench_reference PRIVATE cellproj_reference benchmark::benc
 target_compile_definitions(bench_reference PRIVATE CELLPROJ_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_executable(bench_view bench/view_bench.cpp)
 target_link_libraries(bench_view PRIVATE cellproj_render cellproj_io benchmark::benchmark)
+
+# `cellproj regress` over scenes/ at their [regress] sizes (issue 13), its
+# references cached in the build tree; then its report opened in headless
+# Chromium, whose images must all decode.
+add_test(NAME regress_scenes
+  COMMAND cellproj regress ${CMAKE_SOURCE_DIR}/scenes --out ${CMAKE_CURRENT_BINARY_DIR}/regress-report
+          --cache ${CMAKE_CURRENT_BINARY_DIR}/regress-cache)
+set_tests_properties(regress_scenes PROPERTIES FIXTURES_SETUP regress_report
+  ENVIRONMENT "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/gpu/lsan.supp")
+add_test(NAME regress_report_loads_in_chromium
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regress/report_loads.sh ${CMAKE_CURRENT_BINARY_DIR}/regress-report/report.html)
+set_tests_properties(regress_report_loads_in_chromium PROPERTIES FIXTURES_REQUIRED regress_report)

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <filesystem>
 #include <set>
+#include <sstream>
 
 #include <toml++/toml.h>
 
 #include "engine/core/error.h"
+#include "engine/core/hash.h"
 #include "engine/mesh/topology.h"
 
 namespace cellproj {
@@ -368,7 +370,36 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     reader.vec3("background", &scene.background);
     reader.rejectUnknown();
   }
+  if (const toml::table* regress = subTable(top, "regress")) {
+    TableReader reader(path, *regress, "regress");
+    RegressSpec& spec = scene.regress;
+    spec.present = true;
+    reader.choice("truth", {"linear", "trilinear"}, &spec.truth);
+    for (auto [key, bound] : {std::pair{"mean", &spec.mean}, {"max", &spec.max}, {"over", &spec.over}}) {
+      reader.number(key, bound);
+      if (!(*bound >= 0)) reader.fail(key, reader.get(key), concat(key, " must be a non-negative bound"));
+    }
+    if (std::isfinite(spec.over) && spec.over > 1) reader.fail("over", reader.get("over"), "over is a share of the pixels, at most 1");
+    if (const toml::node* size = reader.get("size")) {
+      const toml::array* array = size->as_array();
+      if (!array || array->size() != 2 || !array->get(0)->is_integer() || !array->get(1)->is_integer())
+        reader.fail("size", size, "expected [width, height], two integers");
+      const int64_t w = array->get(0)->as_integer()->get(), h = array->get(1)->as_integer()->get();
+      if (w < 1 || h < 1 || w > 16384 || h > 16384) reader.fail("size", size, "width and height must be in [1, 16384]");
+      spec.width = int(w);
+      spec.height = int(h);
+    }
+    reader.rejectUnknown();
+  }
   top.rejectUnknown();
+  // The hash of what the reference depends on: the table printed without
+  // [render] and [regress] (toml++ prints its keys sorted).
+  toml::table content = root;
+  content.erase("render");
+  content.erase("regress");
+  std::ostringstream text;
+  text << toml::toml_formatter{content};
+  scene.contentHash = fnv1a64(text.str());
   return scene;
 }
 

@@ -25,6 +25,18 @@ struct TransferPoint {
 // distance from camera.eye to camera.look_at (world units).
 constexpr double kDefaultNearFraction = 1e-4;
 
+// [regress] (`cellproj regress`): the truth a scene's image is held to and
+// the bounds it must meet, each against the CPU reference of that truth
+// (engine/core/image.h compareImages). A bound not given is not held.
+struct RegressSpec {
+  bool present = false;  // the scene has a [regress] table
+  std::string truth = "linear";  // "linear" or "trilinear"
+  double mean = std::numeric_limits<double>::infinity();  // mean absolute channel error
+  double max = std::numeric_limits<double>::infinity();   // largest channel error
+  double over = std::numeric_limits<double>::infinity();  // share of pixels off by more than 1/255, in [0, 1]
+  int width = 0, height = 0;  // the size regress renders at; 0: the camera's
+};
+
 struct Scene {
   std::string file;      // the scene file as given
   std::string directory;  // where relative paths start
@@ -58,6 +70,13 @@ struct Scene {
   // quad whole.
   double warpTolerance = std::numeric_limits<double>::infinity();
   Vec3 background{0.0};
+
+  RegressSpec regress;
+  // A hash (FNV-1a, 64 bits) of everything in the scene file, after the
+  // overrides, but its [render] and [regress] tables: what the CPU
+  // reference's image depends on besides the mesh file's bytes and the
+  // size (`cellproj regress` caches references under it).
+  uint64_t contentHash = 0;
 
   std::string meshDescription() const;
 };

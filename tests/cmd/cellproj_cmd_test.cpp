@@ -5,6 +5,8 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <string>
 #include <sys/wait.h>
 
@@ -348,3 +350,73 @@ TEST(CellprojCheck, EveryDataFileReportsSourcesCounts) {
 }
 
 }  // namespace
+
+namespace regress {
+
+// The box of scenes/box_linear.toml at 64x48 with the given [render] and
+// [regress] tables.
+std::string boxScene(const std::string& render, const std::string& regress) {
+  return "version = 1\n[mesh]\ngenerator = \"box\"\n[mesh.params]\ncells = [3, 3, 3]\ngradient = [0.3, -0.4, 0.8]\n"
+         "[transfer]\npoints = [[-0.4, 0.1, 0.2, 0.9, 0.5], [0.3, 0.9, 0.9, 0.9, 2.5], [1.2, 0.9, 0.1, 0.1, 6.0]]\n"
+         "[camera]\neye = [2.6, -1.9, 2.2]\nlook_at = [0.5, 0.5, 0.5]\nup = [0.0, 0.0, 1.0]\nwidth = 64\nheight = 48\n"
+         "[render]\n" + render + "\n[regress]\n" + regress + "\n";
+}
+
+std::string slurp(const std::string& path) {
+  std::ifstream in(path);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+TEST(CellprojRegress, ABoundTheMethodCannotMeetFailsWithAReport) {
+  // issue 13: `average` held to a mean of 1e-6 fails (exit 1, named on
+  // stderr, FAIL in the report); pixel-exact in the same run passes.
+  const std::string dir = ::testing::TempDir() + "regress_fail";
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir + "/scenes");
+  std::ofstream(dir + "/scenes/average.toml")
+      << boxScene("color = \"average\"\nsort = \"sxmpvo\"", "truth = \"linear\"\nmean = 1e-6");
+  std::ofstream(dir + "/scenes/exact.toml")
+      << boxScene("color = \"pixel-exact\"\nsort = \"sxmpvo\"", "truth = \"linear\"\nmean = 1e-5\nmax = 0.00392");
+  // No [regress] table: skipped in a directory.
+  std::ofstream(dir + "/scenes/not_held.toml") << "version = 1\n[mesh]\ngenerator = \"box\"\n";
+  const Result r = run("regress " + dir + "/scenes --out " + dir + "/report --cache " + dir + "/cache");
+  EXPECT_EQ(r.exitCode, 1) << r.err;
+  EXPECT_NE(r.err.find("1 of 2 failed: average"), std::string::npos) << r.err;
+  EXPECT_NE(r.out.find("FAIL average: mean"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("pass exact:"), std::string::npos) << r.out;
+  const std::string html = slurp(dir + "/report/report.html");
+  EXPECT_NE(html.find("1 of 2 passed"), std::string::npos);
+  EXPECT_NE(html.find("FAIL"), std::string::npos);
+  for (const char* image : {"actual", "reference", "difference"}) {
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/report/average/" + image + ".png")) << image;
+    EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/report/exact/" + image + ".png")) << image;
+  }
+  EXPECT_NE(slurp(dir + "/report/report.json").find("\"passed\": 1, \"failed\": 1"), std::string::npos);
+  // Both scenes have the same mesh, camera and truth: one reference, made
+  // once and then read from the cache (its file is not written again).
+  std::vector<std::filesystem::path> cached;
+  for (const auto& entry : std::filesystem::directory_iterator(dir + "/cache")) cached.push_back(entry.path());
+  ASSERT_EQ(cached.size(), 1u);
+  const auto written = std::filesystem::last_write_time(cached[0]);
+  const Result again = run("regress " + dir + "/scenes/exact.toml --out " + dir + "/report2 --cache " + dir + "/cache");
+  EXPECT_EQ(again.exitCode, 0) << again.err;
+  EXPECT_EQ(std::filesystem::last_write_time(cached[0]), written);
+  EXPECT_NE(slurp(dir + "/report2/report.html").find("from the cache"), std::string::npos);
+}
+
+TEST(CellprojRegress, BadInputIsExitTwo) {
+  const std::string none = cellproj::testing::writeTempFile("none.toml", "version = 1\n[mesh]\ngenerator = \"box\"\n");
+  expectBadInput("regress " + none, "no [regress] table");
+  const std::string truth = cellproj::testing::writeTempFile("truth.toml", boxScene("", "truth = \"cubic\""));
+  expectBadInput("regress " + truth, "key regress.truth");
+  const std::string over = cellproj::testing::writeTempFile("over.toml", boxScene("", "over = 2"));
+  expectBadInput("regress " + over, "over is a share of the pixels, at most 1");
+  const std::string size = cellproj::testing::writeTempFile("size.toml", boxScene("", "size = [0, 10]"));
+  expectBadInput("regress " + size, "width and height must be in [1, 16384]");
+  const std::string key = cellproj::testing::writeTempFile("key.toml", boxScene("", "mean = 1e-3\nmaximum = 0.1"));
+  expectBadInput("regress " + key, "key regress.maximum: unknown key");
+  expectBadInput("regress /nonexistent/scenes", "/nonexistent/scenes: no such scene file or directory");
+  expectBadInput("regress " + none + " --jobs 0", "--jobs needs 1 to 64");
+}
+
+}  // namespace regress
