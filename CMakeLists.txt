@@ -73,6 +73,8 @@ cellproj_module(gpu cellproj_core)
 target_link_libraries(cellproj_gpu PUBLIC Vulkan::Vulkan)
 
 cellproj_module(render cellproj_gpu cellproj_reference cellproj_view cellproj_sort cellproj_optics cellproj_geom cellproj_mesh cellproj_core)
+find_package(nlohmann_json 3.10 REQUIRED)
+target_link_libraries(cellproj_render PUBLIC nlohmann_json::nlohmann_json)
 cellproj_add_shaders(TARGET cellproj_render
   SOURCES shaders/project_cells.comp shaders/project_tetra.comp shaders/project_tetra_faces.comp shaders/project_hex.comp shaders/project_hex_count.comp shaders/scan.comp shaders/walk_cells.comp shaders/preintegrate.comp shaders/blend.vert shaders/blend.frag shaders/walk.vert shaders/walk.frag shaders/floor.frag
   INCLUDE_DIRS shaders/include)

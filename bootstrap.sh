@@ -7,12 +7,12 @@ set -euo pipefail
 packages=(
   cmake ninja-build g++ pkg-config ccache
   libgtest-dev libgmock-dev libbenchmark-dev
-  libglm-dev libtomlplusplus-dev libpugixml-dev zlib1g-dev
+  libglm-dev libtomlplusplus-dev libpugixml-dev zlib1g-dev nlohmann-json3-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libopenimageio-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
   libglfw3-dev xvfb xauth x11-apps
-  chromium
+  chromium python3-matplotlib
 )
 # --peers: also VTK's Python bindings, for tools/vtk_peer.py (the peer
 # renderers that measurements compare against; the tests do not need them).

@@ -33,6 +33,7 @@
 #include "engine/io/image_io.h"
 #include "engine/io/scene.h"
 #include "engine/reference/scene_reference.h"
+#include "engine/render/frame_report.h"
 #include "engine/render/gpu_renderer.h"
 #include "engine/render/scene_render.h"
 
@@ -54,8 +55,8 @@ struct Case {
   // Filled as the case runs.
   Image actual, reference;
   ImageErrors errors;
-  double frameMs = 0, referenceMs = 0;
-  uint64_t triangles = 0, problemCells = 0, poolCells = 0;
+  double referenceMs = 0;
+  FrameReport frame;  // the rendered frame's statistics
   std::vector<std::string> failures;  // why it failed; empty: passed
 };
 
@@ -182,28 +183,8 @@ std::string methods(const Scene& s) {
 
 std::string bound(double value) { return std::isfinite(value) ? concat(value) : std::string("-"); }
 
-std::string jsonString(const std::string& text) {
-  std::string out = "\"";
-  for (char c : text) {
-    if (c == '"' || c == '\\') out += '\\';
-    if (uint8_t(c) < 0x20) {
-      char escaped[8];
-      std::snprintf(escaped, sizeof escaped, "\\u%04x", unsigned(uint8_t(c)));
-      out += escaped;
-      continue;
-    }
-    out += c;
-  }
-  return out + "\"";
-}
-
-// JSON numbers: infinity (a bound not held) as null.
-std::string jsonNumber(double value) {
-  if (!std::isfinite(value)) return "null";
-  char text[32];
-  std::snprintf(text, sizeof text, "%.6g", value);
-  return text;
-}
+// JSON: infinity (a bound not held) as null.
+nlohmann::ordered_json jsonBound(double value) { return std::isfinite(value) ? nlohmann::ordered_json(value) : nullptr; }
 
 void writeReport(const fs::path& out, const std::vector<Case>& cases) {
   const size_t failed = size_t(std::count_if(cases.begin(), cases.end(), [](const Case& c) { return !c.failures.empty(); }));
@@ -228,7 +209,8 @@ void writeReport(const fs::path& out, const std::vector<Case>& cases) {
                   "<td>%s</td><td>%.3e</td><td>%s</td><td>%.4f</td><td>%s</td><td>%.4f</td><td>%s</td><td>%.1f</td>"
                   "<td>%llu</td>",
                   r.truth.c_str(), c.errors.mean, bound(r.mean).c_str(), c.errors.max, bound(r.max).c_str(),
-                  c.errors.fractionOver, bound(r.over).c_str(), c.frameMs, (unsigned long long)c.triangles);
+                  c.errors.fractionOver, bound(r.over).c_str(), c.frame.median.total,
+                  (unsigned long long)c.frame.last.triangles);
     std::string result = "<span class=\"pass\">pass</span>";
     if (!c.failures.empty()) {
       result = "<span class=\"fail\">FAIL</span>";
@@ -258,22 +240,28 @@ void writeReport(const fs::path& out, const std::vector<Case>& cases) {
           "</body></html>\n";
   if (!html) throw InputError((out / "report.html").string(), "", "cannot write the report");
 
-  std::ofstream json(out / "report.json");
-  json << "{\"passed\": " << (cases.size() - failed) << ", \"failed\": " << failed << ", \"scenes\": [";
-  for (size_t k = 0; k < cases.size(); ++k) {
-    const Case& c = cases[k];
+  nlohmann::ordered_json report;
+  report["passed"] = cases.size() - failed;
+  report["failed"] = failed;
+  report["scenes"] = nlohmann::ordered_json::array();
+  for (const Case& c : cases) {
     const RegressSpec& r = c.scene.regress;
-    json << (k ? ", " : "") << "{\"name\": " << jsonString(c.name) << ", \"scene\": " << jsonString(c.scene.file)
-         << ", \"subdivide\": \"" << methodName(c.scene.subdivide) << "\", \"sort\": \""
-         << methodName(c.scene.sort) << "\", \"color\": \"" << methodName(c.scene.color) << "\", \"cycles\": \""
-         << methodName(c.scene.cycles) << "\", \"truth\": \"" << r.truth << "\", \"width\": " << c.scene.camera.width
-         << ", \"height\": " << c.scene.camera.height << ", \"mean\": " << jsonNumber(c.errors.mean)
-         << ", \"max\": " << jsonNumber(c.errors.max) << ", \"over\": " << jsonNumber(c.errors.fractionOver)
-         << ", \"bounds\": {\"mean\": " << jsonNumber(r.mean) << ", \"max\": " << jsonNumber(r.max)
-         << ", \"over\": " << jsonNumber(r.over) << "}, \"first_frame_ms\": " << jsonNumber(c.frameMs)
-         << ", \"triangles\": " << c.triangles << ", \"passed\": " << (c.failures.empty() ? "true" : "false") << "}";
+    nlohmann::ordered_json scene;
+    scene["name"] = c.name;
+    scene["truth"] = r.truth;
+    scene["mean"] = c.errors.mean;
+    scene["max"] = c.errors.max;
+    scene["over"] = c.errors.fractionOver;
+    scene["bounds"] = {{"mean", jsonBound(r.mean)}, {"max", jsonBound(r.max)}, {"over", jsonBound(r.over)}};
+    scene["passed"] = c.failures.empty();
+    scene["failures"] = c.failures;
+    scene["reference_cached"] = c.cached;
+    scene["frame"] = frameReportJson(c.frame);
+    report["scenes"].push_back(scene);
   }
-  json << "]}\n";
+  std::ofstream json(out / "report.json");
+  json << report.dump(1) << "\n";
+  if (!json) throw InputError((out / "report.json").string(), "", "cannot write the report");
 }
 
 }  // namespace
@@ -366,10 +354,7 @@ int runRegress(const std::vector<std::string>& args) {
     GpuFrameStats stats;
     GpuFrameTimings timings;
     c.actual = renderer.render(c.scene.camera, setup.color, true, &stats, &timings);
-    c.frameMs = timings.total;
-    c.triangles = stats.triangles;
-    c.problemCells = stats.view.problemCells;
-    c.poolCells = stats.drawnCells;
+    c.frame = singleFrame(context, c.scene, stats, timings, renderer.threads());
     if (c.reference.width != c.actual.width || c.reference.height != c.actual.height)
       throw InputError(c.referencePath, "", "the cached reference has another size than the scene's image");
     c.errors = compareImages(c.actual, c.reference);

@@ -37,7 +37,7 @@ cellproj_tests(geom cellproj_geom)
 cellproj_tests(io cellproj_io)
 # The binary's GPU commands (view, render) run with validation in these
 # tests: the same suppressions as the Vulkan tests.
-cellproj_tests(cmd cellproj_io EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/gpu/lsan.supp")
+cellproj_tests(cmd cellproj_io nlohmann_json::nlohmann_json EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/gpu/lsan.supp")
 cellproj_tests(view cellproj_view cellproj_reference cellproj_io)
 cellproj_tests(sort cellproj_sort)
 cellproj_tests(reference cellproj_reference)

@@ -10,6 +10,8 @@
 #include <string>
 #include <sys/wait.h>
 
+#include <nlohmann/json.hpp>
+
 #include "support/files.h"
 
 namespace {
@@ -263,12 +265,28 @@ TEST(CellprojExport, BadCommandLines) {
   expectBadInput("export " + scene + " " + scene + " -o /tmp/x.vtk", "unexpected argument");
 }
 
-// The number after "key": in bench's JSON (the first such key), or -1 with
-// a failure when there is none.
+// The number `key` of bench's JSON, the first in document order at any
+// depth ("hex_by_class" is in "cells_by_shader"), or -1 with a failure
+// when there is none.
+bool findNumber(const nlohmann::ordered_json& node, const std::string& key, double* out) {
+  if (!node.is_object()) return false;
+  for (const auto& [name, value] : node.items()) {
+    if (name == key && value.is_number()) {
+      *out = value.get<double>();
+      return true;
+    }
+    if (findNumber(value, key, out)) return true;
+  }
+  return false;
+}
+
 double jsonNumber(const std::string& json, const std::string& key) {
-  const size_t at = json.find("\"" + key + "\": ");
-  EXPECT_NE(at, std::string::npos) << key << " in " << json;
-  return at == std::string::npos ? -1.0 : std::stod(json.substr(at + key.size() + 4));
+  const nlohmann::ordered_json parsed = nlohmann::ordered_json::parse(json, nullptr, false);
+  EXPECT_FALSE(parsed.is_discarded()) << json;
+  double value = -1.0;
+  const bool found = findNumber(parsed, key, &value);
+  EXPECT_TRUE(found) << key << " in " << json;
+  return value;
 }
 
 TEST(CellprojBench, ThreeSticksReportACycleAndStillDraw) {
@@ -391,7 +409,15 @@ TEST(CellprojRegress, ABoundTheMethodCannotMeetFailsWithAReport) {
     EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/report/average/" + image + ".png")) << image;
     EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/report/exact/" + image + ".png")) << image;
   }
-  EXPECT_NE(slurp(dir + "/report/report.json").find("\"passed\": 1, \"failed\": 1"), std::string::npos);
+  const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/report/report.json"), nullptr, false);
+  ASSERT_TRUE(report.is_object());
+  EXPECT_EQ(report["passed"], 1);
+  EXPECT_EQ(report["failed"], 1);
+  ASSERT_EQ(report["scenes"].size(), 2u);
+  EXPECT_EQ(report["scenes"][0]["name"], "average");
+  EXPECT_EQ(report["scenes"][0]["passed"], false);
+  EXPECT_EQ(report["scenes"][0]["frame"]["color"], "average");  // the frame report (engine/render/frame_report.h)
+  EXPECT_TRUE(report["scenes"][0]["bounds"]["max"].is_null());  // not held
   // Both scenes have the same mesh, camera and truth: one reference, made
   // once and then read from the cache (its file is not written again).
   std::vector<std::filesystem::path> cached;
