@@ -72,7 +72,7 @@ int runBench(const std::vector<std::string>& args) {
   renderer.setCycles(setup.cycles);
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
 
-  FrameReport report = benchFrames(context, renderer, scene, setup.color, frames);
+  FrameReport report = benchFrames(context, renderer, scene, setup.color, {.frames = frames});
   report.scene = scenePath;
   report.cellsByType = cellsByType(setup, scene.camera);
   const GpuFrameTimings& m = report.median;

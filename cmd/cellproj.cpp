@@ -18,6 +18,7 @@ int runBench(const std::vector<std::string>& args);
 int runView(const std::vector<std::string>& args);
 int runExport(const std::vector<std::string>& args);
 int runRegress(const std::vector<std::string>& args);
+int runSweep(const std::vector<std::string>& args);
 }
 
 namespace {
@@ -28,7 +29,8 @@ constexpr const char* kUsage =
     "       cellproj bench SCENE.toml [--frames N] [--threads N] [--json]\n"
     "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n"
     "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n"
-    "       cellproj regress [SCENE.toml|DIR]... [--out DIR] [--cache DIR] [--jobs N] [--device NAME]\n";
+    "       cellproj regress [SCENE.toml|DIR]... [--out DIR] [--cache DIR] [--jobs N] [--device NAME]\n"
+    "       cellproj sweep SCENE.toml -o DIR [--frames N] [--threads N] [--set key=value]... [--device NAME]\n";
 
 // The methods a scene's [render] keys take (--set render.KEY=NAME), from the
 // tables of engine/core/methods.h.
@@ -76,11 +78,12 @@ int main(int argc, char** argv) {
     if (command == "view") return cellproj::runView(args);
     if (command == "export") return cellproj::runExport(args);
     if (command == "regress") return cellproj::runRegress(args);
+    if (command == "sweep") return cellproj::runSweep(args);
     if (command == "-h" || command == "--help" || command == "help") {
       std::fputs(usage().c_str(), stdout);
       return 0;
     }
-    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view, export, regress; --help for usage)\n", command.c_str());
+    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view, export, regress, sweep; --help for usage)\n", command.c_str());
     return 2;
   } catch (const cellproj::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());

@@ -58,20 +58,18 @@ void describe(FrameReport* report, const gpu::Context& context, const Scene& sce
 }  // namespace
 
 FrameReport benchFrames(gpu::Context& context, GpuRenderer& renderer, const Scene& scene, ColorMethod color,
-                        int frames) {
+                        const BenchOptions& options) {
+  const int frames = options.frames;
   FrameReport report;
   describe(&report, context, scene);
   report.color = color;
   report.frames = frames;
   report.threads = renderer.threads();
   GpuFrameStats stats;
-  // Two frames to warm up (pipelines, buffer growth: the frames alternate
-  // between two slots, and the builder between two record arrays), not
-  // counted; the view statistics are the scene camera's.
   renderer.render(scene.camera, color, false, &stats, nullptr);
   report.home = stats.view;
   report.homeSortPasses = stats.sortPasses;
-  renderer.render(scene.camera, color, false, &stats, nullptr);
+  for (int k = 1; k < options.warmups; ++k) renderer.render(scene.camera, color, false, &stats, nullptr);
   const uint64_t warmAllocations = stats.view.poolAllocations;
   std::vector<GpuFrameTimings> timed;
   std::vector<double> floors, subdivided, restored;
@@ -91,6 +89,7 @@ FrameReport benchFrames(gpu::Context& context, GpuRenderer& renderer, const Scen
   report.restoredPerFrame = medianOf(restored);
   report.allocationsWhileTimed = stats.view.poolAllocations - warmAllocations;
   report.warpedQuadsSplit = renderer.warpedQuadSlots();
+  if (!options.pipelined) return report;
   // Pipelined (DESIGN.md §2): the CPU builds frame N+1 while the GPU
   // renders frame N; the period between consecutive finishes.
   std::vector<double> periods;

@@ -44,11 +44,19 @@ struct FrameReport {
   std::map<std::string, std::pair<uint64_t, uint64_t>> cellsByType;
 };
 
-// `bench`'s run: two frames to warm up, then `frames` frames orbiting the
-// scene camera 2 degrees a frame, each followed by its floor, then as many
-// pipelined. Fills everything but cellsByType.
+// `bench`'s run: `warmups` frames at the scene camera (pipelines, buffer
+// growth: the frames alternate between two slots, and the builder between
+// two record arrays; not timed), then `frames` frames orbiting it 2
+// degrees a frame, each followed by its floor, then as many pipelined
+// (unless `pipelined` is false: `sweep`, which charts the total, saves
+// their time; pipelined is then 0). Fills everything but cellsByType.
+struct BenchOptions {
+  int frames = 20;
+  int warmups = 2;  // at least 1: the scene camera's view statistics are its
+  bool pipelined = true;
+};
 FrameReport benchFrames(gpu::Context& context, GpuRenderer& renderer, const Scene& scene, ColorMethod color,
-                        int frames);
+                        const BenchOptions& options);
 
 // One frame already rendered (`regress`): its statistics and timings as
 // the report's last frame and medians; no floor.

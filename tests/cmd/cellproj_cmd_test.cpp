@@ -446,3 +446,37 @@ TEST(CellprojRegress, BadInputIsExitTwo) {
 }
 
 }  // namespace regress
+
+TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
+  // issue 13: every implemented (subdivide, sort, color), with `cycles =
+  // break` where it matters (problem and faces with a graph sort): 4 x 4 x
+  // 5 + 2 x 3 x 5 = 110 rows, each with its time, floor and error against
+  // both truths; the chart drawn by tools/sweep_chart.py.
+  const std::string scene = cellproj::testing::writeTempFile(
+      "box.toml", regress::boxScene("", "").substr(0, regress::boxScene("", "").find("[regress]")));
+  const std::string dir = ::testing::TempDir() + "sweep_box";
+  std::filesystem::remove_all(dir);
+  const Result r = run("sweep " + scene + " -o " + dir + " --frames 1 --set camera.width=40 --set camera.height=30");
+  ASSERT_EQ(r.exitCode, 0) << r.err;
+  const std::string csv = regress::slurp(dir + "/sweep.csv");
+  EXPECT_EQ(lineCount(csv), 111) << csv;
+  const nlohmann::json sweep = nlohmann::json::parse(regress::slurp(dir + "/sweep.json"), nullptr, false);
+  ASSERT_TRUE(sweep.is_object());
+  ASSERT_EQ(sweep["rows"].size(), 110u);
+  double worstExact = 0, bestAverage = 1;
+  for (const nlohmann::json& row : sweep["rows"]) {
+    EXPECT_GT(row["total_ms"].get<double>(), 0.0) << row["label"];
+    EXPECT_GT(row["floor_ms"].get<double>(), 0.0) << row["label"];
+    const double mean = row["error"]["linear"]["mean"].get<double>();
+    EXPECT_LE(row["error"]["linear"]["p99"].get<double>(), row["error"]["linear"]["max"].get<double>());
+    if (row["color"] == "pixel-exact") worstExact = std::max(worstExact, mean);
+    if (row["color"] == "average") bestAverage = std::min(bestAverage, mean);
+  }
+  // The box's faces are planar and its field linear: pixel-exact is the
+  // linear truth whatever the subdivision and order; average is not.
+  EXPECT_LT(worstExact, 1e-5);
+  EXPECT_GT(bestAverage, 100 * worstExact);
+  const std::string chart = regress::slurp(dir + "/chart.png");
+  ASSERT_GT(chart.size(), 8u);
+  EXPECT_EQ(chart.substr(1, 3), "PNG");
+}
