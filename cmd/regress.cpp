@@ -58,6 +58,9 @@ struct Case {
   double referenceMs = 0;
   FrameReport frame;  // the rendered frame's statistics
   std::vector<std::string> failures;  // why it failed; empty: passed
+  // What the render said: the geometry summary, the sort's warning, the
+  // frame's notes ([regress] expect_message is looked for in these).
+  std::vector<std::string> diagnostics;
 };
 
 uint64_t hashFile(const std::string& path, uint64_t seed) {
@@ -226,7 +229,9 @@ void writeReport(const fs::path& out, const std::vector<Case>& cases) {
     html << "<h2 id=\"" << dir << "\">" << dir << "</h2>\n<p>" << escapeHtml(c.scene.file) << ", "
          << c.scene.camera.width << "x" << c.scene.camera.height << ", " << escapeHtml(methods(c.scene))
          << "; reference (" << escapeHtml(c.scene.regress.truth) << ") "
-         << (c.cached ? "from the cache" : concat("made in ", int(c.referenceMs + 0.5), " ms")) << "</p>\n";
+         << (c.cached ? "from the cache" : concat("made in ", int(c.referenceMs + 0.5), " ms")) << "</p>\n<ul>";
+    for (const std::string& line : c.diagnostics) html << "<li>" << escapeHtml(line) << "</li>";
+    html << "</ul>\n";
     for (const char* image : {"actual", "reference", "difference"})
       html << "<figure><img src=\"" << dir << "/" << image << ".png\" width=\"" << c.scene.camera.width
            << "\" height=\"" << c.scene.camera.height << "\" alt=\"" << image << "\"><figcaption>" << image
@@ -255,6 +260,8 @@ void writeReport(const fs::path& out, const std::vector<Case>& cases) {
     scene["bounds"] = {{"mean", jsonBound(r.mean)}, {"max", jsonBound(r.max)}, {"over", jsonBound(r.over)}};
     scene["passed"] = c.failures.empty();
     scene["failures"] = c.failures;
+    scene["diagnostics"] = c.diagnostics;
+    scene["expect_message"] = r.expectMessage;
     scene["reference_cached"] = c.cached;
     scene["frame"] = frameReportJson(c.frame);
     report["scenes"].push_back(scene);
@@ -347,6 +354,7 @@ int runRegress(const std::vector<std::string>& args) {
     if (c.cached) c.reference = readImage(c.referencePath);
     const SceneMesh sceneMesh = prepareSceneMesh(c.scene, false);
     RenderSetup setup = prepareRender(c.scene, sceneMesh.loaded.mesh);
+    c.diagnostics.push_back(geometrySummary(sceneMesh.loaded, sceneMesh.report));
     const size_t messagesBefore = context.validationMessages().size();
     GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, c.scene.camera.width,
                          c.scene.camera.height, setup.subdivide, setup.sort, setup.warpTolerance);
@@ -355,6 +363,15 @@ int runRegress(const std::vector<std::string>& args) {
     GpuFrameTimings timings;
     c.actual = renderer.render(c.scene.camera, setup.color, true, &stats, &timings);
     c.frame = singleFrame(context, c.scene, stats, timings, renderer.threads());
+    if (const std::string warning = sortWarning(c.scene, renderer); !warning.empty()) c.diagnostics.push_back(warning);
+    if (stats.cycleBreaks > 0)
+      c.diagnostics.push_back(concat("the sort broke ", stats.cycleBreaks, " visibility cycles (cells drawn out of order)"));
+    if (stats.clippedNearPlane > 0)
+      c.diagnostics.push_back(concat(stats.clippedNearPlane, " tetrahedra clipped at the near plane"));
+    if (stats.culledNearPlane > 0)
+      c.diagnostics.push_back(concat(stats.culledNearPlane, " cells wholly behind the near plane"));
+    if (stats.overflowCells > 0)
+      c.diagnostics.push_back(concat(stats.overflowCells, " cells needed more triangles than a cell may have"));
     if (c.reference.width != c.actual.width || c.reference.height != c.actual.height)
       throw InputError(c.referencePath, "", "the cached reference has another size than the scene's image");
     c.errors = compareImages(c.actual, c.reference);
@@ -362,6 +379,10 @@ int runRegress(const std::vector<std::string>& args) {
     if (!(c.errors.mean <= r.mean)) c.failures.push_back(concat("mean ", c.errors.mean, " > ", r.mean));
     if (!(c.errors.max <= r.max)) c.failures.push_back(concat("max ", c.errors.max, " > ", r.max));
     if (!(c.errors.fractionOver <= r.over)) c.failures.push_back(concat("over ", c.errors.fractionOver, " > ", r.over));
+    if (!r.expectMessage.empty() &&
+        std::none_of(c.diagnostics.begin(), c.diagnostics.end(),
+                     [&](const std::string& line) { return line.find(r.expectMessage) != std::string::npos; }))
+      c.failures.push_back(concat("expected a message with '", r.expectMessage, "'"));
     const std::vector<std::string> messages = context.validationMessages();
     for (size_t k = messagesBefore; k < messages.size(); ++k) c.failures.push_back("validation: " + messages[k]);
     const fs::path dir = fs::path(out) / c.name;

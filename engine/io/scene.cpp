@@ -375,6 +375,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     RegressSpec& spec = scene.regress;
     spec.present = true;
     reader.choice("truth", {"linear", "trilinear"}, &spec.truth);
+    reader.string("expect_message", &spec.expectMessage);
     for (auto [key, bound] : {std::pair{"mean", &spec.mean}, {"max", &spec.max}, {"over", &spec.over}}) {
       reader.number(key, bound);
       if (!(*bound >= 0)) reader.fail(key, reader.get(key), concat(key, " must be a non-negative bound"));

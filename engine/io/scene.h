@@ -35,6 +35,10 @@ struct RegressSpec {
   double max = std::numeric_limits<double>::infinity();   // largest channel error
   double over = std::numeric_limits<double>::infinity();  // share of pixels off by more than 1/255, in [0, 1]
   int width = 0, height = 0;  // the size regress renders at; 0: the camera's
+  // A diagnostic the render must print (a substring of one of its lines:
+  // the geometry summary, the sort's warning, the frame's notes), for
+  // scenes where a method is expected to fail and say so; empty: none.
+  std::string expectMessage;
 };
 
 struct Scene {

@@ -395,15 +395,20 @@ TEST(CellprojRegress, ABoundTheMethodCannotMeetFailsWithAReport) {
       << boxScene("color = \"average\"\nsort = \"sxmpvo\"", "truth = \"linear\"\nmean = 1e-6");
   std::ofstream(dir + "/scenes/exact.toml")
       << boxScene("color = \"pixel-exact\"\nsort = \"sxmpvo\"", "truth = \"linear\"\nmean = 1e-5\nmax = 0.00392");
+  // A diagnostic it never prints: fails too.
+  std::ofstream(dir + "/scenes/silent.toml")
+      << boxScene("color = \"pixel-exact\"\nsort = \"sxmpvo\"", "expect_message = \"exterior is not convex\"");
   // No [regress] table: skipped in a directory.
   std::ofstream(dir + "/scenes/not_held.toml") << "version = 1\n[mesh]\ngenerator = \"box\"\n";
   const Result r = run("regress " + dir + "/scenes --out " + dir + "/report --cache " + dir + "/cache");
   EXPECT_EQ(r.exitCode, 1) << r.err;
-  EXPECT_NE(r.err.find("1 of 2 failed: average"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("2 of 3 failed: average, silent"), std::string::npos) << r.err;
   EXPECT_NE(r.out.find("FAIL average: mean"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("pass exact:"), std::string::npos) << r.out;
   const std::string html = slurp(dir + "/report/report.html");
-  EXPECT_NE(html.find("1 of 2 passed"), std::string::npos);
+  EXPECT_NE(html.find("1 of 3 passed"), std::string::npos);
+  EXPECT_NE(html.find("expected a message with 'exterior is not convex'"), std::string::npos)
+      << "the failure is named";
   EXPECT_NE(html.find("FAIL"), std::string::npos);
   for (const char* image : {"actual", "reference", "difference"}) {
     EXPECT_TRUE(std::filesystem::is_regular_file(dir + "/report/average/" + image + ".png")) << image;
@@ -412,13 +417,13 @@ TEST(CellprojRegress, ABoundTheMethodCannotMeetFailsWithAReport) {
   const nlohmann::json report = nlohmann::json::parse(slurp(dir + "/report/report.json"), nullptr, false);
   ASSERT_TRUE(report.is_object());
   EXPECT_EQ(report["passed"], 1);
-  EXPECT_EQ(report["failed"], 1);
-  ASSERT_EQ(report["scenes"].size(), 2u);
+  EXPECT_EQ(report["failed"], 2);
+  ASSERT_EQ(report["scenes"].size(), 3u);
   EXPECT_EQ(report["scenes"][0]["name"], "average");
   EXPECT_EQ(report["scenes"][0]["passed"], false);
   EXPECT_EQ(report["scenes"][0]["frame"]["color"], "average");  // the frame report (engine/render/frame_report.h)
   EXPECT_TRUE(report["scenes"][0]["bounds"]["max"].is_null());  // not held
-  // Both scenes have the same mesh, camera and truth: one reference, made
+  // The scenes have the same mesh, camera and truth: one reference, made
   // once and then read from the cache (its file is not written again).
   std::vector<std::filesystem::path> cached;
   for (const auto& entry : std::filesystem::directory_iterator(dir + "/cache")) cached.push_back(entry.path());
