@@ -22,6 +22,8 @@
 #include <mutex>
 #include <string>
 #include <thread>
+#include <tuple>
+#include <utility>
 #include <vector>
 
 #include "cmd/command_line.h"
@@ -61,7 +63,34 @@ struct Case {
   // What the render said: the geometry summary, the sort's warning, the
   // frame's notes ([regress] expect_message is looked for in these).
   std::vector<std::string> diagnostics;
+  double flicker = 0;  // [regress] orbit: the largest frame's flicker
+  int flickerFrame = 0;
 };
+
+// [regress] orbit: per inner frame of the orbit, its mean absolute
+// difference (over pixels and channels) from the mean of the frames
+// before and after it; the largest, and at which frame.
+std::pair<double, int> orbitFlicker(GpuRenderer& renderer, const Scene& scene, ColorMethod color) {
+  const RegressSpec& r = scene.regress;
+  std::vector<Image> frames;
+  for (int k = 0; k < r.orbitFrames; ++k)
+    frames.push_back(renderer.render(orbitCamera(scene.camera, r.orbitStep * k), color, true, nullptr, nullptr));
+  double worst = 0;
+  int at = 0;
+  for (int k = 1; k + 1 < r.orbitFrames; ++k) {
+    double sum = 0;
+    for (size_t p = 0; p < frames[size_t(k)].pixels.size(); ++p)
+      for (int c = 0; c < 4; ++c)
+        sum += std::abs(double(frames[size_t(k)].pixels[p][c]) -
+                        0.5 * (double(frames[size_t(k - 1)].pixels[p][c]) + double(frames[size_t(k + 1)].pixels[p][c])));
+    const double mean = sum / double(4 * frames[size_t(k)].pixels.size());
+    if (mean > worst) {
+      worst = mean;
+      at = k;
+    }
+  }
+  return {worst, at};
+}
 
 uint64_t hashFile(const std::string& path, uint64_t seed) {
   std::ifstream in(path, std::ios::binary);
@@ -261,6 +290,7 @@ void writeReport(const fs::path& out, const std::vector<Case>& cases) {
     scene["passed"] = c.failures.empty();
     scene["failures"] = c.failures;
     scene["diagnostics"] = c.diagnostics;
+    if (r.orbitFrames > 0) scene["flicker"] = {{"value", c.flicker}, {"frame", c.flickerFrame}, {"bound", jsonBound(r.flicker)}};
     scene["expect_message"] = r.expectMessage;
     scene["reference_cached"] = c.cached;
     scene["frame"] = frameReportJson(c.frame);
@@ -376,6 +406,10 @@ int runRegress(const std::vector<std::string>& args) {
       throw InputError(c.referencePath, "", "the cached reference has another size than the scene's image");
     c.errors = compareImages(c.actual, c.reference);
     const RegressSpec& r = c.scene.regress;
+    // A scene whose truth shows nothing would pass any bound.
+    if (std::none_of(c.reference.pixels.begin(), c.reference.pixels.end(),
+                     [](const glm::vec4& p) { return p.a > 0.0f; }))
+      c.failures.push_back("the reference is empty: the camera sees no cell");
     if (!(c.errors.mean <= r.mean)) c.failures.push_back(concat("mean ", c.errors.mean, " > ", r.mean));
     if (!(c.errors.max <= r.max)) c.failures.push_back(concat("max ", c.errors.max, " > ", r.max));
     if (!(c.errors.fractionOver <= r.over)) c.failures.push_back(concat("over ", c.errors.fractionOver, " > ", r.over));
@@ -383,6 +417,12 @@ int runRegress(const std::vector<std::string>& args) {
         std::none_of(c.diagnostics.begin(), c.diagnostics.end(),
                      [&](const std::string& line) { return line.find(r.expectMessage) != std::string::npos; }))
       c.failures.push_back(concat("expected a message with '", r.expectMessage, "'"));
+    if (r.orbitFrames > 0) {
+      std::tie(c.flicker, c.flickerFrame) = orbitFlicker(renderer, c.scene, setup.color);
+      c.diagnostics.push_back(concat("orbit of ", r.orbitFrames, " frames, ", r.orbitStep, " degrees apart: flicker ",
+                                     c.flicker, " at frame ", c.flickerFrame));
+      if (!(c.flicker <= r.flicker)) c.failures.push_back(concat("flicker ", c.flicker, " > ", r.flicker));
+    }
     const std::vector<std::string> messages = context.validationMessages();
     for (size_t k = messagesBefore; k < messages.size(); ++k) c.failures.push_back("validation: " + messages[k]);
     const fs::path dir = fs::path(out) / c.name;
@@ -392,7 +432,7 @@ int runRegress(const std::vector<std::string>& args) {
     writeImage((dir / "reference.png").string(), c.reference, c.scene.background);
     writeImage((dir / "difference.png").string(), errorColours(c.actual, c.reference), Vec3(0.0));
     failed += !c.failures.empty();
-    std::printf("%s %s: mean %.3e (bound %s), max %.4f (%s), over %.4f (%s); %s\n",
+    std::printf("%s %s: mean %.3e (bound %s), max %.3g (%s), over %.4f (%s); %s\n",
                 c.failures.empty() ? "pass" : "FAIL", c.name.c_str(), c.errors.mean, bound(r.mean).c_str(),
                 c.errors.max, bound(r.max).c_str(), c.errors.fractionOver, bound(r.over).c_str(),
                 methods(c.scene).c_str());

@@ -86,7 +86,7 @@ LoadedMesh makeBox(const BoxParams& params) {
           p.x = size.x / 2 + cx * std::cos(angle) - cy * std::sin(angle);
           p.y = size.y / 2 + cx * std::sin(angle) + cy * std::cos(angle);
         }
-        points.push_back(p);
+        points.push_back(p + Vec3{params.origin[0], params.origin[1], params.origin[2]});
         scalar.push_back(params.offset + glm::dot(gradient, p));
       }
   std::vector<uint8_t> keep;

@@ -30,6 +30,10 @@ struct TwistedShellParams {
 struct BoxParams {
   std::array<int64_t, 3> cells{1, 1, 1};
   std::array<double, 3> size{1.0, 1.0, 1.0};
+  // Where the box's first corner lies (world units); the field is the
+  // unmoved box's, so that a box far from the origin (float precision)
+  // renders the same picture.
+  std::array<double, 3> origin{0.0, 0.0, 0.0};
   double twistDeg = 0.0;
   bool tets = false;
   std::array<double, 3> gradient{1.0, 0.0, 0.0};

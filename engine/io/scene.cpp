@@ -268,6 +268,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     } else if (scene.generator == "box") {
       p.integers3("cells", &scene.box.cells);
       p.numbers("size", &scene.box.size);
+      p.numbers("origin", &scene.box.origin);
       p.number("twist_deg", &scene.box.twistDeg);
       p.boolean("tets", &scene.box.tets);
       p.numbers("gradient", &scene.box.gradient);
@@ -376,6 +377,13 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     spec.present = true;
     reader.choice("truth", {"linear", "trilinear"}, &spec.truth);
     reader.string("expect_message", &spec.expectMessage);
+    int64_t orbit = 0;
+    reader.integer("orbit", 0, 3600, &orbit);
+    if (orbit == 1 || orbit == 2) reader.fail("orbit", reader.get("orbit"), "an orbit needs at least 3 frames (or 0)");
+    spec.orbitFrames = int(orbit);
+    reader.number("orbit_step", &spec.orbitStep);
+    reader.number("flicker", &spec.flicker);
+    if (!(spec.flicker >= 0)) reader.fail("flicker", reader.get("flicker"), "flicker must be a non-negative bound");
     for (auto [key, bound] : {std::pair{"mean", &spec.mean}, {"max", &spec.max}, {"over", &spec.over}}) {
       reader.number(key, bound);
       if (!(*bound >= 0)) reader.fail(key, reader.get(key), concat(key, " must be a non-negative bound"));

@@ -39,6 +39,13 @@ struct RegressSpec {
   // the geometry summary, the sort's warning, the frame's notes), for
   // scenes where a method is expected to fail and say so; empty: none.
   std::string expectMessage;
+  // Temporal stability: `orbit` frames orbiting the camera `orbit_step`
+  // degrees a frame, each frame's mean absolute difference from the mean
+  // of its two neighbours (smooth motion cancels to first order, flicker
+  // does not) held to `flicker`; 0 frames: none.
+  int orbitFrames = 0;
+  double orbitStep = 1.0;
+  double flicker = std::numeric_limits<double>::infinity();
 };
 
 struct Scene {

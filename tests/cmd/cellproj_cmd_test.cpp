@@ -446,6 +446,8 @@ TEST(CellprojRegress, BadInputIsExitTwo) {
   expectBadInput("regress " + size, "width and height must be in [1, 16384]");
   const std::string key = cellproj::testing::writeTempFile("key.toml", boxScene("", "mean = 1e-3\nmaximum = 0.1"));
   expectBadInput("regress " + key, "key regress.maximum: unknown key");
+  const std::string orbit = cellproj::testing::writeTempFile("orbit.toml", boxScene("", "orbit = 2"));
+  expectBadInput("regress " + orbit, "an orbit needs at least 3 frames");
   expectBadInput("regress /nonexistent/scenes", "/nonexistent/scenes: no such scene file or directory");
   expectBadInput("regress " + none + " --jobs 0", "--jobs needs 1 to 64");
 }
