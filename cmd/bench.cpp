@@ -31,31 +31,22 @@ int runBench(const std::vector<std::string>& args) {
   int frames = 20;
   int threads = ThreadPool::hardwareThreads();
   bool json = false;
-  for (size_t k = 0; k < args.size(); ++k) {
-    const std::string& arg = args[k];
-    auto value = [&](const char* what) -> std::string {
-      if (k + 1 >= args.size()) throw InputError(command, "command line", concat(arg, " needs ", what));
-      return args[++k];
-    };
-    if (arg == "--frames") {
-      frames = int(parseIntOption(command, "--frames", value("a frame count"), 1, 100000));
-    } else if (arg == "--threads") {
-      threads = int(parseIntOption(command, "--threads", value("a thread count"), 1, 256));
-    } else if (arg == "--json") {
+  ArgumentReader reader(command, args);
+  while (reader.next()) {
+    if (reader.is("--frames"))
+      frames = int(reader.integer("a frame count", 1, 100000));
+    else if (reader.is("--threads"))
+      threads = int(reader.integer("a thread count", 1, 256));
+    else if (reader.is("--json"))
       json = true;
-    } else if (arg == "--floor") {
-      // The floor is always measured; the flag is accepted for scripts.
-    } else if (arg == "--set") {
-      overrides.push_back(value("key=value"));
-    } else if (arg == "--device") {
-      device = value("a device name");
-    } else if (arg.rfind("-", 0) == 0) {
-      throw InputError(command, "command line", concat("unknown option '", arg, "'"));
-    } else if (scenePath.empty()) {
-      scenePath = arg;
-    } else {
-      throw InputError(command, "command line", concat("unexpected argument '", arg, "'"));
-    }
+    else if (reader.is("--floor"))
+      continue;  // the floor is always measured; the flag is accepted for scripts
+    else if (reader.is("--set"))
+      overrides.push_back(reader.value("key=value"));
+    else if (reader.is("--device"))
+      device = reader.value("a device name");
+    else
+      reader.positional(&scenePath);
   }
   if (scenePath.empty()) throw InputError(command, "command line", "bench needs a SCENE.toml");
   const Scene scene = loadScene(scenePath, overrides);

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cstdlib>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "engine/core/error.h"
@@ -21,6 +22,51 @@ inline long parseIntOption(const std::string& command, const std::string& option
     throw InputError(command, "command line", concat(option, " needs ", low, " to ", high));
   return n;
 }
+
+// Walks a command's arguments in order (`while (reader.next())`), so that
+// every command says the same thing about the same mistake: "OPTION needs
+// WHAT", "OPTION needs LOW to HIGH", "unknown option 'X'", "unexpected
+// argument 'X'", each an InputError naming the command line (exit 2).
+class ArgumentReader {
+ public:
+  ArgumentReader(std::string command, const std::vector<std::string>& args)
+      : command_(std::move(command)), args_(args) {}
+
+  bool next() { return ++at_ < args_.size(); }
+  const std::string& arg() const { return args_[at_]; }
+  bool is(const char* option) const { return args_[at_] == option; }
+  // The argument after the current one, if there is one and it is not an
+  // option (optional values such as render's --reference truth).
+  const std::string* peekValue() const {
+    return at_ + 1 < args_.size() && args_[at_ + 1].rfind("-", 0) != 0 ? &args_[at_ + 1] : nullptr;
+  }
+  // The current option's value, the next argument.
+  std::string value(const char* what) {
+    if (at_ + 1 >= args_.size()) fail(concat(arg(), " needs ", what));
+    return args_[++at_];
+  }
+  long integer(const char* what, long low, long high) {
+    const std::string option = arg();
+    return parseIntOption(command_, option, value(what), low, high);
+  }
+  // Not an option: the next of the positional arguments, else an unknown
+  // option or an unexpected argument.
+  void positional(std::string* out) {
+    if (arg().rfind("-", 0) == 0) fail(concat("unknown option '", arg(), "'"));
+    if (!out->empty()) fail(concat("unexpected argument '", arg(), "'"));
+    *out = arg();
+  }
+  void positionals(std::vector<std::string>* out) {
+    if (arg().rfind("-", 0) == 0) fail(concat("unknown option '", arg(), "'"));
+    out->push_back(arg());
+  }
+  [[noreturn]] void fail(const std::string& problem) const { throw InputError(command_, "command line", problem); }
+
+ private:
+  std::string command_;
+  const std::vector<std::string>& args_;
+  size_t at_ = size_t(-1);
+};
 
 inline double median(std::vector<double> values) {
   if (values.empty()) return 0.0;

@@ -308,24 +308,18 @@ int runRegress(const std::vector<std::string>& args) {
   std::vector<std::string> inputs;
   std::string out = "regress-report", cache, device;
   int jobs = 1;
-  for (size_t k = 0; k < args.size(); ++k) {
-    const std::string& arg = args[k];
-    auto value = [&](const char* what) -> std::string {
-      if (k + 1 >= args.size()) throw InputError(command, "command line", concat(arg, " needs ", what));
-      return args[++k];
-    };
-    if (arg == "--out")
-      out = value("a directory");
-    else if (arg == "--cache")
-      cache = value("a directory");
-    else if (arg == "--device")
-      device = value("a device name");
-    else if (arg == "--jobs")
-      jobs = int(parseIntOption(command, "--jobs", value("a count"), 1, 64));
-    else if (arg.rfind("-", 0) == 0)
-      throw InputError(command, "command line", concat("unknown option '", arg, "'"));
+  ArgumentReader reader(command, args);
+  while (reader.next()) {
+    if (reader.is("--out"))
+      out = reader.value("a directory");
+    else if (reader.is("--cache"))
+      cache = reader.value("a directory");
+    else if (reader.is("--device"))
+      device = reader.value("a device name");
+    else if (reader.is("--jobs"))
+      jobs = int(reader.integer("a count", 1, 64));
     else
-      inputs.push_back(arg);
+      reader.positionals(&inputs);
   }
   if (inputs.empty()) inputs.push_back("scenes");
   if (cache.empty()) cache = defaultCache();

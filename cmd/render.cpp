@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cmd/command_line.h"
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
 #include "engine/io/image_io.h"
@@ -83,39 +84,29 @@ int runRender(const std::vector<std::string>& args) {
   bool reference = false;
   int threads = 0;
   std::vector<std::string> overrides;
-  for (size_t k = 0; k < args.size(); ++k) {
-    const std::string& arg = args[k];
-    auto value = [&](const char* what) -> std::string {
-      if (k + 1 >= args.size()) throw InputError(command, "command line", concat(arg, " needs ", what));
-      return args[++k];
-    };
-    if (arg == "-o")
-      output = value("an output file");
-    else if (arg == "--device")
-      device = value("a device name");
-    else if (arg == "--compare")
-      compare.reference = value("a reference image (.exr)");
-    else if (arg == "--diff")
-      compare.difference = value("a difference image (.png or .exr)");
-    else if (arg == "--set")
-      overrides.push_back(value("key=value"));
-    else if (arg == "--threads") {
-      const std::string text = value("a thread count");
-      char* end = nullptr;
-      const long n = std::strtol(text.c_str(), &end, 10);
-      if (*end != '\0' || n < 1 || n > 1024) throw InputError(command, "command line", "--threads needs 1 to 1024");
-      threads = int(n);
-    } else if (arg == "--reference") {
+  ArgumentReader reader(command, args);
+  while (reader.next()) {
+    if (reader.is("-o")) {
+      output = reader.value("an output file");
+    } else if (reader.is("--device")) {
+      device = reader.value("a device name");
+    } else if (reader.is("--compare")) {
+      compare.reference = reader.value("a reference image (.exr)");
+    } else if (reader.is("--diff")) {
+      compare.difference = reader.value("a difference image (.png or .exr)");
+    } else if (reader.is("--set")) {
+      overrides.push_back(reader.value("key=value"));
+    } else if (reader.is("--threads")) {
+      threads = int(reader.integer("a thread count", 1, 1024));
+    } else if (reader.is("--reference")) {
       reference = true;
       truth = "linear";
-      if (k + 1 < args.size() && args[k + 1].rfind("-", 0) != 0 && args[k + 1].find(".toml") == std::string::npos)
-        truth = args[++k];
-    } else if (arg.rfind("-", 0) == 0)
-      throw InputError(command, "command line", concat("unknown option '", arg, "'"));
-    else if (scenePath.empty())
-      scenePath = arg;
-    else
-      throw InputError(command, "command line", concat("unexpected argument '", arg, "'"));
+      // Its truth is optional: the next argument, unless it is the scene.
+      if (const std::string* next = reader.peekValue(); next && next->find(".toml") == std::string::npos)
+        truth = reader.value("a truth");
+    } else {
+      reader.positional(&scenePath);
+    }
   }
   if (scenePath.empty()) throw InputError(command, "command line", "render needs a SCENE.toml");
   if (output.empty()) throw InputError(command, "command line", "render needs -o OUT.png or OUT.exr");

@@ -101,28 +101,20 @@ int runSweep(const std::vector<std::string>& args) {
   std::vector<std::string> overrides;
   int frames = 2;
   int threads = ThreadPool::hardwareThreads();
-  for (size_t k = 0; k < args.size(); ++k) {
-    const std::string& arg = args[k];
-    auto value = [&](const char* what) -> std::string {
-      if (k + 1 >= args.size()) throw InputError(command, "command line", concat(arg, " needs ", what));
-      return args[++k];
-    };
-    if (arg == "-o")
-      out = value("an output directory");
-    else if (arg == "--frames")
-      frames = int(parseIntOption(command, "--frames", value("a frame count"), 1, 1000));
-    else if (arg == "--threads")
-      threads = int(parseIntOption(command, "--threads", value("a thread count"), 1, 256));
-    else if (arg == "--set")
-      overrides.push_back(value("key=value"));
-    else if (arg == "--device")
-      device = value("a device name");
-    else if (arg.rfind("-", 0) == 0)
-      throw InputError(command, "command line", concat("unknown option '", arg, "'"));
-    else if (scenePath.empty())
-      scenePath = arg;
+  ArgumentReader reader(command, args);
+  while (reader.next()) {
+    if (reader.is("-o"))
+      out = reader.value("an output directory");
+    else if (reader.is("--frames"))
+      frames = int(reader.integer("a frame count", 1, 1000));
+    else if (reader.is("--threads"))
+      threads = int(reader.integer("a thread count", 1, 256));
+    else if (reader.is("--set"))
+      overrides.push_back(reader.value("key=value"));
+    else if (reader.is("--device"))
+      device = reader.value("a device name");
     else
-      throw InputError(command, "command line", concat("unexpected argument '", arg, "'"));
+      reader.positional(&scenePath);
   }
   if (scenePath.empty() || out.empty()) throw InputError(command, "command line", "sweep needs SCENE.toml and -o DIR");
   const Scene base = loadScene(scenePath, overrides);

@@ -119,24 +119,16 @@ int runView(const std::vector<std::string>& args) {
   std::string scenePath, device;
   std::vector<std::string> overrides;
   long frameLimit = 0;  // 0: until the window closes
-  for (size_t k = 0; k < args.size(); ++k) {
-    const std::string& arg = args[k];
-    auto value = [&](const char* what) -> std::string {
-      if (k + 1 >= args.size()) throw InputError(command, "command line", concat(arg, " needs ", what));
-      return args[++k];
-    };
-    if (arg == "--frames")
-      frameLimit = parseIntOption(command, "--frames", value("a frame count"), 1, 100000000);
-    else if (arg == "--set")
-      overrides.push_back(value("key=value"));
-    else if (arg == "--device")
-      device = value("a device name");
-    else if (arg.rfind("-", 0) == 0)
-      throw InputError(command, "command line", concat("unknown option '", arg, "'"));
-    else if (scenePath.empty())
-      scenePath = arg;
+  ArgumentReader reader(command, args);
+  while (reader.next()) {
+    if (reader.is("--frames"))
+      frameLimit = reader.integer("a frame count", 1, 100000000);
+    else if (reader.is("--set"))
+      overrides.push_back(reader.value("key=value"));
+    else if (reader.is("--device"))
+      device = reader.value("a device name");
     else
-      throw InputError(command, "command line", concat("unexpected argument '", arg, "'"));
+      reader.positional(&scenePath);
   }
   if (scenePath.empty()) throw InputError(command, "command line", "view needs a SCENE.toml");
   Scene scene = loadScene(scenePath, overrides);
