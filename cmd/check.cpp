@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cmd/command_line.h"
 #include "engine/core/error.h"
 #include "engine/core/timer.h"
 #include "engine/geom/geom.h"
@@ -45,18 +46,14 @@ void printField(const FieldArray& field) {
 int runCheck(const std::vector<std::string>& args) {
   std::string path, solution;
   bool full = true;
-  for (size_t k = 0; k < args.size(); ++k) {
-    const std::string& arg = args[k];
-    if (arg == "--cheap")
+  ArgumentReader reader("cellproj check", args);
+  while (reader.next()) {
+    if (reader.is("--cheap"))
       full = false;
-    else if (arg == "--solution" && k + 1 < args.size())
-      solution = args[++k];
-    else if (arg.rfind("--", 0) == 0)
-      throw InputError("cellproj check", "command line", concat("unknown option '", arg, "'"));
-    else if (path.empty())
-      path = arg;
+    else if (reader.is("--solution"))
+      solution = reader.value("a PLOT3D solution file");
     else
-      throw InputError("cellproj check", "command line", concat("unexpected argument '", arg, "'"));
+      reader.positional(&path);
   }
   if (path.empty()) throw InputError("cellproj check", "command line", "check needs a MESH or SCENE.toml");
 

@@ -15,6 +15,7 @@
 #include <string>
 #include <vector>
 
+#include "cmd/command_line.h"
 #include "engine/core/error.h"
 #include "engine/io/scene.h"
 #include "engine/mesh/zoo.h"
@@ -81,23 +82,16 @@ int runExport(const std::vector<std::string>& args) {
   std::string scenePath, output;
   std::vector<std::string> overrides;
   bool tets = false;
-  for (size_t i = 0; i < args.size(); ++i) {
-    const std::string& a = args[i];
-    if (a == "-o" || a == "--set") {
-      if (i + 1 >= args.size()) throw InputError(command, "command line", concat(a, " needs a value"));
-      if (a == "-o")
-        output = args[++i];
-      else
-        overrides.push_back(args[++i]);
-    } else if (a == "--tets") {
+  ArgumentReader reader(command, args);
+  while (reader.next()) {
+    if (reader.is("-o"))
+      output = reader.value("a value");
+    else if (reader.is("--set"))
+      overrides.push_back(reader.value("a value"));
+    else if (reader.is("--tets"))
       tets = true;
-    } else if (!a.empty() && a[0] == '-') {
-      throw InputError(command, "command line", concat("unknown option '", a, "'"));
-    } else if (scenePath.empty()) {
-      scenePath = a;
-    } else {
-      throw InputError(command, "command line", concat("unexpected argument '", a, "'"));
-    }
+    else
+      reader.positional(&scenePath);
   }
   if (scenePath.empty() || output.empty())
     throw InputError(command, "command line", "needs SCENE.toml and -o OUT.vtk");
