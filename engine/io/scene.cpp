@@ -451,6 +451,12 @@ std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& repo
     if (report.cellsByType[t]) types += concat(types.empty() ? "" : ", ", report.cellsByType[t], " ", kNames[t]);
   std::string line = concat(loaded.mesh.cellCount(), " cells (", types.empty() ? "none" : types, ")");
   if (loaded.stats.skippedTotal()) line += concat(", ", loaded.stats.skippedTotal(), " skipped");
+  // What the reader changed, said where it happened (cellproj check has the detail).
+  uint64_t reduced = 0;
+  for (const auto& [what, count] : loaded.stats.reduced) reduced += count;
+  if (reduced) line += concat(", ", reduced, " degenerate reduced");
+  if (loaded.stats.droppedFlat) line += concat(", ", loaded.stats.droppedFlat, " flat dropped");
+  if (loaded.stats.reoriented) line += concat(", ", loaded.stats.reoriented, " left-handed reordered");
   line += concat("; ", report.warp.overTolerance, " of ", report.warp.quadFaces, " quads warped over ",
                  report.warp.tolerance, " (max ", report.warp.max, ")");
   line += concat("; ", report.invertedCells, " inverted, ", report.degenerateCells, " flat, ", report.nonConvexCells,
