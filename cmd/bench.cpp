@@ -41,11 +41,7 @@ int runBench(const std::vector<std::string>& args) {
       json = true;
     else if (reader.is("--floor"))
       continue;  // the floor is always measured; the flag is accepted for scripts
-    else if (reader.is("--set"))
-      overrides.push_back(reader.value("key=value"));
-    else if (reader.is("--device"))
-      device = reader.value("a device name");
-    else
+    else if (!reader.sceneOption(&overrides, &device))
       reader.positional(&scenePath);
   }
   if (scenePath.empty()) throw InputError(command, "command line", "bench needs a SCENE.toml");

@@ -2,13 +2,13 @@
 // reports.
 #pragma once
 
-#include <algorithm>
 #include <cstdlib>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include "engine/core/error.h"
+#include "engine/core/math.h"  // median
 
 namespace cellproj {
 
@@ -49,6 +49,20 @@ class ArgumentReader {
     const std::string option = arg();
     return parseIntOption(command_, option, value(what), low, high);
   }
+  // The options of every command that renders a scene: `--set key=value`
+  // (an override) and `--device NAME`. True when the current argument was
+  // one of them (and its value is read).
+  bool sceneOption(std::vector<std::string>* overrides, std::string* device) {
+    if (is("--set")) {
+      overrides->push_back(value("key=value"));
+      return true;
+    }
+    if (is("--device")) {
+      *device = value("a device name");
+      return true;
+    }
+    return false;
+  }
   // Not an option: the next of the positional arguments, else an unknown
   // option or an unexpected argument.
   void positional(std::string* out) {
@@ -67,12 +81,5 @@ class ArgumentReader {
   const std::vector<std::string>& args_;
   size_t at_ = size_t(-1);
 };
-
-inline double median(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
 
 }  // namespace cellproj

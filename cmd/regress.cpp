@@ -183,8 +183,7 @@ Image errorColours(const Image& a, const Image& b) {
                                         {0.1f, 0.8f, 0.1f}, {1, 0.9f, 0}, {1, 0.05f, 0.05f}};
   Image out(a.width, a.height);
   for (size_t k = 0; k < a.pixels.size(); ++k) {
-    double e = 0;
-    for (int c = 0; c < 4; ++c) e = std::max(e, std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c])));
+    const double e = pixelError(a.pixels[k], b.pixels[k]);
     // log10(e) from -5 to -1 onto the stops 0 .. 5.
     const double t = std::clamp((std::log10(std::max(e, 1e-30)) + 5.0) / 4.0 * 5.0, 0.0, 5.0);
     const int i = std::min(4, int(t));

@@ -88,14 +88,11 @@ int runRender(const std::vector<std::string>& args) {
   while (reader.next()) {
     if (reader.is("-o")) {
       output = reader.value("an output file");
-    } else if (reader.is("--device")) {
-      device = reader.value("a device name");
+    } else if (reader.sceneOption(&overrides, &device)) {
     } else if (reader.is("--compare")) {
       compare.reference = reader.value("a reference image (.exr)");
     } else if (reader.is("--diff")) {
       compare.difference = reader.value("a difference image (.png or .exr)");
-    } else if (reader.is("--set")) {
-      overrides.push_back(reader.value("key=value"));
     } else if (reader.is("--threads")) {
       threads = int(reader.integer("a thread count", 1, 1024));
     } else if (reader.is("--reference")) {

@@ -50,11 +50,7 @@ struct Score {
 Score score(const Image& image, const Image& truth) {
   const ImageErrors e = compareImages(image, truth);
   std::vector<float> perPixel(image.pixels.size());
-  for (size_t k = 0; k < perPixel.size(); ++k) {
-    float m = 0;
-    for (int c = 0; c < 4; ++c) m = std::max(m, std::abs(image.pixels[k][c] - truth.pixels[k][c]));
-    perPixel[k] = m;
-  }
+  for (size_t k = 0; k < perPixel.size(); ++k) perPixel[k] = float(pixelError(image.pixels[k], truth.pixels[k]));
   Score s;
   s.mean = e.mean;
   s.max = e.max;
@@ -109,11 +105,7 @@ int runSweep(const std::vector<std::string>& args) {
       frames = int(reader.integer("a frame count", 1, 1000));
     else if (reader.is("--threads"))
       threads = int(reader.integer("a thread count", 1, 256));
-    else if (reader.is("--set"))
-      overrides.push_back(reader.value("key=value"));
-    else if (reader.is("--device"))
-      device = reader.value("a device name");
-    else
+    else if (!reader.sceneOption(&overrides, &device))
       reader.positional(&scenePath);
   }
   if (scenePath.empty() || out.empty()) throw InputError(command, "command line", "sweep needs SCENE.toml and -o DIR");

@@ -123,11 +123,7 @@ int runView(const std::vector<std::string>& args) {
   while (reader.next()) {
     if (reader.is("--frames"))
       frameLimit = reader.integer("a frame count", 1, 100000000);
-    else if (reader.is("--set"))
-      overrides.push_back(reader.value("key=value"));
-    else if (reader.is("--device"))
-      device = reader.value("a device name");
-    else
+    else if (!reader.sceneOption(&overrides, &device))
       reader.positional(&scenePath);
   }
   if (scenePath.empty()) throw InputError(command, "command line", "view needs a SCENE.toml");

@@ -20,6 +20,13 @@ struct Image {
   const glm::vec4& at(int x, int y) const { return pixels[size_t(y) * size_t(width) + size_t(x)]; }
 };
 
+// A pixel's error: its largest absolute channel difference (RGBA).
+inline double pixelError(const glm::vec4& a, const glm::vec4& b) {
+  double largest = 0;
+  for (int c = 0; c < 4; ++c) largest = std::max(largest, std::abs(double(a[c]) - double(b[c])));
+  return largest;
+}
+
 // How far image a is from image b (same size): absolute differences over
 // all four channels.
 struct ImageErrors {
@@ -32,12 +39,8 @@ inline ImageErrors compareImages(const Image& a, const Image& b) {
   ImageErrors e;
   size_t over = 0;
   for (size_t k = 0; k < a.pixels.size(); ++k) {
-    double pixelMax = 0;
-    for (int c = 0; c < 4; ++c) {
-      const double d = std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c]));
-      e.mean += d;
-      pixelMax = std::max(pixelMax, d);
-    }
+    for (int c = 0; c < 4; ++c) e.mean += std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c]));
+    const double pixelMax = pixelError(a.pixels[k], b.pixels[k]);
     if (pixelMax > e.max) {
       e.max = pixelMax;
       e.maxX = int(k % size_t(a.width));
@@ -57,9 +60,7 @@ inline ImageErrors compareImages(const Image& a, const Image& b) {
 inline Image differenceImage(const Image& a, const Image& b, double scale) {
   Image out(a.width, a.height);
   for (size_t k = 0; k < a.pixels.size(); ++k) {
-    double pixelMax = 0;
-    for (int c = 0; c < 4; ++c) pixelMax = std::max(pixelMax, std::abs(double(a.pixels[k][c]) - double(b.pixels[k][c])));
-    const float grey = float(std::min(1.0, pixelMax * scale));
+    const float grey = float(std::min(1.0, pixelError(a.pixels[k], b.pixels[k]) * scale));
     out.pixels[k] = {grey, grey, grey, 1.0f};
   }
   return out;

@@ -3,6 +3,9 @@
 // the GPU (DESIGN.md §2 step 4).
 #pragma once
 
+#include <algorithm>
+#include <vector>
+
 #include <glm/glm.hpp>
 
 namespace cellproj {
@@ -15,6 +18,19 @@ using Vec3 = glm::dvec3;
 // engine/geom.
 inline double tetVolume6(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& d) {
   return glm::dot(glm::cross(b - a, c - a), d - a);
+}
+
+// The median (the mean of the middle two for an even count; 0 for none),
+// in O(n): frame times in bench, sweep and the frame report, quad warps in
+// the geometry checks.
+inline double median(std::vector<double> values) {
+  if (values.empty()) return 0.0;
+  const size_t middle = values.size() / 2;
+  std::nth_element(values.begin(), values.begin() + std::ptrdiff_t(middle), values.end());
+  const double upper = values[middle];
+  if (values.size() % 2) return upper;
+  const double lower = *std::max_element(values.begin(), values.begin() + std::ptrdiff_t(middle));
+  return 0.5 * (lower + upper);
 }
 
 }  // namespace cellproj

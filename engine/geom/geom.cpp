@@ -217,18 +217,6 @@ int typeSlot(CellType type) {
   CELLPROJ_CHECK(false, "unknown cell type ", int(type));
 }
 
-// Median of a sequence (mean of the two middle values for an even count);
-// reorders `values`. O(n).
-double median(std::vector<double>& values) {
-  if (values.empty()) return 0.0;
-  const size_t middle = values.size() / 2;
-  std::nth_element(values.begin(), values.begin() + middle, values.end());
-  double upper = values[middle];
-  if (values.size() % 2) return upper;
-  double lower = *std::max_element(values.begin(), values.begin() + middle);
-  return 0.5 * (lower + upper);
-}
-
 // Counts the calls of orient_polygon_soup's visitor for edges used by more
 // than two polygons; the visitor is copied inside CGAL, hence the pointer.
 struct NonManifoldEdgeCounter : CGAL::Polygon_mesh_processing::Default_orientation_visitor {
@@ -482,7 +470,7 @@ GeometryReport checkGeometry(const Mesh& mesh, const FaceTopology& topology, con
     if (warp > options.warpTolerance) ++report.warp.overTolerance;
   }
   report.warp.quadFaces = warps.size();
-  report.warp.median = median(warps);
+  report.warp.median = median(std::move(warps));
 
   report.faces = topology.faces.size();
   report.exteriorFaces = topology.exteriorFaces.size();

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <vector>
 
+#include "engine/core/math.h"
 #include "engine/core/timer.h"
 #include "engine/gpu/context.h"
 #include "engine/render/cell_frame.h"
@@ -12,19 +13,12 @@ namespace cellproj {
 
 namespace {
 
-double medianOf(std::vector<double> values) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  const size_t n = values.size();
-  return n % 2 ? values[n / 2] : 0.5 * (values[n / 2 - 1] + values[n / 2]);
-}
-
 // The median of each field of the frames' timings.
 GpuFrameTimings medianTimings(const std::vector<GpuFrameTimings>& frames) {
   auto field = [&](auto member) {
     std::vector<double> values;
     for (const GpuFrameTimings& t : frames) values.push_back(member(t));
-    return medianOf(values);
+    return median(values);
   };
   GpuFrameTimings m;
   m.view = field([](const GpuFrameTimings& t) { return t.view; });
@@ -84,9 +78,9 @@ FrameReport benchFrames(gpu::Context& context, GpuRenderer& renderer, const Scen
   }
   report.last = stats;
   report.median = medianTimings(timed);
-  report.floor = medianOf(floors);
-  report.subdividedPerFrame = medianOf(subdivided);
-  report.restoredPerFrame = medianOf(restored);
+  report.floor = median(floors);
+  report.subdividedPerFrame = median(subdivided);
+  report.restoredPerFrame = median(restored);
   report.allocationsWhileTimed = stats.view.poolAllocations - warmAllocations;
   report.warpedQuadsSplit = renderer.warpedQuadSlots();
   if (!options.pipelined) return report;
@@ -101,7 +95,7 @@ FrameReport benchFrames(gpu::Context& context, GpuRenderer& renderer, const Scen
     if (frame > 1) periods.push_back(sinceLast.elapsedMs());
     sinceLast.restart();
   }
-  report.pipelined = medianOf(periods);
+  report.pipelined = median(periods);
   return report;
 }
 
