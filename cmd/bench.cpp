@@ -53,10 +53,9 @@ int runBench(const std::vector<std::string>& args) {
   SceneMesh sceneMesh = prepareSceneMesh(scene, false);
   RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
-  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
-                       setup.subdivide, setup.sort, setup.warpTolerance);
+  const std::unique_ptr<GpuRenderer> made = makeRenderer(context, setup, scene.camera.width, scene.camera.height);
+  GpuRenderer& renderer = *made;
   renderer.setThreads(threads);
-  renderer.setCycles(setup.cycles);
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
 
   FrameReport report = benchFrames(context, renderer, scene, setup.color, {.frames = frames});

@@ -379,9 +379,8 @@ int runRegress(const std::vector<std::string>& args) {
     RenderSetup setup = prepareRender(c.scene, sceneMesh.loaded.mesh);
     c.diagnostics.push_back(geometrySummary(sceneMesh.loaded, sceneMesh.report));
     const size_t messagesBefore = context.validationMessages().size();
-    GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, c.scene.camera.width,
-                         c.scene.camera.height, setup.subdivide, setup.sort, setup.warpTolerance);
-    renderer.setCycles(setup.cycles);
+    const std::unique_ptr<GpuRenderer> made = makeRenderer(context, setup, c.scene.camera.width, c.scene.camera.height);
+    GpuRenderer& renderer = *made;
     GpuFrameStats stats;
     GpuFrameTimings timings;
     c.actual = renderer.render(c.scene.camera, setup.color, true, &stats, &timings);

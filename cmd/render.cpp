@@ -53,9 +53,8 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
   std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
   RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
   std::fprintf(stderr, "cellproj: device %s\n", context.describeDevice().c_str());
-  GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width, scene.camera.height,
-                       setup.subdivide, setup.sort, setup.warpTolerance);
-  renderer.setCycles(setup.cycles);
+  const std::unique_ptr<GpuRenderer> made = makeRenderer(context, setup, scene.camera.width, scene.camera.height);
+  GpuRenderer& renderer = *made;
   if (const std::string warning = sortWarning(scene, renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   GpuFrameStats stats;
   GpuFrameTimings timings;
@@ -68,6 +67,11 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
                output.c_str(), image.width, image.height, (unsigned long long)stats.cells,
                (unsigned long long)stats.view.problemCells, (unsigned long long)stats.drawnCells,
                (unsigned long long)stats.triangles, timings.total, timer.elapsedMs());
+  if (setup.color == ColorMethod::Auto)
+    std::fprintf(stderr, "%s: color auto, max_error %g: %llu cells pixel-exact, %llu thick-exact, estimate %.3g (all thick-exact %.3g), %llu draws\n",
+                 output.c_str(), setup.maxError, (unsigned long long)stats.autoExactCells,
+                 (unsigned long long)stats.autoThickCells, stats.autoEstimate, stats.autoThickEstimate,
+                 (unsigned long long)stats.rasterDraws);
   if (stats.clippedNearPlane)
     std::fprintf(stderr, "%s: %llu tetrahedra clipped at the near plane (camera.near = %g)\n", output.c_str(),
                  (unsigned long long)stats.clippedNearPlane, scene.camera.nearDepth);

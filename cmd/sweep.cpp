@@ -72,6 +72,7 @@ struct Row {
   Score linear, trilinear;
   std::string label() const {
     std::string text = concat(methodName(subdivide), " ", methodName(sort), " ", methodName(color));
+    if (color == ColorMethod::Auto) text += concat(" E=", report.maxError);
     if (cycles == CycleMode::Break) text += " break";
     return text;
   }
@@ -144,10 +145,9 @@ int runSweep(const std::vector<std::string>& args) {
         scene.cycles = cycles;
         const RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
         // One renderer for every colour method: the colour is a frame's.
-        GpuRenderer renderer(context, setup.renderMesh, setup.scalar, setup.transfer, scene.camera.width,
-                             scene.camera.height, subdivide, sort, setup.warpTolerance);
+        const std::unique_ptr<GpuRenderer> made = makeRenderer(context, setup, scene.camera.width, scene.camera.height);
+        GpuRenderer& renderer = *made;
         renderer.setThreads(threads);
-        renderer.setCycles(cycles);
         for (ColorMethod color : implemented<ColorMethod>()) {
           Row row{subdivide, sort, color, cycles, {}, {}, {}};
           scene.color = color;

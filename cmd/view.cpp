@@ -156,15 +156,13 @@ int runView(const std::vector<std::string>& args) {
 
   const gpu::Rgba background{float(scene.background.r), float(scene.background.g), float(scene.background.b), 1.0f};
   std::unique_ptr<GpuRenderer> renderer;
-  auto makeRenderer = [&]() {
+  auto remakeRenderer = [&]() {
     renderer.reset();
     RenderSetup setup = prepareRender(scene, sceneMesh.loaded.mesh);
-    renderer = std::make_unique<GpuRenderer>(context, setup.renderMesh, setup.scalar, setup.transfer,
-                                             scene.camera.width, scene.camera.height, setup.subdivide, setup.sort, setup.warpTolerance);
+    renderer = makeRenderer(context, setup, scene.camera.width, scene.camera.height);
     renderer->setClearColor(background);
-    renderer->setCycles(setup.cycles);
   };
-  makeRenderer();
+  remakeRenderer();
   if (const std::string warning = sortWarning(scene, *renderer); !warning.empty()) std::fprintf(stderr, "%s\n", warning.c_str());
   int framebufferWidth = 0, framebufferHeight = 0;
   glfwGetFramebufferSize(window.handle, &framebufferWidth, &framebufferHeight);
@@ -191,7 +189,7 @@ int runView(const std::vector<std::string>& args) {
     if (controls.toggleTets || controls.cycleSort) {
       if (controls.toggleTets) scene.subdivide = nextMethod(scene.subdivide);
       if (controls.cycleSort) scene.sort = nextMethod(scene.sort);
-      makeRenderer();
+      remakeRenderer();
     }
     controls.toggleTets = controls.cycleSort = false;
 

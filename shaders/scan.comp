@@ -8,17 +8,20 @@
 layout(local_size_x = 256) in;
 
 layout(std430, binding = 0) readonly buffer Counts { uint counts[]; };
-layout(std430, binding = 1) writeonly buffer Offsets { uint offsets[]; };
-layout(std430, binding = 2) writeonly buffer Indirect {  // VkDrawIndexedIndirectCommand
+layout(std430, binding = 1) buffer Offsets { uint offsets[]; };
+struct DrawCommand {  // VkDrawIndexedIndirectCommand
   uint indexCount;
   uint instanceCount;
   uint firstIndex;
   int vertexOffset;
   uint firstInstance;
 };
+layout(std430, binding = 2) writeonly buffer Indirect { DrawCommand commands[]; };
 layout(std430, binding = 3) buffer Status { uint overflowCells; uint capacityTriangles; uint droppedTriangles; uint totalTriangles; };
+// The first drawn cell of each run (the first run's is 0), increasing.
+layout(std430, binding = 4) readonly buffer RunStarts { uint runStarts[]; };
 
-layout(push_constant) uniform Push { uint cellCount; };
+layout(push_constant) uniform Push { uint cellCount; uint runCount; };
 
 shared uint chunkSums[256];
 
@@ -43,14 +46,14 @@ void main() {
     offsets[k] = running;
     running += counts[k];
   }
-  if (lane == 255u) {
-    uint total = chunkSums[255];
-    totalTriangles = total;
-    uint drawn = min(total, capacityTriangles);
-    indexCount = 3u * drawn;
-    instanceCount = 1u;
-    firstIndex = 0u;
-    vertexOffset = 0;
-    firstInstance = 0u;
+  uint total = chunkSums[255];
+  if (lane == 255u) totalTriangles = total;
+  // Every lane's offsets are written before any run reads them.
+  memoryBarrierBuffer();
+  barrier();
+  for (uint run = lane; run < runCount; run += 256u) {
+    uint first = min(offsets[runStarts[run]], capacityTriangles);
+    uint end = min(run + 1u < runCount ? offsets[runStarts[run + 1u]] : total, capacityTriangles);
+    commands[run] = DrawCommand(3u * (end - first), 1u, 3u * first, 0, 0u);
   }
 }

@@ -20,8 +20,9 @@ enum class SubdivideMode : uint8_t { None, Problem, Faces, Tets };
 enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc, Sxmpvo };
 enum class CycleMode : uint8_t { Break, Split };
 // The values are the shaders' kColor* (transfer_table.h; engine/render
-// static_asserts that they agree).
-enum class ColorMethod : uint8_t { Average = 0, PixelExp = 1, ThickExact = 2, Preintegrated = 3, PixelExact = 4 };
+// static_asserts that they agree). Auto is no shader's: it chooses
+// thick-exact or pixel-exact per cell (engine/render/auto_color.h).
+enum class ColorMethod : uint8_t { Average = 0, PixelExp = 1, ThickExact = 2, Preintegrated = 3, PixelExact = 4, Auto = 5 };
 
 template <class Mode>
 struct MethodEntry {
@@ -93,6 +94,9 @@ struct Methods<ColorMethod> {
       {"pixel-exact", ColorMethod::PixelExact, true,
        "per pixel, the ray through the cell's tetrahedra, each span integrated through every breakpoint: "
        "the linear truth"},
+      {"auto", ColorMethod::Auto, true,
+       "per cell, thick-exact where its error estimate allows and pixel-exact elsewhere, so that the image's "
+       "mean error stays under render.max_error"},
   };
 };
 

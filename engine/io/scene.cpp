@@ -368,6 +368,9 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     reader.number("warp_tolerance", &scene.warpTolerance);
     if (!(scene.warpTolerance >= 0))
       reader.fail("warp_tolerance", reader.get("warp_tolerance"), "warp_tolerance must be a non-negative number");
+    reader.number("max_error", &scene.maxError);
+    if (!(scene.maxError >= 0 && scene.maxError <= 1))
+      reader.fail("max_error", reader.get("max_error"), "max_error must be a number from 0 to 1");
     reader.vec3("background", &scene.background);
     reader.rejectUnknown();
   }

@@ -47,6 +47,7 @@ void describe(FrameReport* report, const gpu::Context& context, const Scene& sce
   report->sort = scene.sort;
   report->color = scene.color;
   report->cycles = scene.cycles;
+  report->maxError = scene.maxError;
 }
 
 }  // namespace
@@ -179,6 +180,13 @@ nlohmann::ordered_json frameReportJson(const FrameReport& r) {
   j["cells_by_shader"] = {{"tetra", s.tetraCells}, {"hex_by_class", s.hexByClassCells}, {"general", s.generalCells}};
   j["tetrahedralized_cells"] = s.tetrahedralizedCells;
   j["sorted_cells"] = s.sortedCells;
+  j["raster_draws"] = s.rasterDraws;
+  if (r.color == ColorMethod::Auto)
+    j["auto"] = {{"max_error", r.maxError},
+                 {"pixel_exact_cells", s.autoExactCells},
+                 {"thick_exact_cells", s.autoThickCells},
+                 {"estimate", s.autoEstimate},
+                 {"thick_exact_estimate", s.autoThickEstimate}};
   j["arrows_kept"] = s.view.planes > 0 ? double(s.view.planesKept) / double(s.view.planes) : 0.0;
   nlohmann::ordered_json types = nlohmann::ordered_json::object();
   for (const auto& [name, counts] : r.cellsByType)

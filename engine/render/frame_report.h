@@ -27,6 +27,7 @@ struct FrameReport {
   SortMode sort = SortMode::Centroid;
   ColorMethod color = ColorMethod::ThickExact;
   CycleMode cycles = CycleMode::Split;
+  double maxError = 1e-3;  // `render.max_error` (reported with color = auto)
   // Per stage the median over the timed frames (ms); pipelined: the
   // median period between finishes with the CPU one frame ahead; floor:
   // the same triangles drawn again with trivial shaders and no compute.

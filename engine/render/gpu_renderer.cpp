@@ -1,5 +1,7 @@
 #include "engine/render/gpu_renderer.h"
 
+#include "engine/render/auto_color.h"
+
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -88,11 +90,24 @@ glsl::TransferTable makeTransferTable(const std::vector<std::array<double, 5>>& 
   return table;
 }
 
+// A run of consecutive drawn cells that one raster pipeline draws: its
+// first drawn cell, whether its cells are the frame's per-pixel group
+// (GpuRenderer::Impl::groupMethod), whether all are tetrahedra (the walk's
+// tetrahedra-only pipeline then draws them), and on a frame the CPU laid
+// out its triangles.
+struct RasterRun {
+  uint32_t firstCell = 0;
+  bool exact = false, tetraOnly = true;
+  uint32_t firstTriangle = 0, triangles = 0;
+};
+
 // What one frame in flight owns: everything the CPU writes for it (so the
 // CPU can fill one slot while the GPU reads the other), its descriptor
 // sets, commands, timestamps and fence, and what finish() reports.
 struct FrameSlot {
   gpu::Buffer points, cells, counts, offsets, status, drawn;
+  // The runs' first cells, for scan.comp's draw commands.
+  gpu::Buffer runStarts;
   // The per-pixel methods': per drawn cell where its walk entry begins
   // (walk_cells.comp).
   gpu::Buffer walkOffsets;
@@ -108,11 +123,18 @@ struct FrameSlot {
   bool pending = false;
   bool readback = false;
   bool tetraOnly = false;
-  // The drawn cells per projection class (ProjectClass), listed in that
-  // order after the drawn order (FrameConstants.listFirst).
-  std::array<uint32_t, 3> classCounts{};
-  // The CPU laid the frame out (offsets, total): a frame of tetrahedra, or
-  // one of the per-pixel methods (front faces only); no count pass.
+  // The drawn cells per group (0: the per-vertex method's, 1: the per-pixel
+  // method's) and projection class (ProjectClass), listed in that order
+  // after the drawn order (FrameConstants.listFirst): group * 3 + class.
+  std::array<uint32_t, 6> classCounts{};
+  // The raster pass's draws in order, and what the frame's groups draw with.
+  std::vector<RasterRun> runs;
+  std::array<int, 2> groupMethod{};
+  uint64_t autoExactCells = 0, autoThickCells = 0;
+  double autoThickEstimate = 0, autoEstimate = 0;
+  // The CPU laid the frame out (offsets, total): no cell of the per-vertex
+  // group needs the count pass (tetrahedra's counts follow from their
+  // arrows, front faces' from the record); no count pass.
   bool cpuLaidOut = false;
   uint32_t cellCount = 0, cpuTotal = 0;
   g::FrameConstants constants{};
@@ -136,6 +158,7 @@ struct FrameSlot {
         offsets(ctx, gpu::BufferIntent::Upload, std::max<size_t>(4, mesh.cellCount() * 4), concat("offsets", index)),
         status(ctx, gpu::BufferIntent::Upload, sizeof(Status), concat("status", index)),
         drawn(ctx, gpu::BufferIntent::Upload, std::max<size_t>(8, mesh.cellCount() * 8), concat("drawn", index)),
+        runStarts(ctx, gpu::BufferIntent::Upload, 64, concat("runStarts", index)),
         walkOffsets(ctx, gpu::BufferIntent::Upload, 4, concat("walkOffsets", index)),
         projectSet(ctx, projectLayout),
         scanSet(ctx, scan.descriptorSetLayout()),
@@ -150,6 +173,12 @@ struct GpuRenderer::Impl {
   gpu::Context& context;
   CellFrameBuilder builder;
   CellFrame frame;
+  // color = auto: the per-cell choice (auto_color.h), its bound, and per
+  // drawn cell 1 where pixel-exact draws it.
+  AutoColor autoColor;
+  double maxError = 1e-3;
+  std::vector<uint8_t> exactOf;
+  AutoColorChoice autoChoice;
   int width, height;
   // The projection shaders, one per ProjectClass (project_tetra,
   // project_hex, project_cells): a pipeline per colour method
@@ -221,6 +250,7 @@ struct GpuRenderer::Impl {
   // layoutOnCpu's: per drawn cell its ProjectClass, and the class lists.
   std::vector<uint8_t> classOf;
   std::vector<uint32_t> classLists;
+  std::vector<uint32_t> runStartValues;
   uint32_t lastIndexCount = 0;
   gpu::Rgba clearColor{0.0f, 0.0f, 0.0f, 0.0f};
   g::FrameConstants lastConstants{};
@@ -229,10 +259,11 @@ struct GpuRenderer::Impl {
        SubdivideMode mode, SortMode sort, double warpTolerance)
       : context(ctx),
         builder(mesh, scalar, mode, sort, warpTolerance),
+        autoColor(table),
         width(w),
         height(h),
         projectLayout(ctx, kProjectBindings, VK_SHADER_STAGE_COMPUTE_BIT),
-        scan(ctx, {spirv_scan_comp, 4, sizeof(uint32_t), "scan"}),
+        scan(ctx, {spirv_scan_comp, 5, 2 * sizeof(uint32_t), "scan"}),
         walkSetLayout(ctx, uint32_t(g::kWalkBindingCount), VK_SHADER_STAGE_COMPUTE_BIT),
         floor(ctx, {spirv_blend_vert, spirv_floor_frag, kBlendBindings, sizeof(g::FrameConstants), gpu::Blend::PremultipliedOver,
                     {}, "floor"}),
@@ -245,7 +276,7 @@ struct GpuRenderer::Impl {
         indices(ctx, gpu::BufferIntent::DeviceLocal, std::max<size_t>(1, mesh.cellCount() * 4) * 3 * sizeof(uint32_t),
                 "indices"),
         transfer(ctx, gpu::BufferIntent::Upload, sizeof(g::TransferTable), "transfer"),
-        indirect(ctx, gpu::BufferIntent::DeviceLocal, sizeof(VkDrawIndexedIndirectCommand), "indirect"),
+        indirect(ctx, gpu::BufferIntent::DeviceLocal, 16 * sizeof(VkDrawIndexedIndirectCommand), "indirect"),
         image(ctx, gpu::BufferIntent::Readback, VkDeviceSize(w) * VkDeviceSize(h) * 16, "image"),
         splits(ctx, gpu::BufferIntent::Upload, size_t(g::kSplitEntries) * g::kSplitEntryWords * sizeof(uint32_t),
                "splits"),
@@ -312,7 +343,7 @@ struct GpuRenderer::Impl {
   void bindSets(FrameSlot& slot) {
     slot.projectSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.counts, &slot.offsets, &vertices, &transfer,
                                         &slot.status, &indices, &pointTransfer, &slot.drawn});
-    slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status});
+    slot.scanSet.bindStorageBuffers({&slot.counts, &slot.offsets, &indirect, &slot.status, &slot.runStarts});
     // walk_bindings.h's order.
     slot.walkSet.bindStorageBuffers({&slot.points, &slot.cells, &slot.drawn, &splits, &slot.walkOffsets, &walkEntries});
     bindRasterSet(slot.blendSet, slot.points, slot.cells, slot.walkOffsets);
@@ -339,43 +370,61 @@ struct GpuRenderer::Impl {
   }
 
   // The CPU's share of the layout (cpuLayout): a tetrahedron's triangles
-  // follow from its arrows (class 2 has 4, the others 3), and with the
-  // per-pixel methods every cell's from its front faces
-  // (cell_overlay.h recordFrontTriangles). complete: every count is known, so
-  // cpuLayout holds the offsets; returns the total then.
-  uint32_t layoutOnCpu(bool complete, bool perPixel, std::array<uint32_t, 3>* classCounts) {
+  // follow from its arrows (class 2 has 4, the others 3), and the
+  // per-pixel group's from their front faces (cell_overlay.h
+  // recordFrontTriangles). exact: per drawn cell whether it is of the
+  // per-pixel group (empty: every cell is of `perPixel`'s). Fills the
+  // slot's class counts and runs and whether the CPU laid it out: then
+  // cpuLayout holds the offsets and the total is returned; otherwise it
+  // holds the counts the count pass completes.
+  uint32_t layoutOnCpu(bool perPixel, const std::vector<uint8_t>& exact, FrameSlot* slot) {
     const uint32_t cellCount = frame.constants.cellCount;
     cpuLayout.resize(cellCount);
     classOf.resize(cellCount);
-    uint32_t running = 0;
-    std::array<uint32_t, 3> counts{};
-    walkLayout.resize(perPixel ? cellCount : 0);
+    std::array<uint32_t, 6> counts{};
+    walkLayout.resize(cellCount);
     uint64_t walkRunning = 0;
+    slot->runs.clear();
     // The records' classes and triangle counts are bytes the builder made
     // in record order: here, in drawn order, a record's 64 bytes would be
-    // a cache miss a cell (the per-pixel methods' counts still read them).
+    // a cache miss a cell (the per-pixel group's counts still read them).
     for (uint32_t k = 0; k < cellCount; ++k) {
       const uint32_t r = frame.drawn[k];
-      const uint32_t count =
-          perPixel ? uint32_t(g::recordFrontTriangles(frame.records[r].info)) : frame.tetTriangles[r];
-      cpuLayout[k] = complete ? running : count;
-      running += count;
-      if (perPixel) {
+      const bool group = exact.empty() ? perPixel : exact[k] != 0;
+      cpuLayout[k] = group ? uint32_t(g::recordFrontTriangles(frame.records[r].info)) : frame.tetTriangles[r];
+      if (group) {
         walkLayout[k] = uint32_t(walkRunning);
         walkRunning += g::walkEntryVec4s(frame.records[r].info.x);
       }
       const ProjectClass c = frame.classes[r];
-      classOf[k] = uint8_t(c);
-      ++counts[size_t(c)];
+      const uint8_t list = uint8_t((group ? 3 : 0) + int(c));
+      classOf[k] = list;
+      ++counts[list];
+      if (slot->runs.empty() || slot->runs.back().exact != group) slot->runs.push_back({k, group, true, 0, 0});
+      slot->runs.back().tetraOnly &= c == ProjectClass::Tetra;
     }
-    // The class lists: each class's drawn positions in drawn order.
+    // The class lists: each list's drawn positions in drawn order.
     classLists.resize(cellCount);
-    std::array<uint32_t, 3> next{0, counts[0], counts[0] + counts[1]};
+    std::array<uint32_t, 6> next{};
+    for (size_t list = 1; list < next.size(); ++list) next[list] = next[list - 1] + counts[list - 1];
     for (uint32_t k = 0; k < cellCount; ++k) classLists[next[classOf[k]]++] = k;
-    *classCounts = counts;
+    slot->classCounts = counts;
     CELLPROJ_CHECK(walkRunning < (uint64_t(1) << 32) / sizeof(g::vec4), "too many cells for one frame's walk entries: ",
                    walkRunning);
     walkTotal = uint32_t(walkRunning);
+    slot->cpuLaidOut = counts[size_t(ProjectClass::HexByClass)] + counts[size_t(ProjectClass::General)] == 0;
+    if (!slot->cpuLaidOut) return 0;
+    uint32_t running = 0;
+    size_t run = 0;
+    for (uint32_t k = 0; k < cellCount; ++k) {
+      if (run < slot->runs.size() && slot->runs[run].firstCell == k) slot->runs[run++].firstTriangle = running;
+      const uint32_t count = cpuLayout[k];
+      cpuLayout[k] = running;
+      running += count;
+    }
+    for (size_t r = 0; r < slot->runs.size(); ++r)
+      slot->runs[r].triangles =
+          (r + 1 < slot->runs.size() ? slot->runs[r + 1].firstTriangle : running) - slot->runs[r].firstTriangle;
     return running;
   }
 
@@ -391,6 +440,18 @@ struct GpuRenderer::Impl {
         std::min(indices.size() / (3 * sizeof(uint32_t)), vertices.size() / (3 * sizeof(g::RasterVertex))));
     for (auto& slot : slots) bindSets(*slot);
     bindRasterSets();
+  }
+
+  // Sizes the slot's run starts and the shared draw commands for its runs
+  // (growing the commands waits for every pending frame first).
+  void fitRuns(FrameSlot& slot) {
+    const size_t runs = std::max<size_t>(1, slot.runs.size());
+    if (slot.runStarts.ensureSize(runs * sizeof(uint32_t))) bindSets(slot);
+    const VkDeviceSize bytes = runs * sizeof(VkDrawIndexedIndirectCommand);
+    if (bytes <= indirect.size()) return;
+    if (anyPending()) context.waitIdle();
+    indirect.ensureSize(bytes * 3 / 2);
+    for (auto& other : slots) bindSets(*other);
   }
 
   // Sizes walkEntries for walkTotal and the slot's offsets for its cells
@@ -478,12 +539,14 @@ struct GpuRenderer::Impl {
     g::FrameConstants constants = slot.constants;
     // One dispatch per class of cells, each over its list (projection
     // classes never share a SIMD group).
-    const auto dispatchClass = [&](ProjectClass c, int pass) {
-      const uint32_t listed = slot.classCounts[size_t(c)];
+    const auto dispatchClass = [&](int group, ProjectClass c, int pass) {
+      const size_t list = size_t(3 * group) + size_t(c);
+      const uint32_t listed = slot.classCounts[list];
       if (listed == 0) return;
-      const gpu::ComputePipeline& pipeline = projectPipeline(c, constants.colorMethod, pass);
+      const gpu::ComputePipeline& pipeline = projectPipeline(c, slot.groupMethod[size_t(group)], pass);
+      constants.colorMethod = slot.groupMethod[size_t(group)];
       constants.listFirst = 0;
-      for (size_t before = 0; before < size_t(c); ++before) constants.listFirst += slot.classCounts[before];
+      for (size_t before = 0; before < list; ++before) constants.listFirst += slot.classCounts[before];
       constants.listCount = listed;
       commands.bindPipeline(pipeline);
       commands.bindDescriptorSet(pipeline, slot.projectSet);
@@ -492,14 +555,15 @@ struct GpuRenderer::Impl {
     };
     if (cellCount > 0 && !slot.cpuLaidOut) {
       timestamps.begin(commands, "count");
-      dispatchClass(ProjectClass::HexByClass, 0);
-      dispatchClass(ProjectClass::General, 0);
+      dispatchClass(0, ProjectClass::HexByClass, 0);
+      dispatchClass(0, ProjectClass::General, 0);
       timestamps.end(commands, "count");
       commands.barrier(gpu::kComputeWriteToComputeReadWrite);
       timestamps.begin(commands, "scan");
       commands.bindPipeline(scan);
       commands.bindDescriptorSet(scan, slot.scanSet);
-      commands.pushConstants(scan, cellCount);
+      const std::array<uint32_t, 2> scanConstants{cellCount, uint32_t(slot.runs.size())};
+      commands.pushConstants(scan, scanConstants);
       commands.dispatch(1);
       timestamps.end(commands, "scan");
       commands.barrier({gpu::kComputeWriteToComputeReadWrite, gpu::kComputeWriteToIndirectRead});
@@ -508,14 +572,19 @@ struct GpuRenderer::Impl {
       timestamps.begin(commands, "write");
       // Each class writes its cells at the same scan's offsets (no barrier
       // between them: they touch disjoint cells).
-      dispatchClass(ProjectClass::Tetra, 1);
-      dispatchClass(ProjectClass::HexByClass, 1);
-      dispatchClass(ProjectClass::General, 1);
-      if (g::colorPerPixel(constants.colorMethod)) {
-        // The cells' walk entries, beside the triangles (walk.vert reads
-        // both), by the class lists: the tetrahedra's, then the others'.
-        const uint32_t tetras = slot.classCounts[size_t(ProjectClass::Tetra)];
-        const std::array<std::pair<uint32_t, uint32_t>, 2> lists{{{0, tetras}, {tetras, cellCount - tetras}}};
+      for (int group = 0; group < 2; ++group) {
+        dispatchClass(group, ProjectClass::Tetra, 1);
+        dispatchClass(group, ProjectClass::HexByClass, 1);
+        dispatchClass(group, ProjectClass::General, 1);
+      }
+      const uint32_t perVertex = slot.classCounts[0] + slot.classCounts[1] + slot.classCounts[2];
+      if (perVertex < cellCount) {
+        // The per-pixel group's walk entries, beside the triangles
+        // (walk.vert reads both), by its class lists: the tetrahedra's,
+        // then the others'.
+        const uint32_t tetras = slot.classCounts[3 + size_t(ProjectClass::Tetra)];
+        const std::array<std::pair<uint32_t, uint32_t>, 2> lists{
+            {{perVertex, tetras}, {perVertex + tetras, cellCount - perVertex - tetras}}};
         for (int k = 0; k < 2; ++k) {
           if (lists[size_t(k)].second == 0) continue;
           const gpu::ComputePipeline& pipeline = walkPipeline(k == 0);
@@ -535,15 +604,28 @@ struct GpuRenderer::Impl {
     commands.beginRendering(target, clearColor);
     if (cellCount > 0) {
       commands.setViewportAndScissor(target);
-      const gpu::GraphicsPipeline& blend = blendPipeline(slot.constants.colorMethod, slot.tetraOnly);
-      commands.bindPipeline(blend);
-      commands.bindDescriptorSet(blend, slot.blendSet);
-      commands.pushConstants(blend, slot.constants);
       commands.bindIndexBuffer(indices);
-      if (slot.cpuLaidOut)
-        commands.drawIndexed(3 * std::min(slot.cpuTotal, capacityTriangles));
-      else
-        commands.drawIndexedIndirect(indirect);
+      const gpu::GraphicsPipeline* bound = nullptr;
+      for (size_t r = 0; r < slot.runs.size(); ++r) {
+        const RasterRun& run = slot.runs[r];
+        g::FrameConstants runConstants = slot.constants;
+        runConstants.colorMethod = slot.groupMethod[run.exact ? 1 : 0];
+        const gpu::GraphicsPipeline& blend =
+            blendPipeline(runConstants.colorMethod, slot.tetraOnly || (run.exact && run.tetraOnly));
+        if (&blend != bound) {
+          commands.bindPipeline(blend);
+          commands.bindDescriptorSet(blend, slot.blendSet);
+          bound = &blend;
+        }
+        commands.pushConstants(blend, runConstants);
+        if (slot.cpuLaidOut) {
+          const uint32_t first = std::min(run.firstTriangle, capacityTriangles);
+          const uint32_t end = std::min(run.firstTriangle + run.triangles, capacityTriangles);
+          if (end > first) commands.drawIndexed(3 * (end - first), 3 * first);
+        } else {
+          commands.drawIndexedIndirect(indirect, r * sizeof(VkDrawIndexedIndirectCommand));
+        }
+      }
     }
     commands.endRendering();
     timestamps.end(commands, "raster");
@@ -587,7 +669,12 @@ struct GpuRenderer::Impl {
     FrameSlot& slot = *slots[nextSlot];
     // Built before waiting: this overlaps the other slot's frame on the GPU.
     Timer started;
-    builder.build(camera, color, &frame);
+    // color = auto builds the frame as thick-exact's (its whole cells no
+    // overlay class takes become tetrahedra, which either method draws) and
+    // then chooses per cell.
+    const bool autoColorFrame = color == ColorMethod::Auto;
+    builder.build(camera, autoColorFrame ? ColorMethod::ThickExact : color, &frame);
+    if (autoColorFrame) autoColor.choose(frame, width, height, maxError, &exactOf, &autoChoice);
     // At most two frames in flight: this slot's last frame must be done.
     if (slot.pending) finishSlot(slot, nullptr, nullptr);
     slot.started = started;
@@ -596,7 +683,12 @@ struct GpuRenderer::Impl {
     slot.cellCount = frame.constants.cellCount;
     slot.tetraOnly = frame.otherCells == 0;
     const bool perPixel = glsl::colorPerPixel(int(color));
-    slot.cpuLaidOut = slot.tetraOnly || perPixel;
+    slot.groupMethod = autoColorFrame ? std::array<int, 2>{g::kColorThickExact, g::kColorPixelExact}
+                                      : std::array<int, 2>{int(color), int(color)};
+    slot.autoExactCells = autoColorFrame ? autoChoice.exactCells : 0;
+    slot.autoThickCells = autoColorFrame ? autoChoice.thickCells : 0;
+    slot.autoThickEstimate = autoColorFrame ? autoChoice.thickEstimate : 0;
+    slot.autoEstimate = autoColorFrame ? autoChoice.estimate : 0;
     slot.constants = frame.constants;
     slot.view = frame.view;
     slot.clippedNearPlane = frame.clippedNearPlane;
@@ -618,9 +710,12 @@ struct GpuRenderer::Impl {
       crossingTransfer.push_back(g::evaluateTransfer(table, frame.points[p].w));
     slot.constants.crossingTransfer = uint32_t(frame.points.size());
     fitRecords(slot, frame.points.size() + crossingTransfer.size(), frame.records.size(), slot.cellCount);
-    slot.cpuTotal = layoutOnCpu(slot.cpuLaidOut, perPixel, &slot.classCounts);
+    static const std::vector<uint8_t> kOneGroup;
+    slot.cpuTotal = layoutOnCpu(perPixel, autoColorFrame ? exactOf : kOneGroup, &slot);
+    const bool anyPerPixel = slot.classCounts[3] + slot.classCounts[4] + slot.classCounts[5] > 0;
     if (slot.cpuLaidOut) growTo(slot.cpuTotal);
-    if (perPixel) fitWalk(slot);
+    if (anyPerPixel) fitWalk(slot);
+    fitRuns(slot);
     slot.points.writeValues(std::span<const g::vec4>(frame.points));
     if (!crossingTransfer.empty())
       slot.points.writeValues(std::span<const g::vec4>(crossingTransfer), frame.points.size() * sizeof(g::vec4));
@@ -629,7 +724,12 @@ struct GpuRenderer::Impl {
       slot.drawn.writeValues(std::span<const uint32_t>(frame.drawn));
       slot.drawn.writeValues(std::span<const uint32_t>(classLists), frame.drawn.size() * sizeof(uint32_t));
       (slot.cpuLaidOut ? slot.offsets : slot.counts).writeValues(std::span<const uint32_t>(cpuLayout));
-      if (perPixel) slot.walkOffsets.writeValues(std::span<const uint32_t>(walkLayout));
+      if (anyPerPixel) slot.walkOffsets.writeValues(std::span<const uint32_t>(walkLayout));
+      if (!slot.cpuLaidOut) {
+        runStartValues.resize(slot.runs.size());
+        for (size_t r = 0; r < slot.runs.size(); ++r) runStartValues[r] = slot.runs[r].firstCell;
+        slot.runStarts.writeValues(std::span<const uint32_t>(runStartValues));
+      }
     }
     slot.uploadMs = upload.elapsedMs();
     submitSlot(slot);
@@ -670,9 +770,16 @@ struct GpuRenderer::Impl {
       stats->gapEdges = slot.gapEdges;
       stats->exteriorFragments = slot.exteriorFragments;
       stats->triangles = result.totalTriangles;
-      stats->tetraCells = slot.classCounts[size_t(ProjectClass::Tetra)];
-      stats->hexByClassCells = slot.classCounts[size_t(ProjectClass::HexByClass)];
-      stats->generalCells = slot.classCounts[size_t(ProjectClass::General)];
+      stats->tetraCells = slot.classCounts[size_t(ProjectClass::Tetra)] + slot.classCounts[3 + size_t(ProjectClass::Tetra)];
+      stats->hexByClassCells =
+          slot.classCounts[size_t(ProjectClass::HexByClass)] + slot.classCounts[3 + size_t(ProjectClass::HexByClass)];
+      stats->generalCells =
+          slot.classCounts[size_t(ProjectClass::General)] + slot.classCounts[3 + size_t(ProjectClass::General)];
+      stats->autoExactCells = slot.autoExactCells;
+      stats->autoThickCells = slot.autoThickCells;
+      stats->autoThickEstimate = slot.autoThickEstimate;
+      stats->autoEstimate = slot.autoEstimate;
+      stats->rasterDraws = slot.runs.size();
       stats->tetrahedralizedCells = slot.tetrahedralizedCells;
       stats->sortedCells = slot.sortedCells;
       stats->overflowCells = result.overflowCells;
@@ -717,6 +824,7 @@ void GpuRenderer::setThreads(int threads) { impl_->builder.setThreads(threads); 
 int GpuRenderer::threads() const { return impl_->builder.threads(); }
 void GpuRenderer::setWholeCellsByClass(bool on) { impl_->builder.setWholeCellsByClass(on); }
 void GpuRenderer::setCycles(CycleMode cycles) { impl_->builder.setCycles(cycles); }
+void GpuRenderer::setMaxError(double maxError) { impl_->maxError = maxError; }
 
 void GpuRenderer::submit(const Camera& camera, ColorMethod color) { impl_->submitFrame(camera, color, false); }
 

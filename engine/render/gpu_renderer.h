@@ -43,6 +43,13 @@ struct GpuFrameStats {
   // (CellFrameBuilder::setWholeCellsByClass); counted here as cells.
   uint64_t tetrahedralizedCells = 0;
   uint64_t sortedCells = 0;  // CellFrame::sortedCells
+  // color = auto (engine/render/auto_color.h): the drawn cells drawn with
+  // pixel-exact and with thick-exact, the estimates of the mean error with
+  // every cell thick-exact and with the choice, and the raster pass's draws
+  // (runs of consecutive cells of one method; 1 for the fixed methods).
+  uint64_t autoExactCells = 0, autoThickCells = 0;
+  double autoThickEstimate = 0, autoEstimate = 0;
+  uint64_t rasterDraws = 0;
 };
 
 // Milliseconds per stage of the last frame (DESIGN.md §5 `bench --json`);
@@ -73,6 +80,9 @@ class GpuRenderer {
   void setWholeCellsByClass(bool on);
   // CellFrameBuilder::setCycles (`render.cycles`, default split).
   void setCycles(CycleMode cycles);
+  // color = auto: the image's mean error the per-cell choice may leave
+  // (`render.max_error`, default 1e-3; engine/render/auto_color.h).
+  void setMaxError(double maxError);
 
   // Renders one frame. With readback, returns the image (premultiplied
   // RGBA, row 0 at the top); without, an empty image (benchmarks).

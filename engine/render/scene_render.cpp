@@ -56,6 +56,7 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   RenderSetup setup;
   setup.color = scene.color;
   setup.warpTolerance = scene.warpTolerance;
+  setup.maxError = scene.maxError;
   std::vector<std::array<double, 5>> rows;
   for (const TransferPoint& p : scene.transfer) rows.push_back({p.s, p.r, p.g, p.b, p.tau});
   setup.transfer = makeTransferTable(rows, scene.file);
@@ -66,6 +67,14 @@ RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh) {
   setup.cycles = scene.cycles;
   setup.scalar = scalar;
   return setup;
+}
+
+std::unique_ptr<GpuRenderer> makeRenderer(gpu::Context& context, const RenderSetup& setup, int width, int height) {
+  auto renderer = std::make_unique<GpuRenderer>(context, setup.renderMesh, setup.scalar, setup.transfer, width, height,
+                                                setup.subdivide, setup.sort, setup.warpTolerance);
+  renderer->setCycles(setup.cycles);
+  renderer->setMaxError(setup.maxError);
+  return renderer;
 }
 
 }  // namespace cellproj

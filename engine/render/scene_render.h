@@ -4,6 +4,7 @@
 // input naming the file, the key and the value).
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,7 @@ struct RenderSetup {
   ColorMethod color = ColorMethod::ThickExact;     // `render.color`
   CycleMode cycles = CycleMode::Split;             // `render.cycles`
   double warpTolerance = std::numeric_limits<double>::infinity();  // `render.warp_tolerance`
+  double maxError = 1e-3;                                          // `render.max_error`
   std::vector<double> scalar;   // per point of renderMesh
   glsl::TransferTable transfer;
 };
@@ -36,11 +38,18 @@ Mesh tetrahedralize(const Mesh& mesh);
 void checkRenderSettings(const Scene& scene);
 
 class GpuRenderer;
+namespace gpu {
+class Context;
+}
 // The one line `sort = mpvo` deserves on a mesh whose exterior is not
 // convex ("" otherwise): the order may be wrong there (DESIGN.md §2 step 3).
 std::string sortWarning(const Scene& scene, const GpuRenderer& renderer);
 
 // checkRenderSettings, then the render mesh, scalar and transfer table.
 RenderSetup prepareRender(const Scene& scene, const Mesh& sceneMesh);
+
+// The GPU renderer of `setup` at width x height: its mesh, methods, cycles
+// and max_error (the one place every command makes it).
+std::unique_ptr<GpuRenderer> makeRenderer(gpu::Context& context, const RenderSetup& setup, int width, int height);
 
 }  // namespace cellproj

@@ -457,7 +457,7 @@ TEST(CellprojRegress, BadInputIsExitTwo) {
 TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
   // issue 13: every implemented (subdivide, sort, color), with `cycles =
   // break` where it matters (problem and faces with a graph sort): 4 x 4 x
-  // 5 + 2 x 3 x 5 = 110 rows, each with its time, floor and error against
+  // 6 + 2 x 3 x 6 = 132 rows (color = auto at the scene's max_error), each with its time, floor and error against
   // both truths; the chart drawn by tools/sweep_chart.py.
   const std::string scene = cellproj::testing::writeTempFile(
       "box.toml", regress::boxScene("", "").substr(0, regress::boxScene("", "").find("[regress]")));
@@ -466,10 +466,10 @@ TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
   const Result r = run("sweep " + scene + " -o " + dir + " --frames 1 --set camera.width=40 --set camera.height=30");
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const std::string csv = regress::slurp(dir + "/sweep.csv");
-  EXPECT_EQ(lineCount(csv), 111) << csv;
+  EXPECT_EQ(lineCount(csv), 133) << csv;
   const nlohmann::json sweep = nlohmann::json::parse(regress::slurp(dir + "/sweep.json"), nullptr, false);
   ASSERT_TRUE(sweep.is_object());
-  ASSERT_EQ(sweep["rows"].size(), 110u);
+  ASSERT_EQ(sweep["rows"].size(), 132u);
   double worstExact = 0, bestAverage = 1;
   for (const nlohmann::json& row : sweep["rows"]) {
     EXPECT_GT(row["total_ms"].get<double>(), 0.0) << row["label"];
