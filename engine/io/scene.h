@@ -80,7 +80,7 @@ struct Scene {
   // infinity (the key absent) keeps the paper's choice, every non-problem
   // quad whole.
   double warpTolerance = std::numeric_limits<double>::infinity();
-  // color = "auto": the mean error (per pixel, the largest channel's, as
+  // color = "auto": the mean error (absolute, over pixels and channels, as
   // `cellproj render --compare` measures it) the image may have against the
   // linear truth, by the per-cell estimate of engine/render/auto_color.h.
   double maxError = 1e-3;

@@ -31,15 +31,15 @@ void expectTableIsConsistent(int enumerators) {
 TEST(Methods, EveryValueHasOneEntry) {
   expectTableIsConsistent<SubdivideMode>(4);
   expectTableIsConsistent<SortMode>(4);
-  expectTableIsConsistent<ColorMethod>(5);
+  expectTableIsConsistent<ColorMethod>(6);
 }
 
 TEST(Methods, CyclingVisitsEachImplementedMethodOnceInTableOrder) {
   std::vector<ColorMethod> visited;
   ColorMethod color = ColorMethod::Average;
-  for (int step = 0; step < 5; ++step) visited.push_back(color = nextMethod(color));
-  const std::vector<ColorMethod> expected = {ColorMethod::PixelExp, ColorMethod::ThickExact, ColorMethod::Preintegrated,
-                                             ColorMethod::PixelExact, ColorMethod::Average};
+  for (int step = 0; step < 6; ++step) visited.push_back(color = nextMethod(color));
+  const std::vector<ColorMethod> expected = {ColorMethod::PixelExp,   ColorMethod::ThickExact, ColorMethod::Preintegrated,
+                                             ColorMethod::PixelExact, ColorMethod::Auto,       ColorMethod::Average};
   EXPECT_EQ(visited, expected);
   EXPECT_EQ(nextMethod(SubdivideMode::Tets), SubdivideMode::None);
   EXPECT_EQ(nextMethod(SortMode::Mpvonc), SortMode::Sxmpvo);

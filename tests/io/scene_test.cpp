@@ -94,6 +94,8 @@ TEST(Scene, WrongTypeAndValue) {
   expectSceneError(kScene, {"render.cycles=ignore"}, "key render.cycles", "unknown value 'ignore' (one of break, split)");
   expectSceneError(kScene, {"camera.near=0"}, "key camera.near", "near must be a positive depth");
   expectSceneError(kScene, {"render.warp_tolerance=-0.1"}, "key render.warp_tolerance", "non-negative");
+  expectSceneError(kScene, {"render.max_error=2"}, "key render.max_error", "max_error must be a number from 0 to 1");
+  expectSceneError(kScene, {"render.max_error=-1e-3"}, "key render.max_error", "from 0 to 1");
   expectSceneError(kScene, {"camera.near=-1.5"}, "key camera.near", "near must be a positive depth");
   expectSceneError(replaced(kScene, "up = [0.0, 0.0, 1.0]", "up = [4.0, -6.0, 3.0]"), {}, "key camera.up",
                    "parallel to the view direction");
