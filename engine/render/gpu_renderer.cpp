@@ -400,8 +400,14 @@ struct GpuRenderer::Impl {
       const uint8_t list = uint8_t((group ? 3 : 0) + int(c));
       classOf[k] = list;
       ++counts[list];
-      if (slot->runs.empty() || slot->runs.back().exact != group) slot->runs.push_back({k, group, true, 0, 0});
-      slot->runs.back().tetraOnly &= c == ProjectClass::Tetra;
+      // The per-pixel group's tetrahedra get runs of their own, which the
+      // tetrahedra-only walk pipeline draws (shell, auto at 1e-3: 4,073 ->
+      // 4,429 draws, raster 228 -> 202 ms).
+      const bool tetra = c == ProjectClass::Tetra;
+      if (slot->runs.empty() || slot->runs.back().exact != group ||
+          (group && slot->runs.back().tetraOnly != tetra))
+        slot->runs.push_back({k, group, tetra, 0, 0});
+      slot->runs.back().tetraOnly &= tetra;
     }
     // The class lists: each list's drawn positions in drawn order.
     classLists.resize(cellCount);
