@@ -30,7 +30,7 @@ constexpr const char* kUsage =
     "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n"
     "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n"
     "       cellproj regress [SCENE.toml|DIR]... [--out DIR] [--cache DIR] [--jobs N] [--device NAME]\n"
-    "       cellproj sweep SCENE.toml -o DIR [--frames N] [--threads N] [--set key=value]... [--device NAME]\n";
+    "       cellproj sweep SCENE.toml -o DIR [--frames N] [--threads N] [--set key=value]... [--peers] [--device NAME]\n";
 
 // The methods a scene's [render] keys take (--set render.KEY=NAME), from the
 // tables of engine/core/methods.h.

@@ -6,7 +6,6 @@
 // split table (the `linear` truth's cells). Beside it, OUT.vtk.json holds
 // what else a peer needs: the camera (DESIGN.md §5's convention), the
 // transfer function as the GPU path takes it, and the background.
-#include <algorithm>
 #include <array>
 #include <bit>
 #include <cstdint>
@@ -15,6 +14,9 @@
 #include <string>
 #include <vector>
 
+#include "cmd/export.h"
+
+#include <algorithm>
 #include "cmd/command_line.h"
 #include "engine/core/error.h"
 #include "engine/io/scene.h"
@@ -77,6 +79,15 @@ void writeSidecar(const std::string& path, const Scene& scene, const glsl::Trans
 
 }  // namespace
 
+void writePeerMesh(const Scene& scene, const Mesh& sceneMesh, const std::string& output, bool tets) {
+  RenderSetup setup = prepareRender(scene, sceneMesh);
+  // The tetrahedra take the cells' point ids, so the scalars carry over.
+  const Mesh mesh = tets ? tetrahedralize(setup.renderMesh) : std::move(setup.renderMesh);
+  writeVtk(output, mesh, setup.scalar);
+  writeSidecar(output + ".json", scene, setup.transfer);
+  std::fprintf(stderr, "%s: %zu cells, %zu points\n", output.c_str(), mesh.cellCount(), mesh.pointCount());
+}
+
 int runExport(const std::vector<std::string>& args) {
   const std::string command = "cellproj export";
   std::string scenePath, output;
@@ -99,12 +110,7 @@ int runExport(const std::vector<std::string>& args) {
     throw InputError(command, "command line", concat("-o ", output, ": the output is legacy VTK and must end in .vtk"));
   const Scene scene = loadScene(scenePath, overrides);
   const LoadedMesh loaded = loadSceneMesh(scene);
-  RenderSetup setup = prepareRender(scene, loaded.mesh);
-  // The tetrahedra take the cells' point ids, so the scalars carry over.
-  const Mesh mesh = tets ? tetrahedralize(setup.renderMesh) : std::move(setup.renderMesh);
-  writeVtk(output, mesh, setup.scalar);
-  writeSidecar(output + ".json", scene, setup.transfer);
-  std::fprintf(stderr, "%s: %zu cells, %zu points\n", output.c_str(), mesh.cellCount(), mesh.pointCount());
+  writePeerMesh(scene, loaded.mesh, output, tets);
   return 0;
 }
 

@@ -9,6 +9,15 @@
 // tools/sweep_chart.py (python3-matplotlib), DIR/chart.png: ms against mean
 // error, both logarithmic, one labelled marker per combination, the
 // Pareto front drawn.
+//
+// --peers (python3-vtk9, `./bootstrap.sh --peers`): VTK's projected
+// tetrahedra, ray caster and ZSweep draw the same mesh as its tetrahedra
+// (cellproj export --tets) with the same camera and transfer function
+// (tools/vtk_peer.py, --frames frames orbiting as bench's do, the median
+// reported), scored against the same references and drawn on the same
+// chart. Their images are 8-bit PNGs composited over the background, so
+// they are scored over RGB against the references composited alike
+// (VTK's values are written as they are, not sRGB-encoded).
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,11 +28,13 @@
 #include <vector>
 
 #include "cmd/command_line.h"
+#include "cmd/export.h"
 #include "engine/core/error.h"
 #include "engine/core/methods.h"
 #include "engine/core/thread_pool.h"
 #include "engine/core/timer.h"
 #include "engine/gpu/context.h"
+#include "engine/io/image_io.h"
 #include "engine/io/scene.h"
 #include "engine/reference/scene_reference.h"
 #include "engine/render/frame_report.h"
@@ -63,6 +74,89 @@ Score score(const Image& image, const Image& truth) {
   return s;
 }
 
+// score() for a peer's RGB image against a premultiplied reference
+// composited over the background: per pixel the largest RGB difference,
+// the mean over pixels and the three channels.
+Score scoreRgb(const Image& image, const Image& truth, const Vec3& background) {
+  Score s;
+  std::vector<float> perPixel(image.pixels.size());
+  double sum = 0;
+  size_t over = 0;
+  for (size_t k = 0; k < perPixel.size(); ++k) {
+    const glm::vec4 t = truth.pixels[k];
+    double largest = 0;
+    for (int c = 0; c < 3; ++c) {
+      const double composited = double(t[c]) + (1.0 - double(t.a)) * background[c];
+      const double d = std::abs(double(image.pixels[k][c]) - composited);
+      sum += d;
+      largest = std::max(largest, d);
+    }
+    perPixel[k] = float(largest);
+    s.max = std::max(s.max, largest);
+    over += largest > 1.0 / 255.0;
+  }
+  if (perPixel.empty()) return s;
+  s.mean = sum / double(3 * perPixel.size());
+  s.over = double(over) / double(perPixel.size());
+  const size_t at = std::min(perPixel.size() - 1, size_t(0.99 * double(perPixel.size())));
+  std::nth_element(perPixel.begin(), perPixel.begin() + std::ptrdiff_t(at), perPixel.end());
+  s.p99 = perPixel[at];
+  return s;
+}
+
+struct Peer {
+  std::string mapper;
+  double medianMs = 0;
+  Score linear, trilinear;
+};
+
+// VTK's three mappers on the scene's tetrahedra (the file comment); none
+// when python3-vtk9 is missing (said once), and a mapper that fails is
+// left out with its message.
+std::vector<Peer> runPeers(const Scene& scene, const Mesh& sceneMesh, const fs::path& dir, int frames,
+                           const Image& linear, const Image& trilinear) {
+  std::vector<Peer> peers;
+  if (std::system("/usr/bin/python3 -c 'import vtk' > /dev/null 2>&1") != 0) {
+    std::fprintf(stderr, "cellproj sweep: --peers: python3-vtk9 is not installed (./bootstrap.sh --peers); no peers\n");
+    return peers;
+  }
+  std::error_code error;
+  fs::create_directories(dir, error);
+  if (error) throw InputError(dir.string(), "--peers", concat("cannot create the directory: ", error.message()));
+  const std::string mesh = (dir / "mesh.vtk").string();
+  writePeerMesh(scene, sceneMesh, mesh, true);
+  for (const char* mapper : {"projected", "raycast", "zsweep"}) {
+    const std::string png = (dir / concat(mapper, ".png")).string(), out = (dir / concat(mapper, ".json")).string();
+    const std::string run = concat("/usr/bin/python3 ", CELLPROJ_TOOLS_DIR, "/vtk_peer.py '", mesh, "' --mapper ", mapper,
+                                   " --frames ", frames, " -o '", png, "' > '", out, "'");
+    if (std::system(run.c_str()) != 0) {
+      std::fprintf(stderr, "cellproj sweep: --peers: VTK's %s failed (%s)\n", mapper, run.c_str());
+      continue;
+    }
+    std::ifstream in(out);
+    const nlohmann::json result = nlohmann::json::parse(in, nullptr, false);
+    if (!result.is_object() || !result.contains("median_ms")) {
+      std::fprintf(stderr, "cellproj sweep: --peers: %s: no median_ms\n", out.c_str());
+      continue;
+    }
+    Image image = readImage(png);
+    // readImage decodes sRGB; VTK wrote its values as they are.
+    for (glm::vec4& p : image.pixels)
+      for (int c = 0; c < 3; ++c) p[c] = float(linearToSrgb(p[c]));
+    if (image.width != linear.width || image.height != linear.height) {
+      std::fprintf(stderr, "cellproj sweep: --peers: %s is %dx%d, not the scene's %dx%d\n", png.c_str(), image.width,
+                   image.height, linear.width, linear.height);
+      continue;
+    }
+    Peer peer{mapper, result["median_ms"].get<double>(), scoreRgb(image, linear, scene.background),
+              scoreRgb(image, trilinear, scene.background)};
+    std::fprintf(stderr, "VTK %-36s %9.2f ms                  linear mean %.3e max %.4f\n", mapper, peer.medianMs,
+                 peer.linear.mean, peer.linear.max);
+    peers.push_back(peer);
+  }
+  return peers;
+}
+
 struct Row {
   SubdivideMode subdivide;
   SortMode sort;
@@ -98,6 +192,7 @@ int runSweep(const std::vector<std::string>& args) {
   std::vector<std::string> overrides;
   int frames = 2;
   int threads = ThreadPool::hardwareThreads();
+  bool withPeers = false;
   ArgumentReader reader(command, args);
   while (reader.next()) {
     if (reader.is("-o"))
@@ -106,6 +201,8 @@ int runSweep(const std::vector<std::string>& args) {
       frames = int(reader.integer("a frame count", 1, 1000));
     else if (reader.is("--threads"))
       threads = int(reader.integer("a thread count", 1, 256));
+    else if (reader.is("--peers"))
+      withPeers = true;
     else if (!reader.sceneOption(&overrides, &device))
       reader.positional(&scenePath);
   }
@@ -164,6 +261,9 @@ int runSweep(const std::vector<std::string>& args) {
         }
       }
   for (const std::string& message : context.validationMessages()) std::fprintf(stderr, "validation: %s\n", message.c_str());
+  const std::vector<Peer> peers =
+      withPeers ? runPeers(base, sceneMesh.loaded.mesh, fs::path(out) / "peers", frames, linear, trilinear)
+                : std::vector<Peer>{};
 
   std::ofstream csv(fs::path(out) / "sweep.csv");
   csv << "subdivide,sort,color,cycles,total_ms,floor_ms,pipelined_ms,triangles,"
@@ -194,6 +294,18 @@ int runSweep(const std::vector<std::string>& args) {
     row["error"] = {{"linear", scoreJson(r.linear)}, {"trilinear", scoreJson(r.trilinear)}};
     row["frame"] = frameReportJson(r.report);
     json["rows"].push_back(row);
+  }
+  json["peers"] = nlohmann::ordered_json::array();
+  for (const Peer& p : peers) {
+    char line[512];
+    std::snprintf(line, sizeof line, "vtk,%s,-,-,%.3f,0,0,0,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g,%.6g\n",
+                  p.mapper.c_str(), p.medianMs, p.linear.mean, p.linear.p99, p.linear.max, p.linear.over,
+                  p.trilinear.mean, p.trilinear.p99, p.trilinear.max, p.trilinear.over);
+    csv << line;
+    json["peers"].push_back({{"label", concat("VTK ", p.mapper)},
+                             {"mapper", p.mapper},
+                             {"total_ms", p.medianMs},
+                             {"error", {{"linear", scoreJson(p.linear)}, {"trilinear", scoreJson(p.trilinear)}}}});
   }
   if (!csv) throw InputError((fs::path(out) / "sweep.csv").string(), "", "cannot write the table");
   const fs::path jsonPath = fs::path(out) / "sweep.json";

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 COLOURS = {"average": "#1f77b4", "pixel-exp": "#ff7f0e", "thick-exact": "#2ca02c",
-           "preintegrated": "#9467bd", "pixel-exact": "#d62728"}
+           "preintegrated": "#9467bd", "pixel-exact": "#d62728", "auto": "#17becf"}
 MARKERS = {"none": "o", "problem": "s", "faces": "D", "tets": "^"}
 
 

@@ -463,13 +463,30 @@ TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
       "box.toml", regress::boxScene("", "").substr(0, regress::boxScene("", "").find("[regress]")));
   const std::string dir = ::testing::TempDir() + "sweep_box";
   std::filesystem::remove_all(dir);
-  const Result r = run("sweep " + scene + " -o " + dir + " --frames 1 --set camera.width=40 --set camera.height=30");
+  const Result r =
+      run("sweep " + scene + " -o " + dir + " --frames 1 --peers --set camera.width=40 --set camera.height=30");
   ASSERT_EQ(r.exitCode, 0) << r.err;
-  const std::string csv = regress::slurp(dir + "/sweep.csv");
-  EXPECT_EQ(lineCount(csv), 133) << csv;
   const nlohmann::json sweep = nlohmann::json::parse(regress::slurp(dir + "/sweep.json"), nullptr, false);
   ASSERT_TRUE(sweep.is_object());
   ASSERT_EQ(sweep["rows"].size(), 132u);
+  // --peers: VTK's three mappers where python3-vtk9 is installed
+  // (./bootstrap.sh --peers), scored as the rows are; else said, and none.
+  const bool haveVtk = std::system("/usr/bin/python3 -c 'import vtk' > /dev/null 2>&1") == 0;
+  if (haveVtk) {
+    ASSERT_EQ(sweep["peers"].size(), 3u) << r.err;
+    for (const nlohmann::json& peer : sweep["peers"]) {
+      EXPECT_GT(peer["total_ms"].get<double>(), 0.0) << peer["label"];
+      // The box's field is linear: a mapper that drew it at all is within
+      // a few per cent; one that drew nothing is off by the box's colour.
+      EXPECT_LT(peer["error"]["linear"]["mean"].get<double>(), 0.05) << peer["label"];
+      EXPECT_GT(peer["error"]["linear"]["mean"].get<double>(), 0.0) << peer["label"];
+    }
+  } else {
+    EXPECT_EQ(sweep["peers"].size(), 0u);
+    EXPECT_NE(r.err.find("python3-vtk9 is not installed"), std::string::npos) << r.err;
+  }
+  const std::string csv = regress::slurp(dir + "/sweep.csv");
+  EXPECT_EQ(lineCount(csv), 133 + (haveVtk ? 3 : 0)) << csv;
   double worstExact = 0, bestAverage = 1;
   for (const nlohmann::json& row : sweep["rows"]) {
     EXPECT_GT(row["total_ms"].get<double>(), 0.0) << row["label"];
