@@ -375,7 +375,7 @@ int runRegress(const std::vector<std::string>& args) {
   size_t failed = 0;
   for (Case& c : cases) {
     if (c.cached) c.reference = readImage(c.referencePath);
-    const SceneMesh sceneMesh = prepareSceneMesh(c.scene, false);
+    const SceneMesh sceneMesh = prepareSceneMesh(c.scene, c.scene.regress.expensiveChecks);
     RenderSetup setup = prepareRender(c.scene, sceneMesh.loaded.mesh);
     c.diagnostics.push_back(geometrySummary(sceneMesh.loaded, sceneMesh.report));
     const size_t messagesBefore = context.validationMessages().size();
@@ -388,6 +388,9 @@ int runRegress(const std::vector<std::string>& args) {
     if (const std::string warning = sortWarning(c.scene, renderer); !warning.empty()) c.diagnostics.push_back(warning);
     if (stats.cycleBreaks > 0)
       c.diagnostics.push_back(concat("the sort broke ", stats.cycleBreaks, " visibility cycles (cells drawn out of order)"));
+    if (stats.gapEdges > 0)
+      c.diagnostics.push_back(
+          concat("the sort added ", stats.gapEdges, " edges across gaps between exterior faces (sxmpvo)"));
     if (stats.clippedNearPlane > 0)
       c.diagnostics.push_back(concat(stats.clippedNearPlane, " tetrahedra clipped at the near plane"));
     if (stats.culledNearPlane > 0)

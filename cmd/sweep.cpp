@@ -127,10 +127,12 @@ std::vector<Peer> runPeers(const Scene& scene, const Mesh& sceneMesh, const fs::
   writePeerMesh(scene, sceneMesh, mesh, true);
   for (const char* mapper : {"projected", "raycast", "zsweep"}) {
     const std::string png = (dir / concat(mapper, ".png")).string(), out = (dir / concat(mapper, ".json")).string();
+    const std::string log = (dir / concat(mapper, ".log")).string();
     const std::string run = concat("/usr/bin/python3 ", CELLPROJ_TOOLS_DIR, "/vtk_peer.py '", mesh, "' --mapper ", mapper,
-                                   " --frames ", frames, " -o '", png, "' > '", out, "'");
+                                   " --frames ", frames, " -o '", png, "' > '", out, "' 2> '", log, "'");
+    // VTK's own warnings (ZSweep writes thousands) go to the log.
     if (std::system(run.c_str()) != 0) {
-      std::fprintf(stderr, "cellproj sweep: --peers: VTK's %s failed (%s)\n", mapper, run.c_str());
+      std::fprintf(stderr, "cellproj sweep: --peers: VTK's %s failed (%s; see %s)\n", mapper, run.c_str(), log.c_str());
       continue;
     }
     std::ifstream in(out);

@@ -475,6 +475,7 @@ GeometryReport checkGeometry(const Mesh& mesh, const FaceTopology& topology, con
   report.faces = topology.faces.size();
   report.exteriorFaces = topology.exteriorFaces.size();
   report.nonManifoldFaces = topology.nonManifoldFaces.size();
+  report.otherDiagonalQuads = topology.otherDiagonalQuads.size();
 
   if (options.expensive) {
     report.expensiveRun = true;

@@ -57,6 +57,7 @@ struct GeometryReport {
   uint64_t foldOnlyNonConvexCells = 0;  // reflex only at quad diagonals (view-dependent problem cells)
   WarpSummary warp;
   uint64_t faces = 0, exteriorFaces = 0, nonManifoldFaces = 0;
+  uint64_t otherDiagonalQuads = 0;  // FaceTopology::otherDiagonalQuads: neighbours split along different diagonals
   Vec3 boundsMin{0.0}, boundsMax{0.0};
   bool expensiveRun = false;
   bool exteriorClosed = false;      // every exterior edge bounds exactly two exterior triangles

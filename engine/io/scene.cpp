@@ -380,6 +380,7 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
     spec.present = true;
     reader.choice("truth", {"linear", "trilinear"}, &spec.truth);
     reader.string("expect_message", &spec.expectMessage);
+    reader.boolean("expensive_checks", &spec.expensiveChecks);
     int64_t orbit = 0;
     reader.integer("orbit", 0, 3600, &orbit);
     if (orbit == 1 || orbit == 2) reader.fail("orbit", reader.get("orbit"), "an orbit needs at least 3 frames (or 0)");
@@ -464,6 +465,12 @@ std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& repo
                  report.warp.tolerance, " (max ", report.warp.max, ")");
   line += concat("; ", report.invertedCells, " inverted, ", report.degenerateCells, " flat, ", report.nonConvexCells,
                  " non-convex at cell edges, ", report.nonManifoldFaces, " non-manifold faces");
+  if (report.otherDiagonalQuads)
+    line += concat("; ", report.otherDiagonalQuads,
+                   " quads met by triangles along their other diagonal (not joined: a gap or overlap where warped)");
+  if (report.expensiveRun)
+    line += concat("; exterior ", report.exteriorClosed ? "closed" : "not closed", ", ", report.selfIntersections,
+                   " self-intersecting exterior triangle pairs");
   return line;
 }
 

@@ -39,6 +39,10 @@ struct RegressSpec {
   // the geometry summary, the sort's warning, the frame's notes), for
   // scenes where a method is expected to fail and say so; empty: none.
   std::string expectMessage;
+  // The geometry checks `cellproj check` runs by default (the exterior
+  // closed, its self-intersections: CGAL) before the render, their results
+  // in the summary line; off, the cheap ones only.
+  bool expensiveChecks = false;
   // Temporal stability: `orbit` frames orbiting the camera `orbit_step`
   // degrees a frame, each frame's mean absolute difference from the mean
   // of its two neighbours (smooth motion cancels to first order, flicker

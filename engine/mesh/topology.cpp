@@ -88,7 +88,14 @@ FaceTopology buildFaceTopology(const Mesh& mesh) {
         return it == lookup.end() || topology.faces[it->second].cellCount != 1 ? UINT32_MAX : it->second;
       };
       const uint32_t first = triangle(v[0], v[1], v[2]), second = triangle(v[0], v[2], v[3]);
-      if (first == UINT32_MAX || second == UINT32_MAX) continue;
+      if (first == UINT32_MAX || second == UINT32_MAX) {
+        // Met along the other diagonal: the two sides do not conform (where
+        // the quad is warped, a gap or an overlap between them), so nothing
+        // is joined; it is listed for the geometry checks.
+        const uint32_t other0 = triangle(v[1], v[2], v[3]), other1 = triangle(v[1], v[3], v[0]);
+        if (other0 != UINT32_MAX && other1 != UINT32_MAX) topology.otherDiagonalQuads.push_back({faceIndex, other0, other1});
+        continue;
+      }
       FaceRecord& quad = topology.faces[faceIndex];
       quad.cells[1] = topology.faces[first].cells[0];
       quad.localFaces[1] = topology.faces[first].localFaces[0];

@@ -32,6 +32,9 @@ struct FaceTopology {
   // reduced to tetrahedra. All three count as interior, each pointing at the
   // cell of the other side (for the quad, the first triangle's cell).
   std::vector<std::array<uint32_t, 3>> splitQuads;
+  // Quadrilaterals met instead by two triangles along their other diagonal
+  // (the same three ids): incompatible splits, left exterior on both sides.
+  std::vector<std::array<uint32_t, 3>> otherDiagonalQuads;
   // Per (cell, local face), as cellFaces: the cell across, or kNoCell. Kept
   // flat rather than read through the face records (16 bytes a face, read
   // at random by the frame's records: 45 MB at 931,000 cells, and the
