@@ -61,6 +61,8 @@ def main():
         ax.scatter([], [], c=colour, label=name)
     for name, marker in MARKERS.items():
         ax.scatter([], [], c="grey", marker=marker, label="subdivide " + name)
+    if sweep.get("peers"):
+        ax.scatter([], [], c="black", marker="*", label="VTK (sweep --peers), scored over RGB")
     ax.legend(fontsize=7, loc="upper right")
     ax.grid(True, which="both", lw=0.3)
     fig.tight_layout()
