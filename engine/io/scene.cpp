@@ -435,6 +435,39 @@ LoadedMesh loadSceneMesh(const Scene& scene) {
                      concat("no field '", scene.field, "' in ", scene.meshDescription(), " (it has: ",
                             names.empty() ? "none" : names, ")"));
   }
+  // One policy for NaN scalars: a cell with a non-finite scalar of the
+  // rendered field at any corner is left out, here, so that the GPU path
+  // and both references see the same cells (each had its own: the linear
+  // reference left out the tetrahedra at a NaN corner, the GPU path drew
+  // something; 2.6e-2 / 0.88 apart on nan_scalars.vtk).
+  const FieldArray* field = scene.field.empty()
+                                ? (loaded.mesh.pointFields.empty() ? nullptr : &loaded.mesh.pointFields.front())
+                                : loaded.mesh.findPointField(scene.field);
+  if (field) {
+    const std::vector<double> scalar = scalarFromField(*field, scene.component);
+    Mesh& mesh = loaded.mesh;
+    size_t kept = 0;
+    std::vector<uint32_t> connectivity;
+    std::vector<uint32_t> offsets{0};
+    for (size_t c = 0; c < mesh.cellCount(); ++c) {
+      const auto ids = mesh.cellVertices(c);
+      bool finite = true;
+      for (uint32_t id : ids) finite &= std::isfinite(scalar[id]);
+      if (!finite) continue;
+      connectivity.insert(connectivity.end(), ids.begin(), ids.end());
+      offsets.push_back(uint32_t(connectivity.size()));
+      mesh.cellTypes[kept] = mesh.cellTypes[c];
+      if (!mesh.sourceCells.empty()) mesh.sourceCells[kept] = mesh.sourceCells[c];
+      ++kept;
+    }
+    if (kept < mesh.cellCount()) {
+      loaded.stats.droppedNonFinite = mesh.cellCount() - kept;
+      mesh.cellTypes.resize(kept);
+      if (!mesh.sourceCells.empty()) mesh.sourceCells.resize(kept);
+      mesh.connectivity = std::move(connectivity);
+      mesh.cellOffsets = std::move(offsets);
+    }
+  }
   return loaded;
 }
 
@@ -461,6 +494,8 @@ std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& repo
   if (reduced) line += concat(", ", reduced, " degenerate reduced");
   if (loaded.stats.droppedFlat) line += concat(", ", loaded.stats.droppedFlat, " flat dropped");
   if (loaded.stats.reoriented) line += concat(", ", loaded.stats.reoriented, " left-handed reordered");
+  if (loaded.stats.droppedNonFinite)
+    line += concat(", ", loaded.stats.droppedNonFinite, " with a NaN scalar at a corner left out");
   line += concat("; ", report.warp.overTolerance, " of ", report.warp.quadFaces, " quads warped over ",
                  report.warp.tolerance, " (max ", report.warp.max, ")");
   line += concat("; ", report.invertedCells, " inverted, ", report.degenerateCells, " flat, ", report.nonConvexCells,

@@ -143,6 +143,23 @@ TEST(Scene, DefaultSceneIsTheTwistedShell) {
   EXPECT_EQ(loaded.stats.reoriented, 0u);  // (u, t, p) is right-handed as generated
 }
 
+TEST(Scene, CellsWithANanScalarAreLeftOut) {
+  // One NaN policy for every path: nan_scalars.vtk's far corner is NaN, so
+  // the one hexahedron at it is left out and counted; the others keep their
+  // ids, and no cell left has a non-finite scalar.
+  Scene scene = loadScene(std::string(CELLPROJ_SOURCE_DIR) + "/scenes/stability/nan_scalars.toml", {});
+  const LoadedMesh loaded = loadSceneMesh(scene);
+  EXPECT_EQ(loaded.stats.droppedNonFinite, 1u);
+  ASSERT_EQ(loaded.mesh.cellCount(), 7u);
+  ASSERT_EQ(loaded.mesh.cellOffsets.size(), 8u);
+  const FieldArray* s = loaded.mesh.findPointField("s");
+  ASSERT_NE(s, nullptr);
+  for (size_t c = 0; c < loaded.mesh.cellCount(); ++c)
+    for (uint32_t id : loaded.mesh.cellVertices(c)) EXPECT_TRUE(std::isfinite(s->values[id])) << "cell " << c;
+  EXPECT_NE(geometrySummary(loaded, GeometryReport{}).find("1 with a NaN scalar at a corner left out"),
+            std::string::npos);
+}
+
 TEST(Generators, TwistedShellFollowsTheFormula) {
   TwistedShellParams params;
   params.cells = {4, 3, 2};
