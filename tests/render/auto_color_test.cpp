@@ -116,7 +116,9 @@ TEST_F(AutoColorFrame, MeetsMaxErrorOnTheShellAndTwoRealFiles) {
                   (unsigned long long)(stats.autoExactCells + stats.autoThickCells));
       EXPECT_LE(e.mean, maxError) << name;
       EXPECT_LE(stats.autoEstimate, maxError) << name;
-      if (maxError == 1e-3) EXPECT_LT(stats.autoExactCells, stats.autoThickCells) << name;
+      if (maxError == 1e-3) {
+        EXPECT_LT(stats.autoExactCells, stats.autoThickCells) << name;
+      }
     }
   }
 }
