@@ -95,12 +95,13 @@ TEST_F(AutoColorFrame, TheEndsAreTheTwoMethods) {
   EXPECT_LT(compareImages(mixed, exact).mean, compareImages(thick, exact).mean / 2);
 }
 
-TEST_F(AutoColorFrame, MeetsMaxErrorOnTheShellAndTwoRealFiles) {
+TEST_F(AutoColorFrame, MeetsMaxErrorOnTheShellAndThreeRealFiles) {
   // issue 13: auto with E = 1e-3 meets E against the reference on the
   // default shell and two real files (measured at these sizes: shell
   // 6.7e-4 / 9.4e-5 at 1e-3 / 1e-4, bluntfin 4.3e-4 / 7.1e-5, combustor
-  // 2.9e-4 / 6.2e-5), with most cells still thick-exact at 1e-3.
-  for (const char* name : {"twisted_shell", "bluntfin", "combustor"}) {
+  // 2.9e-4 / 6.2e-5), with most cells still thick-exact at 1e-3; and on
+  // one file the constant was not fitted on (spx_tet: 2.7e-4 / 8.9e-6).
+  for (const char* name : {"twisted_shell", "bluntfin", "combustor", "spx_tet"}) {
     const Loaded l = load(name);
     const Image truth = truthOf(l);
     const auto renderer = makeRenderer(context(), l.setup, l.scene.camera.width, l.scene.camera.height);
