@@ -168,7 +168,7 @@ struct Row {
   Score linear, trilinear;
   std::string label() const {
     std::string text = concat(methodName(subdivide), " ", methodName(sort), " ", methodName(color));
-    if (color == ColorMethod::Auto) text += concat(" E=", report.maxError);
+    if (color == ColorMethod::Auto || subdivide == SubdivideMode::Auto) text += concat(" E=", report.maxError);
     if (cycles == CycleMode::Break) text += " break";
     return text;
   }
@@ -235,7 +235,8 @@ int runSweep(const std::vector<std::string>& args) {
       for (CycleMode cycles : implemented<CycleMode>()) {
         // `break` differs from `split` only where `problem` (or `faces`)
         // meets a graph sort's cycles.
-        const bool cyclesMatter = (subdivide == SubdivideMode::Problem || subdivide == SubdivideMode::Faces) &&
+        const bool cyclesMatter = (subdivide == SubdivideMode::Problem || subdivide == SubdivideMode::Faces ||
+                                   subdivide == SubdivideMode::Auto) &&
                                   sort != SortMode::Centroid;
         if (cycles != CycleMode::Split && !cyclesMatter) continue;
         Scene scene = base;
@@ -248,6 +249,9 @@ int runSweep(const std::vector<std::string>& args) {
         GpuRenderer& renderer = *made;
         renderer.setThreads(threads);
         for (ColorMethod color : implemented<ColorMethod>()) {
+          // subdivide = auto only with color = auto (the one "choose for
+          // me" row per sort: the sweep stays within 5 minutes).
+          if (subdivide == SubdivideMode::Auto && color != ColorMethod::Auto) continue;
           Row row{subdivide, sort, color, cycles, {}, {}, {}};
           scene.color = color;
           GpuFrameStats frameStats;

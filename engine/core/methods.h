@@ -16,7 +16,7 @@
 
 namespace cellproj {
 
-enum class SubdivideMode : uint8_t { None, Problem, Faces, Tets };
+enum class SubdivideMode : uint8_t { None, Problem, Faces, Tets, Auto };
 enum class SortMode : uint8_t { Centroid, Mpvo, Mpvonc, Sxmpvo };
 enum class CycleMode : uint8_t { Break, Split };
 // The values are the shaders' kColor* (transfer_table.h; engine/render
@@ -49,6 +49,9 @@ struct Methods<SubdivideMode> {
        "quads shared with them split"},
       {"faces", SubdivideMode::Faces, true, "as problem, and every other quad split into its two triangles"},
       {"tets", SubdivideMode::Tets, true, "every cell into tetrahedra"},
+      {"auto", SubdivideMode::Auto, true,
+       "as problem, but a cell problem would split stays whole where its estimated error (its opacity times its "
+       "projected box) fits render.max_error (half of it with color = auto)"},
   };
 };
 

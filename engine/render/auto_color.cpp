@@ -12,19 +12,33 @@ namespace g = cellproj::glsl;
 
 namespace {
 
-// The histogram of log2(e) that choose() cuts: bins of a quarter octave
-// from 2^-40 (below: bin 0, with e = 0) to 2^2.
+// budgetBin's bins: a quarter octave from 2^-40 (below: bin 0, with 0) to
+// 2^2.
 constexpr int kBinsPerOctave = 4;
 constexpr int kLowestOctave = -40;
 constexpr int kBins = (2 - kLowestOctave) * kBinsPerOctave + 1;
 
-int binOf(float e) {
-  if (!(e > 0)) return 0;
-  const int bin = 1 + int(std::floor((std::log2(e) - float(kLowestOctave)) * float(kBinsPerOctave)));
+}  // namespace
+
+int budgetBin(float key) {
+  if (!(key > 0)) return 0;
+  const int bin = 1 + int(std::floor((std::log2(key) - float(kLowestOctave)) * float(kBinsPerOctave)));
   return std::clamp(bin, 0, kBins - 1);
 }
 
-}  // namespace
+int budgetKeepBin(std::span<const float> keys, std::span<const float> weights, double budget) {
+  std::array<double, kBins> binWeight{};
+  double total = 0;
+  for (size_t k = 0; k < keys.size(); ++k) {
+    binWeight[size_t(budgetBin(keys[k]))] += weights[k];
+    total += weights[k];
+  }
+  if (total <= budget) return kBins - 1;
+  double running = 0;
+  int keep = -1;
+  while (keep + 1 < kBins && running + binWeight[size_t(keep + 1)] <= budget) running += binWeight[size_t(++keep)];
+  return keep;
+}
 
 AutoColor::AutoColor(const g::TransferTable& table) {
   for (int k = 0; k < table.count.x; ++k) {
@@ -120,9 +134,8 @@ void AutoColor::choose(const CellFrame& frame, int width, int height, double max
   // (their sum of opacity times area over the tile's area, above 1), the
   // image's share of each cell's error is about the reciprocal: the
   // pixel's colour is sum_i T_i a_i c_i with sum_i T_i a_i <= 1.
-  std::array<double, kBins> binWeight{};
-  double total = 0;
   const float tilePixels = float(kTile * kTile);
+  double total = 0;
   for (size_t k = 0; k < count; ++k) {
     const Box& box = boxes_[k];
     float reach = 0;
@@ -130,25 +143,15 @@ void AutoColor::choose(const CellFrame& frame, int width, int height, double max
       for (int tx = box.x0; tx <= box.x1; ++tx)
         reach += 1.0f / std::max(1.0f, tileOpacity_[size_t(ty) * size_t(tilesX) + size_t(tx)] / tilePixels);
     weight_[k] *= reach / float((box.x1 - box.x0 + 1) * (box.y1 - box.y0 + 1));
-    binWeight[size_t(binOf(density_[k]))] += weight_[k];
     total += weight_[k];
   }
   const double pixels = double(width) * double(height);
-  const double budget = maxError * pixels;
-  // The highest bin whose cells, with every bin below, stay within the
-  // budget; the cells above it go to pixel-exact.
-  int keep = kBins - 1;
-  if (maxError <= 0) {
-    keep = -1;
-  } else if (total > budget) {
-    double running = 0;
-    keep = -1;
-    while (keep + 1 < kBins && running + binWeight[size_t(keep + 1)] <= budget) running += binWeight[size_t(++keep)];
-  }
+  // The cells with the largest e go to pixel-exact until the rest fit.
+  const int keep = maxError <= 0 ? -1 : budgetKeepBin(density_, weight_, maxError * pixels);
   double kept = 0;
   uint64_t exactCells = 0;
   for (size_t k = 0; k < count; ++k) {
-    if (binOf(density_[k]) > keep) {
+    if (budgetBin(density_[k]) > keep) {
       (*exact)[k] = 1;
       ++exactCells;
     } else {

@@ -31,12 +31,20 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "engine/render/cell_frame.h"
 #include "transfer_table.h"
 
 namespace cellproj {
+
+// The cut both `auto`s make: items ranked by a key, in histogram bins of a
+// quarter octave of log2(key) (key 0 in bin 0), O(n), no sort. keepBin: the
+// highest bin whose items, with every bin below, weigh at most `budget`
+// (-1 when even bin 0 does not fit); the items above it are treated.
+int budgetBin(float key);
+int budgetKeepBin(std::span<const float> keys, std::span<const float> weights, double budget);
 
 struct AutoColorChoice {
   uint64_t exactCells = 0, thickCells = 0;

@@ -1,5 +1,7 @@
 #include "engine/render/cell_frame.h"
 
+#include "engine/render/auto_color.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -716,14 +718,16 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
   lap(&viewParts.points);
   // DESIGN.md §2 steps 1-2: arrows and problem cells, then the pool.
   // Screen points only where faces may be drawn whole (setWholeCell).
-  const bool wholeFaces = mode_ == SubdivideMode::None || mode_ == SubdivideMode::Problem;
+  const bool wholeFaces =
+      mode_ == SubdivideMode::None || mode_ == SubdivideMode::Problem || mode_ == SubdivideMode::Auto;
   view_.update(camera, threads_.get(), wholeFaces ? std::span<const glm::vec2>(screen_) : std::span<const glm::vec2>());
   const size_t cellCount = mesh_.cellCount();
   const std::vector<uint8_t>& problems = view_.problemCells();
   const std::vector<uint8_t>& always = view_.alwaysSubdivide();
   const std::vector<uint8_t>& conflicts = view_.foldConflicts();
   // `faces` is `problem` with every other quadrilateral split.
-  const bool problemMode = mode_ == SubdivideMode::Problem || mode_ == SubdivideMode::Faces;
+  const bool problemMode =
+      mode_ == SubdivideMode::Problem || mode_ == SubdivideMode::Faces || mode_ == SubdivideMode::Auto;
   threads_->parallelFor(cellCount, [&](size_t begin, size_t end, int) {
     for (size_t cell = begin; cell < end; ++cell) {
       wanted_[cell] = mode_ == SubdivideMode::Tets   ? 1
@@ -734,6 +738,9 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       if (problemMode) wanted_[cell] |= conflicts[cell];
     }
   });
+  frame->view.autoKeptWhole = 0;
+  frame->view.autoKeptEstimate = 0;
+  if (mode_ == SubdivideMode::Auto) keepCellsWhole(camera, color == ColorMethod::Auto ? 0.5 : 1.0, frame);
   if (anyBehind) {
     // A cell across the near plane is drawn as the clipped parts of its
     // tetrahedra (clipTetra), whatever the mode.
@@ -1079,6 +1086,55 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
   std::swap(frame->drawn, expandedDrawn_);
   frame->tetrahedralizedCells = unclassed;
   otherDrawn_ -= unclassed;
+}
+
+void CellFrameBuilder::setAutoSubdivision(std::vector<float> pointTau, double maxError) {
+  autoTau_ = std::move(pointTau);
+  autoMaxError_ = maxError;
+}
+
+// subdivide = auto (issue 13 item 4): of the cells `problem` would split
+// (wanted_), those whose estimated error whole is smallest stay whole, as
+// many as fit share * max_error over the image. A cell kept whole is drawn
+// as if convex where a ray crosses it twice (its fold's sliver), and has no
+// order with its neighbour across a fold seen from both sides; either way
+// what it can change in a pixel is at most its opacity, a = 1 - exp(-tau
+// l) (tau: its corners' largest extinction, l: its depth extent), over at
+// most its projected box. The estimate is that over the box, times
+// kSubdivideTightness, measured like auto_color.h's k.
+void CellFrameBuilder::keepCellsWhole(const Camera& camera, double share, CellFrame* frame) {
+  autoCells_.clear();
+  autoKeys_.clear();
+  const double aspect = double(camera.width) / double(camera.height);
+  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
+  // screen_ (x / z, y / z; orthographic x, y) to pixels.
+  const double toPixelsX = 0.5 * camera.width / (camera.ortho ? camera.orthoHeight / 2 * aspect : tanHalf * aspect);
+  const double toPixelsY = 0.5 * camera.height / (camera.ortho ? camera.orthoHeight / 2 : tanHalf);
+  for (uint32_t cell = 0; cell < mesh_.cellCount(); ++cell) {
+    if (!wanted_[cell]) continue;
+    glm::vec2 low(INFINITY), high(-INFINITY);
+    float z0 = INFINITY, z1 = -INFINITY, tau = 0;
+    for (uint32_t p : mesh_.cellVertices(cell)) {
+      low = glm::min(low, screen_[p]);
+      high = glm::max(high, screen_[p]);
+      z0 = std::min(z0, frame->points[p].z);
+      z1 = std::max(z1, frame->points[p].z);
+      tau = std::max(tau, p < autoTau_.size() ? autoTau_[p] : INFINITY);
+    }
+    const double area = double(high.x - low.x) * toPixelsX * double(high.y - low.y) * toPixelsY;
+    const double opacity = std::isfinite(tau) ? 1.0 - std::exp(-double(tau) * double(z1 - z0)) : 1.0;
+    autoCells_.push_back(cell);
+    autoKeys_.push_back(float(kSubdivideTightness * opacity * std::min(area, double(camera.width) * camera.height)));
+  }
+  const double budget = share * autoMaxError_ * double(camera.width) * double(camera.height);
+  const int keep = autoMaxError_ <= 0 ? -1 : budgetKeepBin(autoKeys_, autoKeys_, budget);
+  for (size_t k = 0; k < autoCells_.size(); ++k) {
+    if (budgetBin(autoKeys_[k]) > keep) continue;
+    wanted_[autoCells_[k]] = 0;
+    ++frame->view.autoKeptWhole;
+    frame->view.autoKeptEstimate += autoKeys_[k];
+  }
+  frame->view.autoKeptEstimate /= double(camera.width) * double(camera.height);
 }
 
 size_t CellFrameBuilder::markCycleCells(size_t wholeCells) {

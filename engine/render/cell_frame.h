@@ -52,6 +52,10 @@ struct FrameViewStats {
   // earlier frame (ViewState::update: the eye cannot have crossed them).
   uint64_t planes = 0, planesKept = 0;
   uint64_t poolAllocations = 0;  // since the start
+  // subdivide = auto: the cells `problem` would split that stay whole, and
+  // the estimate of the image's mean error they add.
+  uint64_t autoKeptWhole = 0;
+  double autoKeptEstimate = 0;
 };
 
 // The projection shaders, one per class of drawn record, in the order of the
@@ -153,6 +157,15 @@ class CellFrameBuilder {
   void setFaceSlotsKept(bool kept) { faceSlotsKept_ = kept; }
   // `render.cycles` (above; default split).
   void setCycles(CycleMode cycles) { cycles_ = cycles; }
+  // subdivide = auto (keepCellsWhole): per mesh point the transfer
+  // function's extinction at its scalar (per world unit), and
+  // `render.max_error`. GpuRenderer sets both.
+  void setAutoSubdivision(std::vector<float> pointTau, double maxError);
+  // The estimate's constant: summed over every cell `problem` splits on
+  // the default shell, the bound came to about 1,000 times what keeping
+  // them all whole (`none`) costs against the linear truth (7.3e-5 with
+  // pixel-exact); it is the bound times this.
+  static constexpr double kSubdivideTightness = 1.0 / 4096.0;
 
   // The threads the CPU half is split over (default: the hardware's).
   // A frame is the same for every count.
@@ -227,6 +240,9 @@ class CellFrameBuilder {
   // cycle of the graph just sorted: marked wanted; returns how many were
   // not wanted already.
   size_t markCycleCells(size_t wholeCells);
+  // subdivide = auto: clears wanted_ for the cells that stay whole
+  // (setAutoSubdivision); share: of max_error, for the subdivision.
+  void keepCellsWhole(const Camera& camera, double share, CellFrame* frame);
 
   Mesh mesh_;
   FaceTopology topology_;
@@ -302,6 +318,12 @@ class CellFrameBuilder {
   GapEdgeBuilder gapBuilder_;
   std::vector<uint64_t> gaps_;
   std::vector<uint32_t> mergedOffsets_, mergedEdges_;
+  // subdivide = auto's inputs (setAutoSubdivision) and per frame its
+  // candidates and their estimates.
+  std::vector<float> autoTau_;
+  double autoMaxError_ = 1e-3;
+  std::vector<uint32_t> autoCells_;
+  std::vector<float> autoKeys_;
 };
 
 }  // namespace cellproj

@@ -181,6 +181,10 @@ nlohmann::ordered_json frameReportJson(const FrameReport& r) {
   j["tetrahedralized_cells"] = s.tetrahedralizedCells;
   j["sorted_cells"] = s.sortedCells;
   j["raster_draws"] = s.rasterDraws;
+  if (r.subdivide == SubdivideMode::Auto)
+    j["auto_subdivide"] = {{"max_error", r.maxError},
+                           {"kept_whole_cells", s.view.autoKeptWhole},
+                           {"estimate", s.view.autoKeptEstimate}};
   if (r.color == ColorMethod::Auto)
     j["auto"] = {{"max_error", r.maxError},
                  {"pixel_exact_cells", s.autoExactCells},

@@ -179,6 +179,8 @@ struct GpuRenderer::Impl {
   double maxError = 1e-3;
   std::vector<uint8_t> exactOf;
   AutoColorChoice autoChoice;
+  // subdivide = auto: the extinction at each mesh point (CellFrameBuilder).
+  std::vector<float> pointTau;
   int width, height;
   // The projection shaders, one per ProjectClass (project_tetra,
   // project_hex, project_cells): a pipeline per colour method
@@ -304,6 +306,9 @@ struct GpuRenderer::Impl {
     }
     std::vector<g::vec4> transferAtPoints(scalar.size());
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
+    pointTau.resize(scalar.size());
+    for (size_t k = 0; k < scalar.size(); ++k) pointTau[k] = transferAtPoints[k].w;
+    builder.setAutoSubdivision(pointTau, maxError);
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
     for (auto& slot : slots) bindSets(*slot);
     bindRasterSets();
@@ -830,7 +835,10 @@ void GpuRenderer::setThreads(int threads) { impl_->builder.setThreads(threads); 
 int GpuRenderer::threads() const { return impl_->builder.threads(); }
 void GpuRenderer::setWholeCellsByClass(bool on) { impl_->builder.setWholeCellsByClass(on); }
 void GpuRenderer::setCycles(CycleMode cycles) { impl_->builder.setCycles(cycles); }
-void GpuRenderer::setMaxError(double maxError) { impl_->maxError = maxError; }
+void GpuRenderer::setMaxError(double maxError) {
+  impl_->maxError = maxError;
+  impl_->builder.setAutoSubdivision(impl_->pointTau, maxError);
+}
 
 void GpuRenderer::submit(const Camera& camera, ColorMethod color) { impl_->submitFrame(camera, color, false); }
 

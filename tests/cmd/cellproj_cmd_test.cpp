@@ -457,7 +457,8 @@ TEST(CellprojRegress, BadInputIsExitTwo) {
 TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
   // issue 13: every implemented (subdivide, sort, color), with `cycles =
   // break` where it matters (problem and faces with a graph sort): 4 x 4 x
-  // 6 + 2 x 3 x 6 = 132 rows (color = auto at the scene's max_error), each with its time, floor and error against
+  // 6 + 2 x 3 x 6 = 132 rows (color = auto at the scene's max_error), and
+  // subdivide = auto with color = auto for each sort (4 + 3 break): 139, each with its time, floor and error against
   // both truths; the chart drawn by tools/sweep_chart.py.
   const std::string scene = cellproj::testing::writeTempFile(
       "box.toml", regress::boxScene("", "").substr(0, regress::boxScene("", "").find("[regress]")));
@@ -468,7 +469,7 @@ TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
   ASSERT_EQ(r.exitCode, 0) << r.err;
   const nlohmann::json sweep = nlohmann::json::parse(regress::slurp(dir + "/sweep.json"), nullptr, false);
   ASSERT_TRUE(sweep.is_object());
-  ASSERT_EQ(sweep["rows"].size(), 132u);
+  ASSERT_EQ(sweep["rows"].size(), 139u);
   // --peers: VTK's three mappers where python3-vtk9 is installed
   // (./bootstrap.sh --peers), scored as the rows are; else said, and none.
   const bool haveVtk = std::system("/usr/bin/python3 -c 'import vtk' > /dev/null 2>&1") == 0;
@@ -486,7 +487,7 @@ TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
     EXPECT_NE(r.err.find("python3-vtk9 is not installed"), std::string::npos) << r.err;
   }
   const std::string csv = regress::slurp(dir + "/sweep.csv");
-  EXPECT_EQ(lineCount(csv), 133 + (haveVtk ? 3 : 0)) << csv;
+  EXPECT_EQ(lineCount(csv), 140 + (haveVtk ? 3 : 0)) << csv;
   double worstExact = 0, bestAverage = 1;
   for (const nlohmann::json& row : sweep["rows"]) {
     EXPECT_GT(row["total_ms"].get<double>(), 0.0) << row["label"];

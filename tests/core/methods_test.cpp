@@ -29,7 +29,7 @@ void expectTableIsConsistent(int enumerators) {
 }
 
 TEST(Methods, EveryValueHasOneEntry) {
-  expectTableIsConsistent<SubdivideMode>(4);
+  expectTableIsConsistent<SubdivideMode>(5);
   expectTableIsConsistent<SortMode>(4);
   expectTableIsConsistent<ColorMethod>(6);
 }
@@ -41,12 +41,13 @@ TEST(Methods, CyclingVisitsEachImplementedMethodOnceInTableOrder) {
   const std::vector<ColorMethod> expected = {ColorMethod::PixelExp,   ColorMethod::ThickExact, ColorMethod::Preintegrated,
                                              ColorMethod::PixelExact, ColorMethod::Auto,       ColorMethod::Average};
   EXPECT_EQ(visited, expected);
-  EXPECT_EQ(nextMethod(SubdivideMode::Tets), SubdivideMode::None);
+  EXPECT_EQ(nextMethod(SubdivideMode::Tets), SubdivideMode::Auto);
+  EXPECT_EQ(nextMethod(SubdivideMode::Auto), SubdivideMode::None);
   EXPECT_EQ(nextMethod(SortMode::Mpvonc), SortMode::Sxmpvo);
 }
 
 TEST(Methods, NamesListAndStream) {
-  EXPECT_EQ(methodNames<SubdivideMode>(false), "none, problem, faces, tets");
+  EXPECT_EQ(methodNames<SubdivideMode>(false), "none, problem, faces, tets, auto");
   EXPECT_EQ(methodNames<SortMode>(true), "centroid, mpvo, mpvonc, sxmpvo");
   std::ostringstream out;
   out << ColorMethod::PixelExact << " " << SortMode::Sxmpvo;

@@ -46,7 +46,7 @@ TEST(AutoColor, EstimateGrowsWithWhatThickExactInterpolatesBadly) {
   EXPECT_EQ(estimate.cellEstimate(NAN, 0.4f, 0.2f), 1.0);
 }
 
-struct Loaded {
+struct Loaded {  // a scene file with its render setup
   Scene scene;
   RenderSetup setup;
 };
@@ -121,6 +121,42 @@ TEST_F(AutoColorFrame, MeetsMaxErrorOnTheShellAndThreeRealFiles) {
         EXPECT_LT(stats.autoExactCells, stats.autoThickCells) << name;
       }
     }
+  }
+}
+
+TEST_F(AutoColorFrame, SubdivideAutoKeepsWholeWhatFitsMaxError) {
+  // subdivide = auto: of the cells `problem` splits, those whose estimate
+  // (opacity times projected box) fits max_error stay whole. 0: none does,
+  // and the frame is problem's; 1: every fold-conflict cell does (the
+  // cycle passes still split the cells on cycles). Between, on the default
+  // shell with pixel-exact (measured 5.9e-5 at 1e-4, 3.4e-6 at 1e-5, where
+  // problem is 8.7e-7 and none 1.0e-4), E is met.
+  Loaded l = load("twisted_shell");
+  const Image truth = truthOf(l);
+  const Image problem = [&] {
+    const auto renderer = makeRenderer(context(), l.setup, l.scene.camera.width, l.scene.camera.height);
+    return renderer->render(l.scene.camera, ColorMethod::PixelExact, true, nullptr, nullptr);
+  }();
+  l.setup.subdivide = SubdivideMode::Auto;
+  const auto renderer = makeRenderer(context(), l.setup, l.scene.camera.width, l.scene.camera.height);
+  GpuFrameStats stats;
+  renderer->setMaxError(0);
+  const Image none = renderer->render(l.scene.camera, ColorMethod::PixelExact, true, &stats, nullptr);
+  EXPECT_EQ(stats.view.autoKeptWhole, 0u);
+  EXPECT_EQ(compareImages(none, problem).max, 0.0);
+  renderer->setMaxError(1);
+  renderer->render(l.scene.camera, ColorMethod::PixelExact, true, &stats, nullptr);
+  EXPECT_GE(stats.view.autoKeptWhole, stats.view.foldConflictCells);
+  EXPECT_GT(stats.view.autoKeptWhole, 2000u);
+  for (double maxError : {1e-4, 1e-5}) {
+    renderer->setMaxError(maxError);
+    const Image image = renderer->render(l.scene.camera, ColorMethod::PixelExact, true, &stats, nullptr);
+    const ImageErrors e = compareImages(image, truth);
+    std::printf("subdivide auto E=%g: mean %.3e, %llu cells kept whole, estimate %.3e\n", maxError, e.mean,
+                (unsigned long long)stats.view.autoKeptWhole, stats.view.autoKeptEstimate);
+    EXPECT_LE(e.mean, maxError);
+    EXPECT_LE(stats.view.autoKeptEstimate, maxError);
+    EXPECT_GT(stats.view.autoKeptWhole, 0u);
   }
 }
 
