@@ -494,6 +494,9 @@ std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& repo
   if (reduced) line += concat(", ", reduced, " degenerate reduced");
   if (loaded.stats.droppedFlat) line += concat(", ", loaded.stats.droppedFlat, " flat dropped");
   if (loaded.stats.reoriented) line += concat(", ", loaded.stats.reoriented, " left-handed reordered");
+  for (const auto& [name, count] : loaded.stats.readAsCorners) line += concat(", ", count, " ", name, " read as corners");
+  for (const auto& [name, count] : loaded.stats.extraIds)
+    line += concat(", warning: ", count, " ", name, " cells list more ids than corners (read as the first, as ParaView does)");
   if (loaded.stats.droppedNonFinite)
     line += concat(", ", loaded.stats.droppedNonFinite, " with a NaN scalar at a corner left out");
   line += concat("; ", report.warp.overTolerance, " of ", report.warp.quadFaces, " quads warped over ",

@@ -85,8 +85,46 @@ const char* vtkTypeName(int vtkType) {
     default: break;
   }
   if (vtkType >= 21 && vtkType <= 37) return "VTK_QUADRATIC";
-  if ((vtkType >= 51 && vtkType <= 56) || (vtkType >= 60 && vtkType <= 79)) return "VTK_HIGHER_ORDER";
+  if ((vtkType >= 51 && vtkType <= 56) || (vtkType >= 60 && vtkType <= 81)) return "VTK_HIGHER_ORDER";
   return nullptr;
+}
+
+// The VTK volume cells of higher order whose first ids are the corners of
+// a zoo cell in its own order (VTK's quadratic, bi- and triquadratic,
+// Lagrange and Bezier cells all list their corners first): that type and
+// the VTK name; false for every other code.
+bool higherOrderCorners(int vtkType, CellType* type, const char** name) {
+  struct Entry {
+    int code;
+    CellType type;
+    const char* name;
+  };
+  static constexpr Entry kEntries[] = {
+      {24, CellType::Tetra, "VTK_QUADRATIC_TETRA"},
+      {25, CellType::Hexahedron, "VTK_QUADRATIC_HEXAHEDRON"},
+      {26, CellType::Wedge, "VTK_QUADRATIC_WEDGE"},
+      {27, CellType::Pyramid, "VTK_QUADRATIC_PYRAMID"},
+      {29, CellType::Hexahedron, "VTK_TRIQUADRATIC_HEXAHEDRON"},
+      {31, CellType::Wedge, "VTK_QUADRATIC_LINEAR_WEDGE"},
+      {32, CellType::Wedge, "VTK_BIQUADRATIC_QUADRATIC_WEDGE"},
+      {33, CellType::Hexahedron, "VTK_BIQUADRATIC_QUADRATIC_HEXAHEDRON"},
+      {37, CellType::Pyramid, "VTK_TRIQUADRATIC_PYRAMID"},
+      {71, CellType::Tetra, "VTK_LAGRANGE_TETRAHEDRON"},
+      {72, CellType::Hexahedron, "VTK_LAGRANGE_HEXAHEDRON"},
+      {73, CellType::Wedge, "VTK_LAGRANGE_WEDGE"},
+      {74, CellType::Pyramid, "VTK_LAGRANGE_PYRAMID"},
+      {78, CellType::Tetra, "VTK_BEZIER_TETRAHEDRON"},
+      {79, CellType::Hexahedron, "VTK_BEZIER_HEXAHEDRON"},
+      {80, CellType::Wedge, "VTK_BEZIER_WEDGE"},
+      {81, CellType::Pyramid, "VTK_BEZIER_PYRAMID"},
+  };
+  for (const Entry& e : kEntries)
+    if (e.code == vtkType) {
+      *type = e.type;
+      *name = e.name;
+      return true;
+    }
+  return false;
 }
 
 // Signed volume (times 6) of a zoo cell: the sum over its consistent split.
@@ -184,7 +222,8 @@ void MeshAssembler::addVtkCell(int vtkType, std::span<const int64_t> ids, Place 
   CellType type;
   // VTK_VOXEL (11): an axis-aligned hexahedron with its vertices in lexicographic order.
   const bool voxel = vtkType == 11;
-  if (!voxel && !zooTypeFromVtk(vtkType, &type)) {
+  const char* higherOrder = nullptr;
+  if (!voxel && !zooTypeFromVtk(vtkType, &type) && !higherOrderCorners(vtkType, &type, &higherOrder)) {
     const char* name = vtkTypeName(vtkType);
     if (!name) throw InputError(file_, where.str(), concat("unknown cell type ", vtkType));
     for (int64_t id : ids)
@@ -195,9 +234,20 @@ void MeshAssembler::addVtkCell(int vtkType, std::span<const int64_t> ids, Place 
   }
   if (voxel) type = CellType::Hexahedron;
   const int expected = zoo(type).vertexCount;
-  if (int64_t(ids.size()) != expected)
+  // A higher-order cell, or a linear one listing more ids than its corners
+  // (the quadratic nodes after them, as some FEA exports write), is read as
+  // its corners, as VTK and ParaView read them, and counted.
+  if (int64_t(ids.size()) < expected || (int64_t(ids.size()) > expected && voxel))
     throw InputError(file_, where.str(),
-                     concat(cellTypeName(type), " cell with ", ids.size(), " vertex ids (expected ", expected, ")"));
+                     concat(higherOrder ? higherOrder : cellTypeName(type), " cell with ", ids.size(),
+                            " vertex ids (expected ", higherOrder ? "at least " : "", expected, ")"));
+  for (int64_t id : ids)
+    if (id < 0 || uint64_t(id) >= points_.size())
+      throw InputError(file_, where.str(), concat("vertex id ", id, " out of range [0, ", points_.size(), ")"));
+  if (higherOrder)
+    ++stats_.readAsCorners[higherOrder];
+  else if (int64_t(ids.size()) > expected)
+    ++stats_.extraIds[cellTypeName(type)];
   std::array<uint32_t, kMaxCellVertices> local{};
   for (int k = 0; k < expected; ++k) {
     int64_t id = ids[k];

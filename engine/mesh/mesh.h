@@ -65,6 +65,10 @@ struct AssemblyStats {
   std::map<std::string, uint64_t> reduced;  // "hexahedron->wedge" -> count of degenerate cells reduced
   uint64_t droppedFlat = 0;                 // degenerate cells with fewer than 4 distinct vertices or no volume
   uint64_t reoriented = 0;                  // left-handed cells reordered
+  // Higher-order cells read as their corners (VTK name -> count), and
+  // linear cells that listed more ids than their corners, read as the
+  // first ones (zoo name -> count).
+  std::map<std::string, uint64_t> readAsCorners, extraIds;
   // Cells with a NaN (or infinite) scalar of the scene's field at a corner,
   // left out (engine/io/scene.h loadSceneMesh: for the GPU path and both
   // truths alike).

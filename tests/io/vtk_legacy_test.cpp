@@ -2,6 +2,7 @@
 
 #include "engine/core/error.h"
 #include "engine/io/readers.h"
+#include "engine/io/scene.h"
 #include "support/files.h"
 
 namespace cellproj {
@@ -234,6 +235,58 @@ TEST(VtkLegacyBadInput, NotVtkAndGarbage) {
             "CELLS size 18 does not match its 3 cells (17 used)");
   expectBad("sevenhex.vtk", replaced(kCubeAscii, "CELLS 3 18\n8 0 1 2 3 4 5 6 7", "CELLS 3 17\n7 0 1 2 3 4 5 6"), "line 10",
             "hexahedron cell with 7 vertex ids (expected 8)");
+}
+
+// Higher-order cells and linear cells with extra ids (issue 14), on a 3 x 3
+// x 3 grid of points (id = i + 3 j + 9 k, spacing 0.5).
+std::string higherOrderFile(const std::string& cells, int count, int size, const std::string& types) {
+  std::string text = "# vtk DataFile Version 3.0\nhigher order\nASCII\nDATASET UNSTRUCTURED_GRID\nPOINTS 27 float\n";
+  for (int k = 0; k < 3; ++k)
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) text += concat(0.5 * i, " ", 0.5 * j, " ", 0.5 * k, "\n");
+  text += concat("CELLS ", count, " ", size, "\n", cells, "CELL_TYPES ", count, "\n", types);
+  return text;
+}
+
+TEST(VtkLegacy, HigherOrderCellsAreReadAsTheirCorners) {
+  // A quadratic hexahedron (20 ids), a hexahedron listing 20 ids (an FEA
+  // export's quadratic nodes after its corners), a quadratic tetrahedron
+  // (10), a Lagrange wedge (18) and a Bezier pyramid (14): each is its
+  // corners, counted by kind, as VTK and ParaView read them.
+  const std::string cells =
+      "20 0 1 4 3 9 10 13 12 2 5 6 7 8 11 14 15 16 17 18 19\n"
+      "20 1 2 5 4 10 11 14 13 0 3 6 7 8 9 12 15 16 17 18 19\n"
+      "10 3 4 6 12 0 1 2 5 7 8\n"
+      "18 13 14 16 22 23 25 0 1 2 3 4 5 6 7 8 9 10 11\n"
+      "14 4 5 8 7 13 0 1 2 3 6 9 10 11 12\n";
+  const LoadedMesh loaded =
+      readMeshFile(writeTempFile("higher.vtk", higherOrderFile(cells, 5, 20 + 20 + 10 + 18 + 14 + 5, "25\n12\n24\n73\n81\n")));
+  const Mesh& mesh = loaded.mesh;
+  ASSERT_EQ(mesh.cellCount(), 5u);
+  EXPECT_EQ(mesh.cellTypes[0], CellType::Hexahedron);
+  EXPECT_EQ(mesh.cellTypes[1], CellType::Hexahedron);
+  EXPECT_EQ(mesh.cellTypes[2], CellType::Tetra);
+  EXPECT_EQ(mesh.cellTypes[3], CellType::Wedge);
+  EXPECT_EQ(mesh.cellTypes[4], CellType::Pyramid);
+  const std::vector<uint32_t> firstCorners(mesh.cellVertices(0).begin(), mesh.cellVertices(0).end());
+  EXPECT_EQ(firstCorners, (std::vector<uint32_t>{0, 1, 4, 3, 9, 10, 13, 12}));
+  EXPECT_EQ(loaded.stats.readAsCorners.at("VTK_QUADRATIC_HEXAHEDRON"), 1u);
+  EXPECT_EQ(loaded.stats.readAsCorners.at("VTK_QUADRATIC_TETRA"), 1u);
+  EXPECT_EQ(loaded.stats.readAsCorners.at("VTK_LAGRANGE_WEDGE"), 1u);
+  EXPECT_EQ(loaded.stats.readAsCorners.at("VTK_BEZIER_PYRAMID"), 1u);
+  EXPECT_EQ(loaded.stats.extraIds.at("hexahedron"), 1u);
+  EXPECT_EQ(loaded.stats.skippedTotal(), 0u);
+  // Said where every render says what the reader changed.
+  const std::string summary = geometrySummary(loaded, GeometryReport{});
+  EXPECT_NE(summary.find("1 VTK_QUADRATIC_HEXAHEDRON read as corners"), std::string::npos) << summary;
+  EXPECT_NE(summary.find("warning: 1 hexahedron cells list more ids than corners"), std::string::npos) << summary;
+}
+
+TEST(VtkLegacyBadInput, HigherOrderCellsNeedTheirCornersAndIdsInRange) {
+  expectBad("fewcorners.vtk", higherOrderFile("7 0 1 4 3 9 10 13\n", 1, 8, "25\n"), "line",
+            "VTK_QUADRATIC_HEXAHEDRON cell with 7 vertex ids (expected at least 8)");
+  expectBad("extraid.vtk", higherOrderFile("10 3 4 6 12 0 1 2 5 7 99\n", 1, 11, "24\n"), "line",
+            "vertex id 99 out of range");
 }
 
 // The real files of ../shared/data: counts as SOURCES.md gives them.
