@@ -137,15 +137,32 @@ class LegacyParser {
   // one separator per value.
   void checkFits(uint64_t count, DataType type, const char* what) {
     const uint64_t left = bytes_.size() - std::min(pos_, bytes_.size());
-    const bool fits = binary_ ? count <= left / uint64_t(std::max(dataTypeSize(type), 1)) : count <= (left + 1) / 2;
+    // BINARY bits are packed eight to a byte.
+    const bool fits = binary_ ? (type == DataType::Bit ? (count + 7) / 8 <= left
+                                                       : count <= left / uint64_t(std::max(dataTypeSize(type), 1)))
+                              : count <= (left + 1) / 2;
     if (!fits) fail(concat("file ends early: ", what, " needs ", count, " values"));
   }
 
   // `count` numbers of `type` as doubles (ASCII: "nan" and "inf" allowed).
+  // `bit`: 0 or 1; in ASCII one token each, in BINARY packed eight to a
+  // byte, the first in the high bit, as VTK's writer packs them.
   void readReals(uint64_t count, DataType type, const char* what, std::vector<double>* out) {
-    if (type == DataType::Bit) fail(concat(what, ": the 'bit' data type is not supported"));
     checkFits(count, type, what);
     out->resize(size_t(count));
+    if (binary_ && type == DataType::Bit) {
+      startBinaryData();
+      ByteCursor cursor(file_, bytes_.data(), bytes_.size());
+      cursor.seek(pos_);
+      cursor.need((count + 7) / 8, what);
+      uint8_t byte = 0;
+      for (uint64_t k = 0; k < count; ++k) {
+        if (k % 8 == 0) byte = cursor.read<uint8_t>(true, what);
+        (*out)[k] = double((byte >> (7 - k % 8)) & 1u);
+      }
+      pos_ = cursor.offset();
+      return;
+    }
     if (binary_) {
       startBinaryData();
       ByteCursor cursor(file_, bytes_.data(), bytes_.size());
@@ -164,6 +181,7 @@ class LegacyParser {
       } else if (ec != std::errc() || end != t.data() + t.size()) {
         fail(concat(what, ": '", t, "' is not a number"));
       }
+      if (type == DataType::Bit && value != 0.0 && value != 1.0) fail(concat(what, ": '", t, "' is not a bit (0 or 1)"));
       (*out)[k] = value;
     }
   }

@@ -237,6 +237,27 @@ TEST(VtkLegacyBadInput, NotVtkAndGarbage) {
             "hexahedron cell with 7 vertex ids (expected 8)");
 }
 
+TEST(VtkLegacy, BitFieldsAreRead) {
+  // issue 14: a structured grid's `SCALARS name bit` fields rejected the
+  // whole file. ASCII: one 0 or 1 per value; BINARY: packed, high bit first.
+  const std::string ascii = replaced(kCubeAscii, "VECTORS velocity double",
+                                     "SCALARS flag bit 1\nLOOKUP_TABLE default\n0 1 1 0 0 0 1 0 1\nVECTORS velocity double");
+  const LoadedMesh fromAscii = readVtkLegacy(writeTempFile("bit.vtk", ascii));
+  const FieldArray* flag = fromAscii.mesh.findPointField("flag");
+  ASSERT_NE(flag, nullptr);
+  EXPECT_EQ(flag->values, (std::vector<double>{0, 1, 1, 0, 0, 0, 1, 0, 1}));
+  std::string binary = binaryCube(false);
+  const std::string packed = std::string("\nSCALARS flag bit\nLOOKUP_TABLE default\n") + char(0x62) + char(0x80);
+  binary = replaced(binary, "\nVECTORS velocity float\n", packed + "\nVECTORS velocity float\n");
+  const LoadedMesh fromBinary = readVtkLegacy(writeTempFile("bit.bin.vtk", binary));
+  flag = fromBinary.mesh.findPointField("flag");
+  ASSERT_NE(flag, nullptr);
+  // 0x62 0x80: 0110 0010 1(000 0000).
+  EXPECT_EQ(flag->values, (std::vector<double>{0, 1, 1, 0, 0, 0, 1, 0, 1}));
+  expectCubeAndPyramid(fromBinary);
+  expectBad("notbit.vtk", replaced(ascii, "0 1 1 0 0 0 1 0 1", "0 1 2 0 0 0 1 0 1"), "line", "'2' is not a bit (0 or 1)");
+}
+
 // Higher-order cells and linear cells with extra ids (issue 14), on a 3 x 3
 // x 3 grid of points (id = i + 3 j + 9 k, spacing 0.5).
 std::string higherOrderFile(const std::string& cells, int count, int size, const std::string& types) {
