@@ -22,8 +22,9 @@ add_compile_options(-Wall -Wextra)
 # must round as the shaders do: no fused multiply-add where GLSL says
 # `precise` (cell_walk.h edgeSide), whatever -march a build is given.
 add_compile_options(-ffp-contract=off)
-# Only load the shared libraries a binary uses: OpenImageIO alone costs
-# 0.4 s of start-up (261 libraries) to every binary that merely links it.
+# Only load the shared libraries a binary uses (OpenImageIO, when it was
+# linked, cost 0.4 s of start-up, 261 libraries, to every binary that
+# merely linked it).
 add_link_options(-Wl,--as-needed)
 if(CELLPROJ_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
@@ -35,10 +36,10 @@ find_package(tomlplusplus REQUIRED)
 find_package(pugixml REQUIRED)
 find_package(ZLIB REQUIRED)
 find_package(CGAL REQUIRED)
-# Debian's OpenImageIOConfig.cmake names OpenCV and tool paths that the
-# -dev package does not install; its pkg-config file is self-contained.
-find_package(PkgConfig REQUIRED)
-pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Image files: OpenEXR and libpng directly (engine/io/image_io.cpp says why
+# not OpenImageIO).
+find_package(OpenEXR CONFIG REQUIRED)
+find_package(PNG REQUIRED)
 
 # The data sets of ../shared/data (beside the checkout, in CI too).
 set(CELLPROJ_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real data sets")
@@ -58,7 +59,7 @@ cellproj_module(mesh cellproj_core)
 cellproj_module(geom cellproj_mesh)
 target_link_libraries(cellproj_geom PRIVATE CGAL::CGAL)
 cellproj_module(io cellproj_geom cellproj_mesh cellproj_core)
-target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB PkgConfig::OIIO)
+target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB OpenEXR::OpenEXR PNG::PNG)
 cellproj_module(optics cellproj_core)
 # The GLSL/C++ shared math (shaders/include/optics_*.h) is included by bare name.
 target_include_directories(cellproj_optics PUBLIC ${CMAKE_SOURCE_DIR}/shaders/include)

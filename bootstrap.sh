@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libglm-dev libtomlplusplus-dev libpugixml-dev zlib1g-dev nlohmann-json3-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
-  libopenimageio-dev
+  libopenexr-dev libpng-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
   libglfw3-dev xvfb xauth x11-apps
   chromium python3-matplotlib

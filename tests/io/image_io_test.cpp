@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "engine/core/error.h"
 #include "engine/io/image_io.h"
@@ -53,6 +54,49 @@ TEST(ImageIo, UnknownExtensionIsInputError) {
     FAIL();
   } catch (const InputError& error) {
     EXPECT_NE(std::string(error.what()).find("output must end in .exr or .png"), std::string::npos);
+  }
+}
+
+TEST(ImageIo, BadFilesAreInputErrorsNamingThem) {
+  // Not an image, truncated, or not writable: one InputError naming the
+  // file, from OpenEXR's exceptions and libpng's messages alike.
+  const std::string text = ::testing::TempDir() + "not_an_image";
+  std::FILE* f = std::fopen((text + ".exr").c_str(), "w");
+  std::fputs("hello", f);
+  std::fclose(f);
+  f = std::fopen((text + ".png").c_str(), "w");
+  std::fputs("hello", f);
+  std::fclose(f);
+  const std::string written = ::testing::TempDir() + "whole.exr";
+  writeImage(written, gradientImage(), {0, 0, 0});
+  std::string bytes;
+  {
+    std::FILE* in = std::fopen(written.c_str(), "rb");
+    char buffer[4096];
+    size_t n;
+    while ((n = std::fread(buffer, 1, sizeof buffer, in)) > 0) bytes.append(buffer, n);
+    std::fclose(in);
+  }
+  const std::string truncated = ::testing::TempDir() + "truncated.exr";
+  f = std::fopen(truncated.c_str(), "wb");
+  std::fwrite(bytes.data(), 1, bytes.size() / 2, f);
+  std::fclose(f);
+  for (const std::string& path : {text + ".exr", text + ".png", truncated}) {
+    try {
+      readImage(path);
+      ADD_FAILURE() << path << " was read";
+    } catch (const InputError& error) {
+      EXPECT_EQ(std::string(error.what()).rfind(path + ": ", 0), 0u) << error.what();
+      EXPECT_EQ(std::string(error.what()).find('\n'), std::string::npos) << error.what();
+    }
+  }
+  for (const char* name : {"/nonexistent/dir/x.exr", "/nonexistent/dir/x.png"}) {
+    try {
+      writeImage(name, gradientImage(), {0, 0, 0});
+      ADD_FAILURE() << name << " was written";
+    } catch (const InputError& error) {
+      EXPECT_NE(std::string(error.what()).find("cannot write"), std::string::npos) << error.what();
+    }
   }
 }
 
