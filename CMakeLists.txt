@@ -81,7 +81,7 @@ cellproj_add_shaders(TARGET cellproj_render
   INCLUDE_DIRS shaders/include)
 
 find_package(glfw3 3.3 REQUIRED)
-add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp cmd/view.cpp cmd/export.cpp cmd/regress.cpp cmd/sweep.cpp)
+add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp cmd/view.cpp cmd/export.cpp cmd/regress.cpp cmd/sweep.cpp cmd/scene.cpp)
 target_link_libraries(cellproj PRIVATE cellproj_render cellproj_reference cellproj_io glfw)
 # sweep runs tools/sweep_chart.py from the source tree.
 target_compile_definitions(cellproj PRIVATE CELLPROJ_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")

@@ -19,18 +19,20 @@ int runView(const std::vector<std::string>& args);
 int runExport(const std::vector<std::string>& args);
 int runRegress(const std::vector<std::string>& args);
 int runSweep(const std::vector<std::string>& args);
+int runScene(const std::vector<std::string>& args);
 }
 
 namespace {
 
 constexpr const char* kUsage =
     "usage: cellproj check MESH|SCENE.toml [--solution Q] [--cheap]\n"
-    "       cellproj render SCENE.toml -o OUT.{png,exr} [--set key=value]... [--reference [linear|trilinear]]\n"
+    "       cellproj render SCENE.toml|MESH -o OUT.{png,exr} [--field NAME] [--set key=value]... [--reference [linear|trilinear]]\n"
     "       cellproj bench SCENE.toml [--frames N] [--threads N] [--json]\n"
-    "       cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]\n"
+    "       cellproj view SCENE.toml|MESH [--field NAME] [--set key=value]... [--device NAME] [--frames N]\n"
     "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n"
     "       cellproj regress [SCENE.toml|DIR]... [--out DIR] [--cache DIR] [--jobs N] [--device NAME]\n"
-    "       cellproj sweep SCENE.toml -o DIR [--frames N] [--threads N] [--set key=value]... [--peers] [--device NAME]\n";
+    "       cellproj sweep SCENE.toml -o DIR [--frames N] [--threads N] [--set key=value]... [--peers] [--device NAME]\n"
+    "       cellproj scene MESH [--field NAME] > SCENE.toml\n";
 
 // The methods a scene's [render] keys take (--set render.KEY=NAME), from the
 // tables of engine/core/methods.h.
@@ -79,11 +81,12 @@ int main(int argc, char** argv) {
     if (command == "export") return cellproj::runExport(args);
     if (command == "regress") return cellproj::runRegress(args);
     if (command == "sweep") return cellproj::runSweep(args);
+    if (command == "scene") return cellproj::runScene(args);
     if (command == "-h" || command == "--help" || command == "help") {
       std::fputs(usage().c_str(), stdout);
       return 0;
     }
-    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view, export, regress, sweep; --help for usage)\n", command.c_str());
+    std::fprintf(stderr, "cellproj: unknown command '%s' (check, render, bench, view, export, regress, sweep, scene; --help for usage)\n", command.c_str());
     return 2;
   } catch (const cellproj::InputError& error) {
     std::fprintf(stderr, "%s\n", error.what());

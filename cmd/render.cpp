@@ -4,6 +4,7 @@
 
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 #include <vector>
 
@@ -83,7 +84,7 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
 
 int runRender(const std::vector<std::string>& args) {
   const std::string command = "cellproj render";
-  std::string scenePath, output, truth, device;
+  std::string scenePath, output, truth, device, field;
   Comparison compare;
   bool reference = false;
   int threads = 0;
@@ -97,21 +98,25 @@ int runRender(const std::vector<std::string>& args) {
       compare.reference = reader.value("a reference image (.exr)");
     } else if (reader.is("--diff")) {
       compare.difference = reader.value("a difference image (.png or .exr)");
+    } else if (reader.is("--field")) {
+      field = reader.value("a field name");
     } else if (reader.is("--threads")) {
       threads = int(reader.integer("a thread count", 1, 1024));
     } else if (reader.is("--reference")) {
       reference = true;
       truth = "linear";
-      // Its truth is optional: the next argument, unless it is the scene.
-      if (const std::string* next = reader.peekValue(); next && next->find(".toml") == std::string::npos)
+      // Its truth is optional: the next argument, unless it is the scene
+      // (a .toml, or a mesh file that exists).
+      if (const std::string* next = reader.peekValue();
+          next && next->find(".toml") == std::string::npos && !std::filesystem::is_regular_file(*next))
         truth = reader.value("a truth");
     } else {
       reader.positional(&scenePath);
     }
   }
-  if (scenePath.empty()) throw InputError(command, "command line", "render needs a SCENE.toml");
+  if (scenePath.empty()) throw InputError(command, "command line", "render needs a SCENE.toml or a mesh file");
   if (output.empty()) throw InputError(command, "command line", "render needs -o OUT.png or OUT.exr");
-  const Scene scene = loadScene(scenePath, overrides);
+  const Scene scene = loadSceneOrMesh(scenePath, overrides, field);
   const std::string extension = output.size() > 4 ? output.substr(output.size() - 4) : "";
   if (extension != ".png" && extension != ".exr") throw InputError(output, "", "output must end in .exr or .png");
   const std::string& ref = compare.reference;

@@ -1,7 +1,10 @@
 #include "engine/io/scene.h"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 #include <set>
 #include <sstream>
 
@@ -214,13 +217,91 @@ std::string Scene::meshDescription() const {
 }
 
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides) {
+  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "cannot open the scene file");
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) throw InputError(path, "", "cannot read the scene file");
+  return loadSceneText(text, path, overrides);
+}
+
+namespace {
+
+// ParaView's "Cool to Warm" (Moreland's diverging map) at 0, 0.5 and 1.
+constexpr double kCoolToWarm[3][3] = {{0.230, 0.299, 0.754}, {0.865, 0.865, 0.865}, {0.706, 0.016, 0.150}};
+
+}  // namespace
+
+Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& overrides, const std::string& field) {
+  const bool toml = path.size() >= 5 && path.compare(path.size() - 5, 5, ".toml") == 0;
+  if (toml) {
+    if (!field.empty()) {
+      std::vector<std::string> withField = overrides;
+      withField.push_back("mesh.field=" + field);
+      return loadScene(path, withField);
+    }
+    return loadScene(path, overrides);
+  }
+  return loadSceneText(defaultSceneText(path, field), path, overrides);
+}
+
+std::string defaultSceneText(const std::string& meshFile, const std::string& fieldName) {
+  const LoadedMesh loaded = readMeshFile(meshFile);
+  const Mesh& mesh = loaded.mesh;
+  if (mesh.cellCount() == 0) throw InputError(meshFile, "", "no volume cells to show");
+  const FieldArray* field = fieldName.empty() ? (mesh.pointFields.empty() ? nullptr : &mesh.pointFields.front())
+                                              : mesh.findPointField(fieldName);
+  if (!field) {
+    std::string names;
+    for (const FieldArray& f : mesh.pointFields) names += (names.empty() ? "" : ", ") + f.name;
+    throw InputError(meshFile, fieldName.empty() ? "" : "--field " + fieldName,
+                     fieldName.empty() ? "no point field to render"
+                                       : concat("no field '", fieldName, "' (it has: ", names.empty() ? "none" : names, ")"));
+  }
+  double low = INFINITY, high = -INFINITY;
+  for (double v : scalarFromField(*field, -1))
+    if (std::isfinite(v)) low = std::min(low, v), high = std::max(high, v);
+  if (!(low <= high)) low = 0, high = 1;
+  if (high == low) high = low + 1;
+  // The bounds of the volume cells (a file's points may also serve cells
+  // the reader skipped, or none).
+  Vec3 lo(INFINITY), hi(-INFINITY);
+  for (uint32_t id : mesh.connectivity) lo = glm::min(lo, mesh.points[id]), hi = glm::max(hi, mesh.points[id]);
+  const Vec3 centre = 0.5 * (lo + hi);
+  const double diagonal = std::max(glm::length(hi - lo), 1e-30);
+  // ParaView's reset camera: looking down -z at the bounds' centre, y up,
+  // a 30-degree view, far enough that the bounding sphere fits the height.
+  const double fov = 30.0, distance = 0.5 * diagonal / std::sin(fov * 3.14159265358979323846 / 360.0);
+  // Opacity ramps from 0 at the lowest value to an extinction that makes
+  // the mesh's diagonal 8 optical depths at the highest.
+  const double tauMax = 8.0 / diagonal;
+  std::string text = concat("# cellproj scene ", meshFile, ": a first look (cellproj scene writes it).\n",
+                            "version = 1\n\n[mesh]\nfile = ", toml::value<std::string>(
+                                std::filesystem::absolute(meshFile).lexically_normal().string()), "\nfield = ",
+                            toml::value<std::string>(field->name), "\n\n[transfer]\n",
+                            "# ParaView's Cool to Warm over the field's range; opacity a linear ramp.\npoints = [ ");
+  for (int k = 0; k < 3; ++k) {
+    char row[256];
+    std::snprintf(row, sizeof row, "%s[%.9g, %.3f, %.3f, %.3f, %.9g]", k ? ",\n           " : "",
+                  low + 0.5 * k * (high - low), kCoolToWarm[k][0], kCoolToWarm[k][1], kCoolToWarm[k][2],
+                  0.5 * k * tauMax);
+    text += row;
+  }
+  char camera[512];
+  std::snprintf(camera, sizeof camera,
+                " ]\n\n[camera]\neye = [%.17g, %.17g, %.17g]\nlook_at = [%.17g, %.17g, %.17g]\nup = [0.0, 1.0, 0.0]\n"
+                "fov_y = 30.0\nwidth = 641\nheight = 465\n",
+                centre.x, centre.y, centre.z + distance, centre.x, centre.y, centre.z);
+  text += camera;
+  return text;
+}
+
+Scene loadSceneText(const std::string& text, const std::string& path, const std::vector<std::string>& overrides) {
   Scene scene;
   scene.file = path;
   scene.directory = std::filesystem::path(path).parent_path().string();
-  if (!std::filesystem::is_regular_file(path)) throw InputError(path, "", "cannot open the scene file");
   toml::table root;
   try {
-    root = toml::parse_file(path);
+    root = toml::parse(text, path);
   } catch (const toml::parse_error& error) {
     throw InputError(path, atLine(error.source().begin.line), std::string(error.description()));
   }
@@ -410,9 +491,9 @@ Scene loadScene(const std::string& path, const std::vector<std::string>& overrid
   toml::table content = root;
   content.erase("render");
   content.erase("regress");
-  std::ostringstream text;
-  text << toml::toml_formatter{content};
-  scene.contentHash = fnv1a64(text.str());
+  std::ostringstream printed;
+  printed << toml::toml_formatter{content};
+  scene.contentHash = fnv1a64(printed.str());
   return scene;
 }
 

@@ -102,6 +102,23 @@ struct Scene {
 
 // overrides: "key.path=value", the value in TOML syntax or a bare string.
 Scene loadScene(const std::string& path, const std::vector<std::string>& overrides);
+// The same from the scene's text; `path` names it in messages, and relative
+// paths start from its directory.
+Scene loadSceneText(const std::string& text, const std::string& path, const std::vector<std::string>& overrides);
+
+// A first look at a mesh file, as a scene's text (`cellproj scene FILE`;
+// render and view open a file that is not a .toml through it): the field
+// (empty: the first point field; a vector's magnitude) over its finite
+// range in ParaView's Cool to Warm with a linear opacity ramp, and
+// ParaView's reset camera (looking down -z at the bounds, y up, 30
+// degrees). The mesh by its absolute path, so that the text works wherever
+// it is saved. InputError for a file no
+// reader takes, one without volume cells, or a field it lacks.
+std::string defaultSceneText(const std::string& meshFile, const std::string& fieldName);
+
+// loadScene for a .toml; otherwise the scene defaultSceneText makes of the
+// mesh file, with the overrides.
+Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& overrides, const std::string& field);
 
 // Reads or generates the scene's mesh; checks that the named field exists.
 LoadedMesh loadSceneMesh(const Scene& scene);

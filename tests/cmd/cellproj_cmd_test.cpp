@@ -505,3 +505,51 @@ TEST(CellprojSweep, EveryCombinationIsARowScoredAndCharted) {
   ASSERT_GT(chart.size(), 8u);
   EXPECT_EQ(chart.substr(1, 3), "PNG");
 }
+
+namespace {
+
+// The share of an image's pixels that show anything (a channel above
+// 1/255 over the black background).
+double coverage(const cellproj::Image& image) {
+  size_t covered = 0;
+  for (const glm::vec4& p : image.pixels) covered += std::max({p.r, p.g, p.b}) > 1.0f / 255.0f;
+  return double(covered) / double(image.pixels.size());
+}
+
+TEST(CellprojOpen, EveryReadableDataFileShowsTheMesh) {
+  // issue 14: a file opens without a scene (ParaView's reset camera and
+  // Cool to Warm over the first point field, cellproj::defaultSceneText)
+  // and shows the mesh: more than 5 % of the pixels covered. The files of
+  // ../shared/data whose formats are read (Exodus and SILO are not yet;
+  // a PLOT3D grid needs its solution, so a scene).
+  for (const char* file : {"spx_tet/spx.vtk", "ugridex_mixed/uGridEx.vtk", "hexa_amr/hexa.vtk", "fire_ug/fire_ug.vtu",
+                           "unisim_ii_d/UNISIM-II-D.vtu", "office_sgrid/office.binary.vtk"}) {
+    const std::string out = ::testing::TempDir() + "open_" + std::filesystem::path(file).filename().string() + ".png";
+    const Result r = run("render " + cellproj::testing::dataPath(file) + " -o " + out +
+                         " --set camera.width=80 --set camera.height=60");
+    ASSERT_EQ(r.exitCode, 0) << file << ": " << r.err;
+    EXPECT_GT(coverage(cellproj::readImage(out)), 0.05) << file;
+  }
+}
+
+TEST(CellprojOpen, SceneWritesWhatRenderOpens) {
+  // `cellproj scene FILE > s.toml` is the scene render made of the file:
+  // saved anywhere (the mesh by its absolute path), it renders the same.
+  const std::string file = cellproj::testing::dataPath("spx_tet/spx.vtk");
+  const Result scene = run("scene " + file);
+  ASSERT_EQ(scene.exitCode, 0) << scene.err;
+  EXPECT_NE(scene.out.find("field = 'scalars'"), std::string::npos) << scene.out;
+  const std::string saved = cellproj::testing::writeTempFile("opened.toml", scene.out);
+  const std::string a = ::testing::TempDir() + "opened_scene.exr", b = ::testing::TempDir() + "opened_file.exr";
+  ASSERT_EQ(run("render " + saved + " -o " + a + " --set camera.width=64 --set camera.height=48").exitCode, 0);
+  ASSERT_EQ(run("render " + file + " -o " + b + " --set camera.width=64 --set camera.height=48").exitCode, 0);
+  const cellproj::Image fromScene = cellproj::readImage(a), fromFile = cellproj::readImage(b);
+  EXPECT_EQ(cellproj::compareImages(fromScene, fromFile).max, 0.0);
+  EXPECT_GT(coverage(fromFile), 0.05);
+  // --field picks another; a field the file lacks is bad input naming it.
+  expectBadInput("scene " + file + " --field pressure", "no field 'pressure' (it has: scalars)");
+  expectBadInput("render " + file + " -o " + b + " --field pressure", "no field 'pressure'");
+  expectBadInput("scene", "scene needs a mesh file");
+}
+
+}  // namespace
