@@ -70,8 +70,8 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
                (unsigned long long)stats.triangles, timings.total, timer.elapsedMs());
   if (setup.color == ColorMethod::Auto)
     std::fprintf(stderr, "%s: color auto, max_error %g: %llu cells pixel-exact, %llu thick-exact, estimate %.3g (all thick-exact %.3g), %llu draws\n",
-                 output.c_str(), setup.maxError, (unsigned long long)stats.autoExactCells,
-                 (unsigned long long)stats.autoThickCells, stats.autoEstimate, stats.autoThickEstimate,
+                 output.c_str(), setup.maxError, (unsigned long long)stats.autoColor.exactCells,
+                 (unsigned long long)stats.autoColor.thickCells, stats.autoColor.estimate, stats.autoColor.thickEstimate,
                  (unsigned long long)stats.rasterDraws);
   if (stats.clippedNearPlane)
     std::fprintf(stderr, "%s: %llu tetrahedra clipped at the near plane (camera.near = %g)\n", output.c_str(),

@@ -58,6 +58,14 @@ struct Score {
   double mean = 0, p99 = 0, max = 0, over = 0;
 };
 
+// The 99th percentile of per-pixel errors (0 for none; reorders them).
+float percentile99(std::vector<float>& perPixel) {
+  if (perPixel.empty()) return 0;
+  const size_t at = std::min(perPixel.size() - 1, size_t(0.99 * double(perPixel.size())));
+  std::nth_element(perPixel.begin(), perPixel.begin() + std::ptrdiff_t(at), perPixel.end());
+  return perPixel[at];
+}
+
 Score score(const Image& image, const Image& truth) {
   const ImageErrors e = compareImages(image, truth);
   std::vector<float> perPixel(image.pixels.size());
@@ -66,11 +74,7 @@ Score score(const Image& image, const Image& truth) {
   s.mean = e.mean;
   s.max = e.max;
   s.over = e.fractionOver;
-  if (!perPixel.empty()) {
-    const size_t at = std::min(perPixel.size() - 1, size_t(0.99 * double(perPixel.size())));
-    std::nth_element(perPixel.begin(), perPixel.begin() + std::ptrdiff_t(at), perPixel.end());
-    s.p99 = perPixel[at];
-  }
+  s.p99 = percentile99(perPixel);
   return s;
 }
 
@@ -98,9 +102,7 @@ Score scoreRgb(const Image& image, const Image& truth, const Vec3& background) {
   if (perPixel.empty()) return s;
   s.mean = sum / double(3 * perPixel.size());
   s.over = double(over) / double(perPixel.size());
-  const size_t at = std::min(perPixel.size() - 1, size_t(0.99 * double(perPixel.size())));
-  std::nth_element(perPixel.begin(), perPixel.begin() + std::ptrdiff_t(at), perPixel.end());
-  s.p99 = perPixel[at];
+  s.p99 = percentile99(perPixel);
   return s;
 }
 

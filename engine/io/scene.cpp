@@ -248,15 +248,11 @@ std::string defaultSceneText(const std::string& meshFile, const std::string& fie
   const LoadedMesh loaded = readMeshFile(meshFile);
   const Mesh& mesh = loaded.mesh;
   if (mesh.cellCount() == 0) throw InputError(meshFile, "", "no volume cells to show");
-  const FieldArray* field = fieldName.empty() ? (mesh.pointFields.empty() ? nullptr : &mesh.pointFields.front())
-                                              : mesh.findPointField(fieldName);
-  if (!field) {
-    std::string names;
-    for (const FieldArray& f : mesh.pointFields) names += (names.empty() ? "" : ", ") + f.name;
+  const FieldArray* field = mesh.pointFieldOrFirst(fieldName);
+  if (!field)
     throw InputError(meshFile, fieldName.empty() ? "" : "--field " + fieldName,
                      fieldName.empty() ? "no point field to render"
-                                       : concat("no field '", fieldName, "' (it has: ", names.empty() ? "none" : names, ")"));
-  }
+                                       : concat("no field '", fieldName, "' (it has: ", mesh.pointFieldNames(), ")"));
   double low = INFINITY, high = -INFINITY;
   for (double v : scalarFromField(*field, -1))
     if (std::isfinite(v)) low = std::min(low, v), high = std::max(high, v);
@@ -509,45 +505,41 @@ LoadedMesh loadSceneMesh(const Scene& scene) {
     loaded = readPlot3d(scene.meshFile, scene.solutionFile);
   else
     loaded = readMeshFile(scene.meshFile);
-  if (!scene.field.empty() && !loaded.mesh.findPointField(scene.field)) {
-    std::string names;
-    for (const FieldArray& f : loaded.mesh.pointFields) names += (names.empty() ? "" : ", ") + f.name;
+  if (!scene.field.empty() && !loaded.mesh.findPointField(scene.field))
     throw InputError(scene.file, "key mesh.field",
                      concat("no field '", scene.field, "' in ", scene.meshDescription(), " (it has: ",
-                            names.empty() ? "none" : names, ")"));
-  }
+                            loaded.mesh.pointFieldNames(), ")"));
   // One policy for NaN scalars: a cell with a non-finite scalar of the
   // rendered field at any corner is left out, here, so that the GPU path
   // and both references see the same cells (each had its own: the linear
   // reference left out the tetrahedra at a NaN corner, the GPU path drew
   // something; 2.6e-2 / 0.88 apart on nan_scalars.vtk).
-  const FieldArray* field = scene.field.empty()
-                                ? (loaded.mesh.pointFields.empty() ? nullptr : &loaded.mesh.pointFields.front())
-                                : loaded.mesh.findPointField(scene.field);
-  if (field) {
+  if (const FieldArray* field = loaded.mesh.pointFieldOrFirst(scene.field)) {
     const std::vector<double> scalar = scalarFromField(*field, scene.component);
+    // Compacted in place: a kept cell's ids and offset move down, never
+    // past what is still to be read.
     Mesh& mesh = loaded.mesh;
+    const size_t cells = mesh.cellCount();
+    const bool hasSources = !mesh.sourceCells.empty();
     size_t kept = 0;
-    std::vector<uint32_t> connectivity;
-    std::vector<uint32_t> offsets{0};
-    for (size_t c = 0; c < mesh.cellCount(); ++c) {
-      const auto ids = mesh.cellVertices(c);
+    uint32_t written = 0, begin = mesh.cellOffsets[0];
+    for (size_t c = 0; c < cells; ++c) {
+      const uint32_t end = mesh.cellOffsets[c + 1];
       bool finite = true;
-      for (uint32_t id : ids) finite &= std::isfinite(scalar[id]);
-      if (!finite) continue;
-      connectivity.insert(connectivity.end(), ids.begin(), ids.end());
-      offsets.push_back(uint32_t(connectivity.size()));
-      mesh.cellTypes[kept] = mesh.cellTypes[c];
-      if (!mesh.sourceCells.empty()) mesh.sourceCells[kept] = mesh.sourceCells[c];
-      ++kept;
+      for (uint32_t k = begin; k < end; ++k) finite &= std::isfinite(scalar[mesh.connectivity[k]]);
+      if (finite) {
+        for (uint32_t k = begin; k < end; ++k) mesh.connectivity[written++] = mesh.connectivity[k];
+        mesh.cellTypes[kept] = mesh.cellTypes[c];
+        if (hasSources) mesh.sourceCells[kept] = mesh.sourceCells[c];
+        mesh.cellOffsets[++kept] = written;
+      }
+      begin = end;
     }
-    if (kept < mesh.cellCount()) {
-      loaded.stats.droppedNonFinite = mesh.cellCount() - kept;
-      mesh.cellTypes.resize(kept);
-      if (!mesh.sourceCells.empty()) mesh.sourceCells.resize(kept);
-      mesh.connectivity = std::move(connectivity);
-      mesh.cellOffsets = std::move(offsets);
-    }
+    loaded.stats.droppedNonFinite = cells - kept;
+    mesh.connectivity.resize(written);
+    mesh.cellOffsets.resize(kept + 1);
+    mesh.cellTypes.resize(kept);
+    if (hasSources) mesh.sourceCells.resize(kept);
   }
   return loaded;
 }

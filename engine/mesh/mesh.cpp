@@ -24,6 +24,12 @@ const FieldArray* Mesh::findPointField(std::string_view name) const {
   return nullptr;
 }
 
+std::string Mesh::pointFieldNames() const {
+  std::string names;
+  for (const FieldArray& field : pointFields) names += (names.empty() ? "" : ", ") + field.name;
+  return names.empty() ? "none" : names;
+}
+
 double Mesh::longestCellDiagonal() const {
   double longest = 0;
   for (size_t cellIndex = 0; cellIndex < cellCount(); ++cellIndex) {

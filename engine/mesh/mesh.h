@@ -42,6 +42,13 @@ class Mesh {
   }
   void addCell(CellType type, std::span<const uint32_t> vertexIds, uint32_t sourceCell);
   const FieldArray* findPointField(std::string_view name) const;
+  // The point field a scene's `mesh.field` names: `name`, or with an empty
+  // name the first one; nullptr for none.
+  const FieldArray* pointFieldOrFirst(std::string_view name) const {
+    return name.empty() ? (pointFields.empty() ? nullptr : &pointFields.front()) : findPointField(name);
+  }
+  // "a, b, c", or "none": the point fields' names, for messages.
+  std::string pointFieldNames() const;
   size_t countCells(CellType type) const;
   // The largest cell's bounding-box diagonal (world units): no straight
   // segment inside one cell is longer. 0 for a mesh without cells.

@@ -10,8 +10,7 @@
 namespace cellproj {
 
 std::vector<double> sceneScalar(const Scene& scene, const Mesh& mesh) {
-  const FieldArray* field = scene.field.empty() ? (mesh.pointFields.empty() ? nullptr : &mesh.pointFields.front())
-                                                : mesh.findPointField(scene.field);
+  const FieldArray* field = mesh.pointFieldOrFirst(scene.field);
   if (!field) throw InputError(scene.file, "key mesh.field", "the mesh has no point field to render");
   std::vector<double> scalar = scalarFromField(*field, scene.component);
   if (scene.normalize) {

@@ -738,6 +738,22 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
       if (problemMode) wanted_[cell] |= conflicts[cell];
     }
   });
+  // The projection, for the GPU and for keepCellsWhole's boxes.
+  const double aspect = double(camera.width) / double(camera.height);
+  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
+  glsl::FrameConstants& c = frame->constants;
+  c.tanHalfX = float(tanHalf * aspect);
+  c.tanHalfY = float(tanHalf);
+  c.halfX = float(camera.orthoHeight / 2 * aspect);
+  c.halfY = float(camera.orthoHeight / 2);
+  c.ortho = camera.ortho ? 1 : 0;
+  static_assert(int(ColorMethod::Average) == glsl::kColorAverage && int(ColorMethod::PixelExp) == glsl::kColorPixelExp &&
+                int(ColorMethod::ThickExact) == glsl::kColorThickExact &&
+                int(ColorMethod::Preintegrated) == glsl::kColorPreintegrated &&
+                int(ColorMethod::PixelExact) == glsl::kColorPixelExact);
+  c.colorMethod = int(color);
+  c.ndcPerPixelX = float(2.0 / camera.width);
+  c.ndcPerPixelY = float(2.0 / camera.height);
   frame->view.autoKeptWhole = 0;
   frame->view.autoKeptEstimate = 0;
   if (mode_ == SubdivideMode::Auto) keepCellsWhole(camera, color == ColorMethod::Auto ? 0.5 : 1.0, frame);
@@ -756,21 +772,6 @@ void CellFrameBuilder::build(const Camera& camera, ColorMethod color, CellFrame*
     }
   }
   lap(&viewParts.view);
-  const double aspect = double(camera.width) / double(camera.height);
-  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
-  glsl::FrameConstants& c = frame->constants;
-  c.tanHalfX = float(tanHalf * aspect);
-  c.tanHalfY = float(tanHalf);
-  c.halfX = float(camera.orthoHeight / 2 * aspect);
-  c.halfY = float(camera.orthoHeight / 2);
-  c.ortho = camera.ortho ? 1 : 0;
-  static_assert(int(ColorMethod::Average) == glsl::kColorAverage && int(ColorMethod::PixelExp) == glsl::kColorPixelExp &&
-                int(ColorMethod::ThickExact) == glsl::kColorThickExact &&
-                int(ColorMethod::Preintegrated) == glsl::kColorPreintegrated &&
-                int(ColorMethod::PixelExact) == glsl::kColorPixelExact);
-  c.colorMethod = int(color);
-  c.ndcPerPixelX = float(2.0 / camera.width);
-  c.ndcPerPixelY = float(2.0 / camera.height);
   frame->viewMs = frame->sortMs = 0;
   frame->sortParts = {};
   frame->sortPasses = 0;
@@ -1088,11 +1089,6 @@ void CellFrameBuilder::tetrahedralizeUnclassed(const Camera& camera, CellFrame* 
   otherDrawn_ -= unclassed;
 }
 
-void CellFrameBuilder::setAutoSubdivision(std::vector<float> pointTau, double maxError) {
-  autoTau_ = std::move(pointTau);
-  autoMaxError_ = maxError;
-}
-
 // subdivide = auto (issue 13 item 4): of the cells `problem` would split
 // (wanted_), those whose estimated error whole is smallest stay whole, as
 // many as fit share * max_error over the image. A cell kept whole is drawn
@@ -1105,11 +1101,11 @@ void CellFrameBuilder::setAutoSubdivision(std::vector<float> pointTau, double ma
 void CellFrameBuilder::keepCellsWhole(const Camera& camera, double share, CellFrame* frame) {
   autoCells_.clear();
   autoKeys_.clear();
-  const double aspect = double(camera.width) / double(camera.height);
-  const double tanHalf = std::tan(camera.fovYDeg * 3.14159265358979323846 / 360.0);
-  // screen_ (x / z, y / z; orthographic x, y) to pixels.
-  const double toPixelsX = 0.5 * camera.width / (camera.ortho ? camera.orthoHeight / 2 * aspect : tanHalf * aspect);
-  const double toPixelsY = 0.5 * camera.height / (camera.ortho ? camera.orthoHeight / 2 : tanHalf);
+  // screen_ (x / z, y / z; orthographic x, y) to pixels, by the frame's
+  // projection (build() has set it).
+  const glsl::FrameConstants& c = frame->constants;
+  const double toPixelsX = 0.5 * camera.width / double(c.ortho ? c.halfX : c.tanHalfX);
+  const double toPixelsY = 0.5 * camera.height / double(c.ortho ? c.halfY : c.tanHalfY);
   for (uint32_t cell = 0; cell < mesh_.cellCount(); ++cell) {
     if (!wanted_[cell]) continue;
     glm::vec2 low(INFINITY), high(-INFINITY);

@@ -159,8 +159,9 @@ class CellFrameBuilder {
   void setCycles(CycleMode cycles) { cycles_ = cycles; }
   // subdivide = auto (keepCellsWhole): per mesh point the transfer
   // function's extinction at its scalar (per world unit), and
-  // `render.max_error`. GpuRenderer sets both.
-  void setAutoSubdivision(std::vector<float> pointTau, double maxError);
+  // `render.max_error` (default 1e-3). GpuRenderer sets both.
+  void setPointExtinction(std::vector<float> pointTau) { autoTau_ = std::move(pointTau); }
+  void setMaxError(double maxError) { autoMaxError_ = maxError; }
   // The estimate's constant: summed over every cell `problem` splits on
   // the default shell, the bound came to about 1,000 times what keeping
   // them all whole (`none`) costs against the linear truth (7.3e-5 with
@@ -241,7 +242,8 @@ class CellFrameBuilder {
   // not wanted already.
   size_t markCycleCells(size_t wholeCells);
   // subdivide = auto: clears wanted_ for the cells that stay whole
-  // (setAutoSubdivision); share: of max_error, for the subdivision.
+  // (setPointExtinction, setMaxError); share: of max_error, for the
+  // subdivision.
   void keepCellsWhole(const Camera& camera, double share, CellFrame* frame);
 
   Mesh mesh_;
@@ -318,7 +320,7 @@ class CellFrameBuilder {
   GapEdgeBuilder gapBuilder_;
   std::vector<uint64_t> gaps_;
   std::vector<uint32_t> mergedOffsets_, mergedEdges_;
-  // subdivide = auto's inputs (setAutoSubdivision) and per frame its
+  // subdivide = auto's inputs (setPointExtinction, setMaxError) and per frame its
   // candidates and their estimates.
   std::vector<float> autoTau_;
   double autoMaxError_ = 1e-3;

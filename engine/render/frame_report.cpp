@@ -187,10 +187,10 @@ nlohmann::ordered_json frameReportJson(const FrameReport& r) {
                            {"estimate", s.view.autoKeptEstimate}};
   if (r.color == ColorMethod::Auto)
     j["auto"] = {{"max_error", r.maxError},
-                 {"pixel_exact_cells", s.autoExactCells},
-                 {"thick_exact_cells", s.autoThickCells},
-                 {"estimate", s.autoEstimate},
-                 {"thick_exact_estimate", s.autoThickEstimate}};
+                 {"pixel_exact_cells", s.autoColor.exactCells},
+                 {"thick_exact_cells", s.autoColor.thickCells},
+                 {"estimate", s.autoColor.estimate},
+                 {"thick_exact_estimate", s.autoColor.thickEstimate}};
   j["arrows_kept"] = s.view.planes > 0 ? double(s.view.planesKept) / double(s.view.planes) : 0.0;
   nlohmann::ordered_json types = nlohmann::ordered_json::object();
   for (const auto& [name, counts] : r.cellsByType)

@@ -1,7 +1,5 @@
 #include "engine/render/gpu_renderer.h"
 
-#include "engine/render/auto_color.h"
-
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -130,8 +128,7 @@ struct FrameSlot {
   // The raster pass's draws in order, and what the frame's groups draw with.
   std::vector<RasterRun> runs;
   std::array<int, 2> groupMethod{};
-  uint64_t autoExactCells = 0, autoThickCells = 0;
-  double autoThickEstimate = 0, autoEstimate = 0;
+  AutoColorChoice autoColor;  // color = auto's choice; empty otherwise
   // The CPU laid the frame out (offsets, total): no cell of the per-vertex
   // group needs the count pass (tetrahedra's counts follow from their
   // arrows, front faces' from the record); no count pass.
@@ -179,8 +176,6 @@ struct GpuRenderer::Impl {
   double maxError = 1e-3;
   std::vector<uint8_t> exactOf;
   AutoColorChoice autoChoice;
-  // subdivide = auto: the extinction at each mesh point (CellFrameBuilder).
-  std::vector<float> pointTau;
   int width, height;
   // The projection shaders, one per ProjectClass (project_tetra,
   // project_hex, project_cells): a pipeline per colour method
@@ -306,9 +301,10 @@ struct GpuRenderer::Impl {
     }
     std::vector<g::vec4> transferAtPoints(scalar.size());
     for (size_t k = 0; k < scalar.size(); ++k) transferAtPoints[k] = g::evaluateTransfer(table, float(scalar[k]));
-    pointTau.resize(scalar.size());
+    std::vector<float> pointTau(scalar.size());
     for (size_t k = 0; k < scalar.size(); ++k) pointTau[k] = transferAtPoints[k].w;
-    builder.setAutoSubdivision(pointTau, maxError);
+    builder.setPointExtinction(std::move(pointTau));
+    builder.setMaxError(maxError);
     pointTransfer.writeValues(std::span<const g::vec4>(transferAtPoints));
     for (auto& slot : slots) bindSets(*slot);
     bindRasterSets();
@@ -696,10 +692,7 @@ struct GpuRenderer::Impl {
     const bool perPixel = glsl::colorPerPixel(int(color));
     slot.groupMethod = autoColorFrame ? std::array<int, 2>{g::kColorThickExact, g::kColorPixelExact}
                                       : std::array<int, 2>{int(color), int(color)};
-    slot.autoExactCells = autoColorFrame ? autoChoice.exactCells : 0;
-    slot.autoThickCells = autoColorFrame ? autoChoice.thickCells : 0;
-    slot.autoThickEstimate = autoColorFrame ? autoChoice.thickEstimate : 0;
-    slot.autoEstimate = autoColorFrame ? autoChoice.estimate : 0;
+    slot.autoColor = autoColorFrame ? autoChoice : AutoColorChoice{};
     slot.constants = frame.constants;
     slot.view = frame.view;
     slot.clippedNearPlane = frame.clippedNearPlane;
@@ -786,10 +779,7 @@ struct GpuRenderer::Impl {
           slot.classCounts[size_t(ProjectClass::HexByClass)] + slot.classCounts[3 + size_t(ProjectClass::HexByClass)];
       stats->generalCells =
           slot.classCounts[size_t(ProjectClass::General)] + slot.classCounts[3 + size_t(ProjectClass::General)];
-      stats->autoExactCells = slot.autoExactCells;
-      stats->autoThickCells = slot.autoThickCells;
-      stats->autoThickEstimate = slot.autoThickEstimate;
-      stats->autoEstimate = slot.autoEstimate;
+      stats->autoColor = slot.autoColor;
       stats->rasterDraws = slot.runs.size();
       stats->tetrahedralizedCells = slot.tetrahedralizedCells;
       stats->sortedCells = slot.sortedCells;
@@ -837,7 +827,7 @@ void GpuRenderer::setWholeCellsByClass(bool on) { impl_->builder.setWholeCellsBy
 void GpuRenderer::setCycles(CycleMode cycles) { impl_->builder.setCycles(cycles); }
 void GpuRenderer::setMaxError(double maxError) {
   impl_->maxError = maxError;
-  impl_->builder.setAutoSubdivision(impl_->pointTau, maxError);
+  impl_->builder.setMaxError(maxError);
 }
 
 void GpuRenderer::submit(const Camera& camera, ColorMethod color) { impl_->submitFrame(camera, color, false); }

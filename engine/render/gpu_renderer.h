@@ -13,6 +13,7 @@
 #include "engine/core/camera.h"
 #include "engine/core/image.h"
 #include "engine/mesh/mesh.h"
+#include "engine/render/auto_color.h"
 #include "engine/render/cell_frame.h"
 #include "transfer_table.h"
 
@@ -43,12 +44,10 @@ struct GpuFrameStats {
   // (CellFrameBuilder::setWholeCellsByClass); counted here as cells.
   uint64_t tetrahedralizedCells = 0;
   uint64_t sortedCells = 0;  // CellFrame::sortedCells
-  // color = auto (engine/render/auto_color.h): the drawn cells drawn with
-  // pixel-exact and with thick-exact, the estimates of the mean error with
-  // every cell thick-exact and with the choice, and the raster pass's draws
-  // (runs of consecutive cells of one method; 1 for the fixed methods).
-  uint64_t autoExactCells = 0, autoThickCells = 0;
-  double autoThickEstimate = 0, autoEstimate = 0;
+  // color = auto (engine/render/auto_color.h): the frame's choice (all 0
+  // for the fixed methods), and the raster pass's draws (runs of
+  // consecutive cells of one method; 1 for the fixed methods).
+  AutoColorChoice autoColor;
   uint64_t rasterDraws = 0;
 };
 

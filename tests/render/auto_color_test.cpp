@@ -78,19 +78,19 @@ TEST_F(AutoColorFrame, TheEndsAreTheTwoMethods) {
   const Image exact = renderer->render(camera, ColorMethod::PixelExact, true, nullptr, nullptr);
   renderer->setMaxError(0);
   const Image allExact = renderer->render(camera, ColorMethod::Auto, true, &stats, nullptr);
-  EXPECT_EQ(stats.autoThickCells, 0u);
-  EXPECT_GT(stats.autoExactCells, 0u);
+  EXPECT_EQ(stats.autoColor.thickCells, 0u);
+  EXPECT_GT(stats.autoColor.exactCells, 0u);
   EXPECT_LT(compareImages(allExact, exact).max, 1e-5);
   renderer->setMaxError(1);
   const Image allThick = renderer->render(camera, ColorMethod::Auto, true, &stats, nullptr);
-  EXPECT_EQ(stats.autoExactCells, 0u);
+  EXPECT_EQ(stats.autoColor.exactCells, 0u);
   EXPECT_EQ(stats.rasterDraws, 1u);
   EXPECT_EQ(compareImages(allThick, thick).max, 0.0);
   // Between them, many runs of each, and the image between the two.
   renderer->setMaxError(1e-4);
   const Image mixed = renderer->render(camera, ColorMethod::Auto, true, &stats, nullptr);
-  EXPECT_GT(stats.autoExactCells, 1000u);
-  EXPECT_GT(stats.autoThickCells, 1000u);
+  EXPECT_GT(stats.autoColor.exactCells, 1000u);
+  EXPECT_GT(stats.autoColor.thickCells, 1000u);
   EXPECT_GT(stats.rasterDraws, 100u);
   EXPECT_LT(compareImages(mixed, exact).mean, compareImages(thick, exact).mean / 2);
 }
@@ -113,12 +113,12 @@ TEST_F(AutoColorFrame, MeetsMaxErrorOnTheShellAndThreeRealFiles) {
       const Image image = renderer->render(l.scene.camera, ColorMethod::Auto, true, &stats, nullptr);
       const ImageErrors e = compareImages(image, truth);
       std::printf("%s E=%g: mean %.3e (thick-exact %.3e), estimate %.3e, %llu of %llu cells pixel-exact\n", name,
-                  maxError, e.mean, thickMean, stats.autoEstimate, (unsigned long long)stats.autoExactCells,
-                  (unsigned long long)(stats.autoExactCells + stats.autoThickCells));
+                  maxError, e.mean, thickMean, stats.autoColor.estimate, (unsigned long long)stats.autoColor.exactCells,
+                  (unsigned long long)(stats.autoColor.exactCells + stats.autoColor.thickCells));
       EXPECT_LE(e.mean, maxError) << name;
-      EXPECT_LE(stats.autoEstimate, maxError) << name;
+      EXPECT_LE(stats.autoColor.estimate, maxError) << name;
       if (maxError == 1e-3) {
-        EXPECT_LT(stats.autoExactCells, stats.autoThickCells) << name;
+        EXPECT_LT(stats.autoColor.exactCells, stats.autoColor.thickCells) << name;
       }
     }
   }
