@@ -40,6 +40,12 @@ find_package(CGAL REQUIRED)
 # not OpenImageIO).
 find_package(OpenEXR CONFIG REQUIRED)
 find_package(PNG REQUIRED)
+# Exodus II (libexodusii-dev: no CMake or pkg-config file) and SILO
+# (libsilo-dev: pkg-config), for engine/io's readers.
+find_path(EXODUS_INCLUDE_DIR exodusII.h REQUIRED)
+find_library(EXODUS_LIBRARY exoIIv2c REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(SILO REQUIRED IMPORTED_TARGET silo)
 
 # The data sets of ../shared/data (beside the checkout, in CI too).
 set(CELLPROJ_DATA_DIR "${CMAKE_SOURCE_DIR}/../shared/data" CACHE PATH "Real data sets")
@@ -59,7 +65,9 @@ cellproj_module(mesh cellproj_core)
 cellproj_module(geom cellproj_mesh)
 target_link_libraries(cellproj_geom PRIVATE CGAL::CGAL)
 cellproj_module(io cellproj_geom cellproj_mesh cellproj_core)
-target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB OpenEXR::OpenEXR PNG::PNG)
+target_link_libraries(cellproj_io PRIVATE tomlplusplus::tomlplusplus pugixml::pugixml ZLIB::ZLIB OpenEXR::OpenEXR PNG::PNG
+                      ${EXODUS_LIBRARY} PkgConfig::SILO)
+target_include_directories(cellproj_io PRIVATE ${EXODUS_INCLUDE_DIR})
 cellproj_module(optics cellproj_core)
 # The GLSL/C++ shared math (shaders/include/optics_*.h) is included by bare name.
 target_include_directories(cellproj_optics PUBLIC ${CMAKE_SOURCE_DIR}/shaders/include)

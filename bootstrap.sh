@@ -10,8 +10,9 @@ packages=(
   libglm-dev libtomlplusplus-dev libpugixml-dev zlib1g-dev nlohmann-json3-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libopenexr-dev libpng-dev
+  libexodusii-dev libsilo-dev libimgui-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
-  libglfw3-dev xvfb xauth x11-apps
+  libglfw3-dev xvfb xauth x11-apps xdotool
   chromium python3-matplotlib
 )
 # --peers: also VTK's Python bindings, for tools/vtk_peer.py (the peer

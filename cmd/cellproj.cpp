@@ -25,14 +25,14 @@ int runScene(const std::vector<std::string>& args);
 namespace {
 
 constexpr const char* kUsage =
-    "usage: cellproj check MESH|SCENE.toml [--solution Q] [--cheap]\n"
-    "       cellproj render SCENE.toml|MESH -o OUT.{png,exr} [--field NAME] [--set key=value]... [--reference [linear|trilinear]]\n"
+    "usage: cellproj check MESH|SCENE.toml [--solution Q] [--time-step N] [--cheap]\n"
+    "       cellproj render SCENE.toml|MESH -o OUT.{png,exr} [--field NAME] [--time-step N] [--set key=value]... [--reference [linear|trilinear]]\n"
     "       cellproj bench SCENE.toml [--frames N] [--threads N] [--json]\n"
-    "       cellproj view SCENE.toml|MESH [--field NAME] [--set key=value]... [--device NAME] [--frames N]\n"
+    "       cellproj view SCENE.toml|MESH [--field NAME] [--time-step N] [--set key=value]... [--device NAME] [--frames N]\n"
     "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n"
     "       cellproj regress [SCENE.toml|DIR]... [--out DIR] [--cache DIR] [--jobs N] [--device NAME]\n"
     "       cellproj sweep SCENE.toml -o DIR [--frames N] [--threads N] [--set key=value]... [--peers] [--device NAME]\n"
-    "       cellproj scene MESH [--field NAME] > SCENE.toml\n";
+    "       cellproj scene MESH [--field NAME] [--time-step N] > SCENE.toml\n";
 
 // The methods a scene's [render] keys take (--set render.KEY=NAME), from the
 // tables of engine/core/methods.h.

@@ -45,6 +45,7 @@ void printField(const FieldArray& field) {
 
 int runCheck(const std::vector<std::string>& args) {
   std::string path, solution;
+  MeshChoice choice;
   bool full = true;
   ArgumentReader reader("cellproj check", args);
   while (reader.next()) {
@@ -52,6 +53,8 @@ int runCheck(const std::vector<std::string>& args) {
       full = false;
     else if (reader.is("--solution"))
       solution = reader.value("a PLOT3D solution file");
+    else if (reader.is("--time-step"))
+      reader.meshOption(&choice);
     else
       reader.positional(&path);
   }
@@ -61,14 +64,14 @@ int runCheck(const std::vector<std::string>& args) {
   LoadedMesh loaded;
   std::string shown = path;
   if (endsWith(path, ".toml")) {
-    Scene scene = loadScene(path, {});
+    Scene scene = loadSceneOrMesh(path, {}, choice);
     loaded = loadSceneMesh(scene);
     shown = path + " (mesh " + scene.meshDescription() + ")";
   } else if (!solution.empty()) {
     loaded = readPlot3d(path, solution);
     shown = path + " + " + solution;
   } else {
-    loaded = readMeshFile(path);
+    loaded = readMeshFile(path, ReadOptions{choice.timeStep.value_or(-1), "", true});
   }
   const double readMs = timer.elapsedMs();
   const Mesh& mesh = loaded.mesh;
@@ -82,6 +85,11 @@ int runCheck(const std::vector<std::string>& args) {
 
   std::printf("file: %s (%s, %llu block%s)\n", shown.c_str(), loaded.format.c_str(), (unsigned long long)loaded.blocks,
               loaded.blocks == 1 ? "" : "s");
+  if (loaded.timeSteps)
+    std::printf("time step: %llu of %llu (0 to %llu), time %.6g\n", (unsigned long long)loaded.timeStep,
+                (unsigned long long)loaded.timeSteps, (unsigned long long)loaded.timeSteps - 1, loaded.time);
+  for (const std::string& material : loaded.materials) std::printf("material: %s\n", material.c_str());
+  for (const std::string& warning : loaded.warnings) std::printf("warning: %s\n", warning.c_str());
   std::printf("points: %zu\n", mesh.pointCount());
   std::printf("file cells: %llu\n", (unsigned long long)stats.fileCells);
   std::printf("cells: %zu (tetra %llu, pyramid %llu, wedge %llu, hexahedron %llu)\n", mesh.cellCount(),

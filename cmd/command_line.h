@@ -9,6 +9,7 @@
 
 #include "engine/core/error.h"
 #include "engine/core/math.h"  // median
+#include "engine/io/scene.h"  // MeshChoice
 
 namespace cellproj {
 
@@ -59,6 +60,20 @@ class ArgumentReader {
     }
     if (is("--device")) {
       *device = value("a device name");
+      return true;
+    }
+    return false;
+  }
+  // What a command that opens a mesh file picks of it: `--field NAME` and
+  // `--time-step N` (engine/io/scene.h MeshChoice). True when the current
+  // argument was one of them.
+  bool meshOption(MeshChoice* choice) {
+    if (is("--field")) {
+      choice->field = value("a field name");
+      return true;
+    }
+    if (is("--time-step")) {
+      choice->timeStep = integer("a time step (0 the first, negative from the last)", -(1L << 31), (1L << 31) - 1);
       return true;
     }
     return false;

@@ -84,7 +84,8 @@ int renderOnGpu(const Scene& scene, const std::string& output, const std::string
 
 int runRender(const std::vector<std::string>& args) {
   const std::string command = "cellproj render";
-  std::string scenePath, output, truth, device, field;
+  std::string scenePath, output, truth, device;
+  MeshChoice choice;
   Comparison compare;
   bool reference = false;
   int threads = 0;
@@ -98,8 +99,7 @@ int runRender(const std::vector<std::string>& args) {
       compare.reference = reader.value("a reference image (.exr)");
     } else if (reader.is("--diff")) {
       compare.difference = reader.value("a difference image (.png or .exr)");
-    } else if (reader.is("--field")) {
-      field = reader.value("a field name");
+    } else if (reader.meshOption(&choice)) {
     } else if (reader.is("--threads")) {
       threads = int(reader.integer("a thread count", 1, 1024));
     } else if (reader.is("--reference")) {
@@ -116,7 +116,7 @@ int runRender(const std::vector<std::string>& args) {
   }
   if (scenePath.empty()) throw InputError(command, "command line", "render needs a SCENE.toml or a mesh file");
   if (output.empty()) throw InputError(command, "command line", "render needs -o OUT.png or OUT.exr");
-  const Scene scene = loadSceneOrMesh(scenePath, overrides, field);
+  const Scene scene = loadSceneOrMesh(scenePath, overrides, choice);
   const std::string extension = output.size() > 4 ? output.substr(output.size() - 4) : "";
   if (extension != ".png" && extension != ".exr") throw InputError(output, "", "output must end in .exr or .png");
   const std::string& ref = compare.reference;

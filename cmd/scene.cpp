@@ -1,4 +1,4 @@
-// `cellproj scene MESH [--field NAME]`: the scene `render` and `view` make
+// `cellproj scene MESH [--field NAME] [--time-step N]`: the scene `render` and `view` make
 // of a mesh file given without one (engine/io/scene.h defaultSceneText),
 // on stdout, to start editing from: `cellproj scene FILE > s.toml`.
 #include <cstdio>
@@ -13,16 +13,13 @@ namespace cellproj {
 
 int runScene(const std::vector<std::string>& args) {
   const std::string command = "cellproj scene";
-  std::string meshPath, field;
+  std::string meshPath;
+  MeshChoice choice;
   ArgumentReader reader(command, args);
-  while (reader.next()) {
-    if (reader.is("--field"))
-      field = reader.value("a field name");
-    else
-      reader.positional(&meshPath);
-  }
+  while (reader.next())
+    if (!reader.meshOption(&choice)) reader.positional(&meshPath);
   if (meshPath.empty()) throw InputError(command, "command line", "scene needs a mesh file");
-  const std::string text = defaultSceneText(meshPath, field);
+  const std::string text = defaultSceneText(meshPath, choice);
   // Checked as any scene is before it is printed.
   loadSceneText(text, meshPath, {});
   std::fputs(text.c_str(), stdout);

@@ -116,20 +116,20 @@ void onScroll(GLFWwindow* window, double, double steps) { controlsOf(window).dol
 
 int runView(const std::vector<std::string>& args) {
   const std::string command = "cellproj view";
-  std::string scenePath, device, field;
+  std::string scenePath, device;
+  MeshChoice choice;
   std::vector<std::string> overrides;
   long frameLimit = 0;  // 0: until the window closes
   ArgumentReader reader(command, args);
   while (reader.next()) {
     if (reader.is("--frames"))
       frameLimit = reader.integer("a frame count", 1, 100000000);
-    else if (reader.is("--field"))
-      field = reader.value("a field name");
-    else if (!reader.sceneOption(&overrides, &device))
+    else if (reader.meshOption(&choice)) {
+    } else if (!reader.sceneOption(&overrides, &device))
       reader.positional(&scenePath);
   }
   if (scenePath.empty()) throw InputError(command, "command line", "view needs a SCENE.toml or a mesh file");
-  Scene scene = loadSceneOrMesh(scenePath, overrides, field);
+  Scene scene = loadSceneOrMesh(scenePath, overrides, choice);
   checkRenderSettings(scene);
 
   Window window(scene.camera.width, scene.camera.height, "cellproj view");

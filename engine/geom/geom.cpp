@@ -244,7 +244,10 @@ std::vector<std::array<uint32_t, 3>> exteriorTriangles(const Mesh& mesh, const F
     std::array<std::array<uint32_t, 3>, 2> faceTris;
     const int count = faceTriangles(zt.faces[record.localFaces[0]], oneThree, vertices.data(), &faceTris);
     for (int t = 0; t < count; ++t) {
-      const auto& tri = faceTris[t];
+      // By the ids the topology knows (Mesh::identity), so that triangles of
+      // neighbouring cells share their vertices.
+      const std::array<uint32_t, 3> tri{mesh.identity(faceTris[t][0]), mesh.identity(faceTris[t][1]),
+                                        mesh.identity(faceTris[t][2])};
       if (tri[0] == tri[1] || tri[1] == tri[2] || tri[2] == tri[0]) {
         ++*repeatedIds;
         continue;

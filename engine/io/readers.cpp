@@ -6,7 +6,7 @@
 
 namespace cellproj {
 
-LoadedMesh readMeshFile(const std::string& path) {
+LoadedMesh readMeshFile(const std::string& path, const ReadOptions& options) {
   std::vector<uint8_t> head;
   {
     std::FILE* file = std::fopen(path.c_str(), "rb");
@@ -16,18 +16,21 @@ LoadedMesh readMeshFile(const std::string& path) {
     std::fclose(file);
   }
   const std::string text(head.begin(), head.end());
-  if (text.rfind("# vtk DataFile", 0) == 0) return readVtkLegacy(path);
+  if (text.rfind("# vtk DataFile", 0) == 0) return readVtkLegacy(path, options);
   const size_t firstTag = text.find('<');
-  if (firstTag != std::string::npos && text.find("VTKFile", firstTag) != std::string::npos) return readVtu(path);
+  if (firstTag != std::string::npos && text.find("VTKFile", firstTag) != std::string::npos) return readVtu(path, options);
   if (head.empty()) throw InputError(path, "", "empty file");
-  // Formats recognised by their magic numbers but not read (yet): say so
-  // rather than report a PLOT3D layout that does not fit.
   if (text.rfind("CDF\x01", 0) == 0 || text.rfind("CDF\x02", 0) == 0 || text.rfind("CDF\x05", 0) == 0)
-    throw InputError(path, atByte(0), "a netCDF file (Exodus II?): not supported yet (VTK legacy, VTK XML .vtu and PLOT3D are)");
-  if (text.rfind("\x89HDF\r\n\x1a\n", 0) == 0)
-    throw InputError(path, atByte(0), "an HDF5 file (Silo, Exodus II/netCDF-4?): not supported yet (VTK legacy, VTK XML .vtu and PLOT3D are)");
-  if (text.rfind("!<<PDB:", 0) == 0)
-    throw InputError(path, atByte(0), "a PDB file (Silo): not supported yet (VTK legacy, VTK XML .vtu and PLOT3D are)");
+    return readExodus(path, options);
+  if (text.rfind("!<<PDB:", 0) == 0) return readSilo(path, options);
+  // HDF5: SILO's HDF5 driver, or netCDF-4, which Debian's libexodusII
+  // (built against netCDF without netCDF-4) cannot open.
+  if (text.rfind("\x89HDF\r\n\x1a\n", 0) == 0) {
+    if (isSiloFile(path)) return readSilo(path, options);
+    throw InputError(path, "",
+                     "an HDF5 file libsilo cannot open: a damaged SILO file, or netCDF-4 (Exodus II files in "
+                     "netCDF-4 form are not read: Debian's libexodusII lacks it; nccopy -k classic converts them)");
+  }
   // PLOT3D has no magic number: whatever is left must parse as a grid.
   return readPlot3d(path, "");
 }

@@ -231,50 +231,101 @@ constexpr double kCoolToWarm[3][3] = {{0.230, 0.299, 0.754}, {0.865, 0.865, 0.86
 
 }  // namespace
 
-Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& overrides, const std::string& field) {
+Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& overrides, const MeshChoice& choice) {
   const bool toml = path.size() >= 5 && path.compare(path.size() - 5, 5, ".toml") == 0;
   if (toml) {
-    if (!field.empty()) {
-      std::vector<std::string> withField = overrides;
-      withField.push_back("mesh.field=" + field);
-      return loadScene(path, withField);
-    }
-    return loadScene(path, overrides);
+    std::vector<std::string> withChoice = overrides;
+    if (!choice.field.empty()) withChoice.push_back("mesh.field=" + choice.field);
+    if (choice.timeStep) withChoice.push_back(concat("mesh.time_step=", *choice.timeStep));
+    return loadScene(path, withChoice);
   }
-  return loadSceneText(defaultSceneText(path, field), path, overrides);
+  return loadSceneText(defaultSceneText(path, choice), path, overrides);
 }
 
-std::string defaultSceneText(const std::string& meshFile, const std::string& fieldName) {
-  const LoadedMesh loaded = readMeshFile(meshFile);
+namespace {
+
+// The solution beside a PLOT3D grid, by the names NASA's and VTK's data
+// use (combxyz.bin -> combq.bin, multi-bin.xyz -> multi-bin.q): the last
+// "xyz" of the file name as "q"; empty when there is no such file.
+std::string plot3dSolutionBeside(const std::string& gridFile) {
+  const std::filesystem::path grid(gridFile);
+  std::string name = grid.filename().string();
+  const size_t at = name.rfind("xyz");
+  if (at == std::string::npos) return "";
+  name.replace(at, 3, "q");
+  const std::filesystem::path solution = grid.parent_path() / name;
+  std::error_code error;
+  return std::filesystem::is_regular_file(solution, error) ? solution.string() : "";
+}
+
+}  // namespace
+
+std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choice) {
+  const std::string& fieldName = choice.field;
+  LoadedMesh loaded = readMeshFile(meshFile, ReadOptions{choice.timeStep.value_or(-1), fieldName, fieldName.empty()});
+  std::string solution, note;
+  if (loaded.format == "plot3d" && loaded.mesh.pointFields.empty()) {
+    solution = plot3dSolutionBeside(meshFile);
+    if (!solution.empty()) {
+      loaded = readPlot3d(meshFile, solution);
+      note = concat("# The PLOT3D solution beside the grid: ", solution, "\n");
+    }
+  }
   const Mesh& mesh = loaded.mesh;
   if (mesh.cellCount() == 0) throw InputError(meshFile, "", "no volume cells to show");
+  int component = -1;
   const FieldArray* field = mesh.pointFieldOrFirst(fieldName);
+  FieldArray points;
+  if (!field && (fieldName.empty() || fieldName == kPointsField)) {
+    // Without a field, height: z of the coordinates, as ParaView's Points array.
+    points = FieldArray{kPointsField, 3, {}};
+    points.values.reserve(mesh.points.size() * 3);
+    for (const Vec3& p : mesh.points) points.values.insert(points.values.end(), {p.x, p.y, p.z});
+    field = &points;
+    component = 2;
+    if (fieldName.empty()) note += "# The file has no point field: coloured by height (z of its Points).\n";
+  }
   if (!field)
-    throw InputError(meshFile, fieldName.empty() ? "" : "--field " + fieldName,
-                     fieldName.empty() ? "no point field to render"
-                                       : concat("no field '", fieldName, "' (it has: ", mesh.pointFieldNames(), ")"));
+    throw InputError(meshFile, "--field " + fieldName,
+                     concat("no field '", fieldName, "' (it has: ", mesh.pointFieldNames(), ")"));
   double low = INFINITY, high = -INFINITY;
-  for (double v : scalarFromField(*field, -1))
+  for (double v : scalarFromField(*field, component))
     if (std::isfinite(v)) low = std::min(low, v), high = std::max(high, v);
   if (!(low <= high)) low = 0, high = 1;
-  if (high == low) high = low + 1;
+  // A constant field (z1plt's stresses before the impact) sits at the top
+  // of its ramp, so that the mesh shows as a uniform fog rather than not at all.
+  if (high == low) low = high - 1;
   // The bounds of the volume cells (a file's points may also serve cells
   // the reader skipped, or none).
   Vec3 lo(INFINITY), hi(-INFINITY);
   for (uint32_t id : mesh.connectivity) lo = glm::min(lo, mesh.points[id]), hi = glm::max(hi, mesh.points[id]);
   const Vec3 centre = 0.5 * (lo + hi);
   const double diagonal = std::max(glm::length(hi - lo), 1e-30);
-  // ParaView's reset camera: looking down -z at the bounds' centre, y up,
-  // a 30-degree view, far enough that the bounding sphere fits the height.
-  const double fov = 30.0, distance = 0.5 * diagonal / std::sin(fov * 3.14159265358979323846 / 360.0);
+  // ParaView's "reset camera closest": looking down -z at the bounds'
+  // centre, y up, a 30-degree view, as near as the box's corners all fit
+  // the 641 x 465 view with 5 % to spare (its plain reset camera fits the
+  // bounding sphere, which leaves a long mesh seen end on a few pixels:
+  // curv3d.silo covered 4 % of the view).
+  const double fov = 30.0, width = 641.0, height = 465.0;
+  const double tanHalf = std::tan(fov * 3.14159265358979323846 / 360.0);
+  const Vec3 half = 0.5 * (hi - lo);
+  const double distance =
+      half.z + 1.05 * std::max({half.x / (tanHalf * width / height), half.y / tanHalf, 1e-3 * diagonal});
   // Opacity ramps from 0 at the lowest value to an extinction that makes
   // the mesh's diagonal 8 optical depths at the highest.
   const double tauMax = 8.0 / diagonal;
-  std::string text = concat("# cellproj scene ", meshFile, ": a first look (cellproj scene writes it).\n",
-                            "version = 1\n\n[mesh]\nfile = ", toml::value<std::string>(
-                                std::filesystem::absolute(meshFile).lexically_normal().string()), "\nfield = ",
-                            toml::value<std::string>(field->name), "\n\n[transfer]\n",
-                            "# ParaView's Cool to Warm over the field's range; opacity a linear ramp.\npoints = [ ");
+  auto absolute = [](const std::string& file) {
+    return toml::value<std::string>(std::filesystem::absolute(file).lexically_normal().string());
+  };
+  std::string text = concat("# cellproj scene ", meshFile, ": a first look (cellproj scene writes it).\n", note,
+                            "version = 1\n\n[mesh]\nfile = ", absolute(meshFile));
+  if (!solution.empty()) text += concat("\nsolution = ", absolute(solution));
+  text += concat("\nfield = ", toml::value<std::string>(field->name));
+  if (component >= 0) text += concat("\ncomponent = ", component);
+  if (loaded.timeSteps)
+    text += concat("\ntime_step = ", choice.timeStep.value_or(-1), "  # of ", loaded.timeSteps, " (0 to ",
+                   loaded.timeSteps - 1, ", or negative from the last)");
+  text += "\n\n[transfer]\n# ParaView's Cool to Warm over the field's range; opacity a linear ramp.\npoints = [ ";
   for (int k = 0; k < 3; ++k) {
     char row[256];
     std::snprintf(row, sizeof row, "%s[%.9g, %.3f, %.3f, %.3f, %.9g]", k ? ",\n           " : "",
@@ -317,6 +368,13 @@ Scene loadSceneText(const std::string& text, const std::string& path, const std:
     std::string solution;
     reader.string("solution", &solution);
     reader.string("field", &scene.field);
+    reader.integer("time_step", -(int64_t(1) << 31), (int64_t(1) << 31) - 1, &scene.timeStep);
+    if (const toml::node* node = reader.get("cell_data")) {
+      const std::optional<std::string> value = node->value<std::string>();
+      if (!value || (*value != "points" && *value != "constant"))
+        reader.fail("cell_data", node, "expected \"points\" or \"constant\"");
+      scene.cellDataConstant = *value == "constant";
+    }
     if (const toml::node* node = reader.get("component")) {
       if (node->is_string() && node->as_string()->get() == "magnitude")
         scene.component = -1;
@@ -493,6 +551,55 @@ Scene loadSceneText(const std::string& text, const std::string& path, const std:
   return scene;
 }
 
+namespace {
+
+// mesh.cell_data = "constant": every cell corner becomes a point of its own,
+// holding the cell's value of `cellField` (in the point field of its name,
+// which replaces the averaged one; the other point fields are copied). The
+// copies of point p are numbered together, in the order of p, and stand for
+// the first of them in the topology (Mesh::pointIdentity), so neighbouring
+// cells still share their faces, and the order of a cell's corner ids (its
+// lowest-index diagonals) is the order of the points they copy.
+void giveCellsTheirOwnCorners(Mesh* mesh, const FieldArray& cellField) {
+  const size_t points = mesh->pointCount();
+  std::vector<uint32_t> first(points + 1, 0);
+  for (uint32_t id : mesh->connectivity) ++first[id + 1];
+  for (size_t p = 0; p < points; ++p) first[p + 1] += first[p];
+  const size_t copies = mesh->connectivity.size();
+  std::vector<uint32_t> next(first.begin(), first.end() - 1);
+  std::vector<Vec3> copied(copies);
+  std::vector<uint32_t> source(copies), identity(copies);
+  for (uint32_t& id : mesh->connectivity) {
+    const uint32_t copy = next[id]++;
+    copied[copy] = mesh->points[id];
+    source[copy] = id;
+    identity[copy] = first[id];
+    id = copy;
+  }
+  const int nc = cellField.components;
+  FieldArray constant{cellField.name, nc, std::vector<double>(copies * size_t(nc))};
+  for (size_t c = 0; c < mesh->cellCount(); ++c) {
+    const double* value = &cellField.values[size_t(mesh->sourceCells[c]) * size_t(nc)];
+    for (uint32_t k = mesh->cellOffsets[c]; k < mesh->cellOffsets[c + 1]; ++k)
+      std::copy(value, value + nc, constant.values.begin() + ptrdiff_t(size_t(mesh->connectivity[k]) * size_t(nc)));
+  }
+  std::vector<FieldArray> fields;
+  fields.push_back(std::move(constant));
+  for (const FieldArray& f : mesh->pointFields) {
+    if (f.name == cellField.name) continue;
+    FieldArray g{f.name, f.components, std::vector<double>(copies * size_t(f.components))};
+    for (size_t copy = 0; copy < copies; ++copy)
+      std::copy_n(f.values.begin() + ptrdiff_t(size_t(source[copy]) * size_t(f.components)), f.components,
+                  g.values.begin() + ptrdiff_t(copy * size_t(f.components)));
+    fields.push_back(std::move(g));
+  }
+  mesh->points = std::move(copied);
+  mesh->pointFields = std::move(fields);
+  mesh->pointIdentity = std::move(identity);
+}
+
+}  // namespace
+
 LoadedMesh loadSceneMesh(const Scene& scene) {
   LoadedMesh loaded;
   if (scene.generator == "twisted_shell")
@@ -504,7 +611,25 @@ LoadedMesh loadSceneMesh(const Scene& scene) {
   else if (!scene.solutionFile.empty())
     loaded = readPlot3d(scene.meshFile, scene.solutionFile);
   else
-    loaded = readMeshFile(scene.meshFile);
+    loaded = readMeshFile(scene.meshFile, ReadOptions{scene.timeStep, scene.field});
+  if (scene.cellDataConstant) {
+    const FieldArray* cellField = nullptr;
+    for (const FieldArray& f : loaded.mesh.cellFields)
+      if (f.name == scene.field || (scene.field.empty() && !cellField)) cellField = &f;
+    if (!cellField)
+      throw InputError(scene.file, "key mesh.cell_data",
+                       scene.field.empty() ? concat(scene.meshDescription(), " has no cell field")
+                                           : concat("'", scene.field, "' is not a cell field of ",
+                                                    scene.meshDescription()));
+    giveCellsTheirOwnCorners(&loaded.mesh, *cellField);
+  }
+  // The coordinates as a field, when the scene names it and the file has none of that name.
+  if (scene.field == kPointsField && !loaded.mesh.findPointField(kPointsField)) {
+    FieldArray points{kPointsField, 3, {}};
+    points.values.reserve(loaded.mesh.points.size() * 3);
+    for (const Vec3& p : loaded.mesh.points) points.values.insert(points.values.end(), {p.x, p.y, p.z});
+    loaded.mesh.pointFields.push_back(std::move(points));
+  }
   if (!scene.field.empty() && !loaded.mesh.findPointField(scene.field))
     throw InputError(scene.file, "key mesh.field",
                      concat("no field '", scene.field, "' in ", scene.meshDescription(), " (it has: ",
@@ -572,6 +697,8 @@ std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& repo
     line += concat(", warning: ", count, " ", name, " cells list more ids than corners (read as the first, as ParaView does)");
   if (loaded.stats.droppedNonFinite)
     line += concat(", ", loaded.stats.droppedNonFinite, " with a NaN scalar at a corner left out");
+  if (loaded.timeSteps) line += concat("; time step ", loaded.timeStep, " of ", loaded.timeSteps, " (t = ", loaded.time, ")");
+  for (const std::string& warning : loaded.warnings) line += concat("; warning: ", warning);
   line += concat("; ", report.warp.overTolerance, " of ", report.warp.quadFaces, " quads warped over ",
                  report.warp.tolerance, " (max ", report.warp.max, ")");
   line += concat("; ", report.invertedCells, " inverted, ", report.degenerateCells, " flat, ", report.nonConvexCells,

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,6 +66,15 @@ struct Scene {
   CellParams cell;
   std::string field;         // empty: the mesh's first point field
   int component = -1;        // -1: magnitude of a vector field
+  // Exodus time step or SILO time state (ReadOptions::timeStep): 0 the
+  // first, negative from the last; -1 (the last) when not given.
+  int64_t timeStep = -1;
+  // mesh.cell_data: a cell field (mesh.field naming one) rendered averaged
+  // to the points (false, "points", as VTK's cell-to-point filter and
+  // ParaView's volume mapper do) or constant in each cell (true,
+  // "constant": every cell's corners copied, each copy with its cell's
+  // value; Mesh::pointIdentity keeps the topology).
+  bool cellDataConstant = false;
 
   // [transfer]
   std::vector<TransferPoint> transfer;
@@ -110,15 +120,28 @@ Scene loadSceneText(const std::string& text, const std::string& path, const std:
 // render and view open a file that is not a .toml through it): the field
 // (empty: the first point field; a vector's magnitude) over its finite
 // range in ParaView's Cool to Warm with a linear opacity ramp, and
-// ParaView's reset camera (looking down -z at the bounds, y up, 30
+// ParaView's reset camera closest (looking down -z at the bounds, y up, 30
 // degrees). The mesh by its absolute path, so that the text works wherever
 // it is saved. InputError for a file no
 // reader takes, one without volume cells, or a field it lacks.
-std::string defaultSceneText(const std::string& meshFile, const std::string& fieldName);
+//
+// A file without a point field is coloured by height: the field "Points"
+// (its coordinates, as ParaView's Points array), component 2. A PLOT3D
+// grid takes the solution named like it (combxyz.bin: combq.bin; x.xyz:
+// x.q) when one is beside it.
+struct MeshChoice {
+  std::string field;                // --field NAME: mesh.field
+  std::optional<int64_t> timeStep;  // --time-step N: mesh.time_step
+};
+std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choice);
 
-// loadScene for a .toml; otherwise the scene defaultSceneText makes of the
-// mesh file, with the overrides.
-Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& overrides, const std::string& field);
+// loadScene for a .toml (the choice as overrides); otherwise the scene
+// defaultSceneText makes of the mesh file, with the overrides.
+Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& overrides, const MeshChoice& choice);
+
+// The field a scene names that is not in the file but made from it:
+// "Points", the coordinates (3 components).
+constexpr const char* kPointsField = "Points";
 
 // Reads or generates the scene's mesh; checks that the named field exists.
 LoadedMesh loadSceneMesh(const Scene& scene);

@@ -6,12 +6,15 @@
 // STRUCTURED_POINTS become hexahedra. POINT_DATA and CELL_DATA arrays
 // (SCALARS, VECTORS, NORMALS, TENSORS, TEXTURE_COORDINATES, GLOBAL_IDS,
 // FIELD) become fields; LOOKUP_TABLE, COLOR_SCALARS and METADATA are read
-// past. Places in messages are lines in ASCII files and byte offsets in
+// past. A field whose values do not parse (strings, a bad number, a wrong
+// tuple count) is passed over with a warning unless it is the scene's
+// (ReadOptions::field). Places in messages are lines in ASCII files and byte offsets in
 // BINARY ones (binary data makes line numbers meaningless after it).
 #include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <optional>
 
 #include "engine/core/error.h"
 #include "engine/io/bytes.h"
@@ -102,7 +105,14 @@ class LegacyParser {
   }
 
   DataType expectDataType() {
-    std::string t = upper(expectToken("a data type"));
+    const std::string t = upper(expectToken("a data type"));
+    if (std::optional<DataType> type = dataTypeOf(t)) return *type;
+    fail(concat("unknown data type '", t, "'"));
+  }
+
+  // A legacy data type by its (upper-case) name; nullopt for the ones that
+  // are not numbers (string, utf8_string, variant) or not known.
+  static std::optional<DataType> dataTypeOf(const std::string& t) {
     if (t == "BIT") return DataType::Bit;
     if (t == "CHAR" || t == "SIGNED_CHAR" || t == "VTKTYPEINT8") return DataType::Int8;
     if (t == "UNSIGNED_CHAR" || t == "VTKTYPEUINT8") return DataType::UInt8;
@@ -114,7 +124,34 @@ class LegacyParser {
     if (t == "UNSIGNED_LONG" || t == "VTKTYPEUINT64" || t == "UNSIGNED_LONG_LONG") return DataType::UInt64;
     if (t == "FLOAT" || t == "VTKTYPEFLOAT32") return DataType::Float32;
     if (t == "DOUBLE" || t == "VTKTYPEFLOAT64") return DataType::Float64;
-    fail(concat("unknown data type '", t, "'"));
+    return std::nullopt;
+  }
+
+  // Where the parser is, to come back to (reset).
+  struct Mark {
+    size_t pos;
+    uint64_t line;
+  };
+  Mark mark() const { return {pos_, line_}; }
+  void reset(Mark m) { pos_ = m.pos, line_ = m.line; }
+
+  // Passes over `count` values that need not parse: in ASCII `count`
+  // tokens (VTK writes a string array's strings one token each, spaces
+  // escaped), in BINARY their bytes; a BINARY type of unknown size
+  // (strings) cannot be passed over and fails.
+  void passOver(uint64_t count, std::optional<DataType> type, const char* what) {
+    if (!binary_) {
+      for (uint64_t k = 0; k < count; ++k) expectToken(what);
+      return;
+    }
+    if (!type) fail(concat(what, ": values of a type whose size BINARY files do not state"));
+    checkFits(count, *type, what);
+    startBinaryData();
+    const uint64_t bytes = *type == DataType::Bit ? (count + 7) / 8 : count * uint64_t(dataTypeSize(*type));
+    ByteCursor cursor(file_, bytes_.data(), bytes_.size());
+    cursor.seek(pos_);
+    cursor.skip(bytes, what);
+    pos_ = cursor.offset();
   }
 
   // a * b for counts from the file, failing instead of wrapping around.
@@ -265,8 +302,8 @@ struct CellList {
 
 class LegacyReader {
  public:
-  LegacyReader(const std::string& file, const std::vector<uint8_t>& bytes)
-      : file_(file), parser_(file, bytes), assembler_(file) {}
+  LegacyReader(const std::string& file, const std::vector<uint8_t>& bytes, const ReadOptions& options)
+      : file_(file), parser_(file, bytes), assembler_(file), options_(options) {}
 
   LoadedMesh read() {
     std::string text;
@@ -290,6 +327,7 @@ class LegacyReader {
     LoadedMesh loaded;
     loaded.mesh = assembler_.finish(&loaded.stats);
     loaded.format = parser_.binary() ? "vtk-legacy-binary" : "vtk-legacy-ascii";
+    loaded.warnings = std::move(warnings_);
     return loaded;
   }
 
@@ -320,15 +358,40 @@ class LegacyReader {
       }
       const uint64_t components = uint64_t(parser_.expectCount("the component count"));
       const uint64_t tuples = uint64_t(parser_.expectCount("the tuple count"));
-      const DataType type = parser_.expectDataType();
+      const std::string typeName = upper(parser_.expectToken("a data type"));
       if (components == 0 || components > 64) parser_.fail(concat("array '", name, "' has ", components, " components"));
-      if (keep && tuples != tuplesExpected)
-        parser_.fail(concat("array '", name, "' has ", tuples, " tuples, expected ", tuplesExpected));
-      const Place where = parser_.placeValue();
-      FieldArray field{name, int(components), {}};
-      parser_.readReals(parser_.product(tuples, components, "FIELD array"), type, "FIELD array", &field.values);
-      if (keep) store(std::move(field), pointData, where);
+      const uint64_t count = parser_.product(tuples, components, "FIELD array");
+      std::string problem;
+      if (keep && tuples != tuplesExpected) problem = concat("array '", name, "' has ", tuples, " tuples, expected ", tuplesExpected);
+      // The dataset's own FIELD data (keep false) is never the scene's field.
+      readField(FieldArray{name, int(components), {}}, count, typeName, "FIELD array", problem, keep, pointData);
     }
+  }
+
+  // The values of one field: stored, or, when they do not parse (or
+  // `problem` says what is wrong with them) and the field is not the
+  // scene's (ReadOptions::field), passed over with a warning.
+  void readField(FieldArray field, uint64_t count, const std::string& typeName, const char* what,
+                 const std::string& problem, bool keep, bool pointData) {
+    const std::optional<DataType> type = LegacyParser::dataTypeOf(typeName);
+    const LegacyParser::Mark start = parser_.mark();
+    const Place where = parser_.placeValue();
+    try {
+      if (!type) parser_.fail(concat("unknown data type '", typeName, "'"));
+      if (!problem.empty()) parser_.fail(problem);
+      parser_.readReals(count, *type, what, &field.values);
+    } catch (const InputError& error) {
+      if (keep && options_.mustRead(field.name)) throw;
+      parser_.reset(start);
+      try {
+        parser_.passOver(count, type, what);
+      } catch (const InputError&) {
+        throw error;  // what was wrong with the field, not that it cannot be passed over
+      }
+      if (keep) warnings_.push_back(concat(error.place(), ": '", field.name, "' skipped (", error.problem(), ")"));
+      return;
+    }
+    if (keep) store(std::move(field), pointData, where);
   }
 
   void readUnstructured() {
@@ -527,7 +590,7 @@ class LegacyReader {
       }
       std::string name(parser_.expectToken("an array name"));
       int components = 1;
-      DataType type = DataType::Float32;
+      std::string type = "FLOAT";
       if (keyword == "COLOR_SCALARS") {
         components = int(parser_.expectCount("the component count"));
         if (components < 1 || components > 4) parser_.fail("COLOR_SCALARS needs 1 to 4 components");
@@ -538,9 +601,9 @@ class LegacyReader {
       if (keyword == "TEXTURE_COORDINATES") {
         components = int(parser_.expectCount("the dimension"));
         if (components < 1 || components > 3) parser_.fail("TEXTURE_COORDINATES needs 1 to 3 dimensions");
-        type = parser_.expectDataType();
+        type = upper(parser_.expectToken("a data type"));
       } else if (keyword == "SCALARS") {
-        type = parser_.expectDataType();
+        type = upper(parser_.expectToken("a data type"));
         // An optional component count may follow on the same line.
         std::string next = parser_.peekToken();
         if (!next.empty() && std::all_of(next.begin(), next.end(), ::isdigit) && upper(next) != "LOOKUP_TABLE") {
@@ -553,34 +616,33 @@ class LegacyReader {
         }
       } else if (keyword == "VECTORS" || keyword == "NORMALS") {
         components = 3;
-        type = parser_.expectDataType();
+        type = upper(parser_.expectToken("a data type"));
       } else if (keyword == "TENSORS" || keyword == "TENSORS6") {
         components = keyword == "TENSORS" ? 9 : 6;
-        type = parser_.expectDataType();
+        type = upper(parser_.expectToken("a data type"));
       } else if (keyword == "GLOBAL_IDS" || keyword == "PEDIGREE_IDS") {
-        type = parser_.expectDataType();
+        type = upper(parser_.expectToken("a data type"));
       } else {
         parser_.fail(concat("unknown keyword '", keyword, "'"));
       }
-      const Place where = parser_.placeValue();
-      FieldArray field{name, components, {}};
-      parser_.readReals(parser_.product(tuples, uint64_t(components), keyword.c_str()), type, keyword.c_str(),
-                        &field.values);
-      store(std::move(field), pointData, where);
+      readField(FieldArray{name, components, {}}, parser_.product(tuples, uint64_t(components), keyword.c_str()),
+                type, keyword.c_str(), "", true, pointData);
     }
   }
 
   const std::string& file_;
   LegacyParser parser_;
   MeshAssembler assembler_;
+  const ReadOptions& options_;
+  std::vector<std::string> warnings_;  // fields passed over (readField)
   bool havePoints_ = false;
 };
 
 }  // namespace
 
-LoadedMesh readVtkLegacy(const std::string& path) {
+LoadedMesh readVtkLegacy(const std::string& path, const ReadOptions& options) {
   const std::vector<uint8_t> bytes = readFileBytes(path);
-  return LegacyReader(path, bytes).read();
+  return LegacyReader(path, bytes, options).read();
 }
 
 }  // namespace cellproj

@@ -268,7 +268,8 @@ struct ArrayRef {
 
 class VtuParser {
  public:
-  VtuParser(const std::string& path, const std::vector<uint8_t>& bytes) : path_(path), bytes_(bytes) {}
+  VtuParser(const std::string& path, const std::vector<uint8_t>& bytes, const ReadOptions& options)
+      : path_(path), bytes_(bytes), options_(options) {}
 
   LoadedMesh read();
 
@@ -306,6 +307,9 @@ class VtuParser {
 
   const std::string& path_;
   const std::vector<uint8_t>& bytes_;
+  const ReadOptions& options_;
+  // Arrays passed over (readFields), for LoadedMesh::warnings.
+  mutable std::vector<std::string> warnings_;
   pugi::xml_document document_;
   std::vector<size_t> newlines_;  // file offsets of '\n' in the XML part
   bool bigEndian_ = false;
@@ -677,9 +681,16 @@ void VtuParser::readFields(pugi::xml_node section, const std::string& where, uin
         (*hidden)[cellIndex] = (flags[cellIndex] & kHiddenCellBit) != 0;
       continue;
     }
-    const Values values = readValues(array, expected);
     const std::string name = array.name.empty() ? concat(where, " array ", fields->size()) : array.name;
-    fields->push_back({FieldArray{name, int(array.components), toDoubles(values)}, array.line});
+    // Each array is found by its own element or offset, so one that does not
+    // parse can be passed over; the scene's field cannot (ReadOptions).
+    try {
+      const Values values = readValues(array, expected);
+      fields->push_back({FieldArray{name, int(array.components), toDoubles(values)}, array.line});
+    } catch (const InputError& error) {
+      if (options_.mustRead(name)) throw;
+      warnings_.push_back(concat(error.place(), ": array '", name, "' skipped (", error.problem(), ")"));
+    }
   }
 }
 
@@ -835,24 +846,41 @@ LoadedMesh VtuParser::read() {
     pointFieldRefs.push_back(&pointFields[pieceIndex]);
     cellFieldRefs.push_back(&cellFields[pieceIndex]);
   }
-  for (size_t fieldIndex = 0; fieldIndex < pointFields[0].size(); ++fieldIndex)
-    assembler.addPointField(mergeField(path_, pointFieldRefs, pieceLines, pointFields[0][fieldIndex], "point"),
-                            Place{"line", pieces[0].pointFields[fieldIndex].line});
-  for (size_t fieldIndex = 0; fieldIndex < cellFields[0].size(); ++fieldIndex)
-    assembler.addCellField(mergeField(path_, cellFieldRefs, pieceLines, cellFields[0][fieldIndex], "cell"),
-                           Place{"line", pieces[0].cellFields[fieldIndex].line});
+  // A field the pieces disagree on is passed over like one that does not
+  // parse, unless it is the scene's.
+  auto merged = [&](const std::vector<std::vector<FieldArray>*>& refs, const FieldArray& first, const char* kind,
+                    std::optional<FieldArray>* out) {
+    try {
+      *out = mergeField(path_, refs, pieceLines, first, kind);
+    } catch (const InputError& error) {
+      if (options_.mustRead(first.name)) throw;
+      warnings_.push_back(concat(error.place(), ": array '", first.name, "' skipped (", error.problem(), ")"));
+    }
+  };
+  std::optional<FieldArray> field;
+  for (size_t fieldIndex = 0; fieldIndex < pointFields[0].size(); ++fieldIndex) {
+    merged(pointFieldRefs, pointFields[0][fieldIndex], "point", &field);
+    if (field) assembler.addPointField(std::move(*field), Place{"line", pieces[0].pointFields[fieldIndex].line});
+    field.reset();
+  }
+  for (size_t fieldIndex = 0; fieldIndex < cellFields[0].size(); ++fieldIndex) {
+    merged(cellFieldRefs, cellFields[0][fieldIndex], "cell", &field);
+    if (field) assembler.addCellField(std::move(*field), Place{"line", pieces[0].cellFields[fieldIndex].line});
+    field.reset();
+  }
 
   LoadedMesh loaded;
   loaded.mesh = assembler.finish(&loaded.stats);
   loaded.format = "vtu";
+  loaded.warnings = std::move(warnings_);
   return loaded;
 }
 
 }  // namespace
 
-LoadedMesh readVtu(const std::string& path) {
+LoadedMesh readVtu(const std::string& path, const ReadOptions& options) {
   const std::vector<uint8_t> bytes = readFileBytes(path);
-  VtuParser parser(path, bytes);
+  VtuParser parser(path, bytes, options);
   return parser.read();
 }
 

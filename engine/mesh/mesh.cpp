@@ -269,6 +269,23 @@ void MeshAssembler::addVtkCell(int vtkType, std::span<const int64_t> ids, Place 
   addZooCell(type, local.data(), sourceCell);
 }
 
+void MeshAssembler::addCornerCell(CellType type, std::span<const int64_t> corners, const std::string& higherOrder,
+                                  Place where) {
+  if (!havePoints_) throw InputError(file_, where.str(), "cells come before the points they refer to");
+  const int expected = zoo(type).vertexCount;
+  CELLPROJ_CHECK(int64_t(corners.size()) == expected, "addCornerCell takes the corners only");
+  std::array<uint32_t, kMaxCellVertices> local{};
+  for (int k = 0; k < expected; ++k) {
+    const int64_t id = corners[k];
+    if (id < 0 || uint64_t(id) >= points_.size())
+      throw InputError(file_, where.str(), concat("vertex id ", id, " out of range [0, ", points_.size(), ")"));
+    local[k] = uint32_t(id);
+  }
+  if (!higherOrder.empty()) ++stats_.readAsCorners[higherOrder];
+  const uint32_t sourceCell = uint32_t(stats_.fileCells++);
+  addZooCell(type, local.data(), sourceCell);
+}
+
 void MeshAssembler::addStructuredBlock(const int64_t dims[3], uint64_t firstPoint, std::span<const uint8_t> keep,
                                        const std::string& reason) {
   const int64_t ni = dims[0], nj = dims[1], nk = dims[2];
@@ -437,23 +454,37 @@ Mesh MeshAssembler::finish(AssemblyStats* stats) {
   // Cell data to point data: each point takes the mean over the volume
   // cells that use it (as VTK's vtkCellDataToPointData); unused points 0.
   if (!cellFields_.empty()) {
-    std::vector<uint32_t> useCount(mesh_.points.size(), 0);
-    for (uint32_t id : mesh_.connectivity) ++useCount[id];
+    // A cell without a value (NaN: an Exodus block the variable is not
+    // defined on, a SILO block without it) does not count; a point only
+    // such cells use is NaN (so loadSceneMesh leaves them out when the
+    // field is rendered).
+    std::vector<uint8_t> used(mesh_.points.size(), 0);
+    for (uint32_t id : mesh_.connectivity) used[id] = 1;
+    std::vector<uint32_t> useCount(mesh_.points.size());
     for (FieldArray& cellField : cellFields_) {
       const int nc = cellField.components;
       FieldArray pointField{cellField.name, nc, std::vector<double>(mesh_.points.size() * nc, 0.0)};
+      std::fill(useCount.begin(), useCount.end(), 0u);
       for (size_t cellIndex = 0; cellIndex < mesh_.cellCount(); ++cellIndex) {
         const double* value = &cellField.values[size_t(mesh_.sourceCells[cellIndex]) * nc];
-        for (uint32_t pointIndex : mesh_.cellVertices(cellIndex))
+        bool finite = true;
+        for (int c = 0; c < nc; ++c) finite &= std::isfinite(value[c]);
+        if (!finite) continue;
+        for (uint32_t pointIndex : mesh_.cellVertices(cellIndex)) {
+          ++useCount[pointIndex];
           for (int c = 0; c < nc; ++c) pointField.values[size_t(pointIndex) * nc + c] += value[c];
+        }
       }
       for (size_t pointIndex = 0; pointIndex < mesh_.points.size(); ++pointIndex)
-        if (useCount[pointIndex])
-          for (int c = 0; c < nc; ++c) pointField.values[pointIndex * nc + c] /= double(useCount[pointIndex]);
+        for (int c = 0; c < nc; ++c)
+          pointField.values[pointIndex * nc + c] =
+              useCount[pointIndex] ? pointField.values[pointIndex * nc + c] / double(useCount[pointIndex])
+                                   : used[pointIndex] ? std::numeric_limits<double>::quiet_NaN() : 0.0;
       // A point field of the same name wins; the cell field is kept under its own name otherwise.
       if (!mesh_.findPointField(pointField.name)) mesh_.pointFields.push_back(std::move(pointField));
     }
   }
+  mesh_.cellFields = std::move(cellFields_);
   if (stats) *stats = stats_;
   return std::move(mesh_);
 }

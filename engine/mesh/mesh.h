@@ -34,8 +34,20 @@ class Mesh {
   std::vector<uint32_t> cellOffsets{0};  // cellCount() + 1 entries into connectivity
   std::vector<uint32_t> connectivity;    // point indices, VTK local order
   std::vector<uint32_t> sourceCells;     // per cell: index of the file cell it came from
+  // Cell fields as the file gives them, per file cell (index them by
+  // sourceCells); the assembler also averages each to a point field.
+  std::vector<FieldArray> cellFields;
+  // Per point: the point that stands for it in the topology, when points
+  // were copied so that each cell holds values of its own (scene key
+  // mesh.cell_data = "constant": every cell corner a copy). Copies of one
+  // point stand for the first of them, and copies are numbered in the
+  // order of the points they copy, so that the ids of one cell's corners
+  // compare as before (diagonalMask, canonicalQuad). Empty: each point
+  // stands for itself. Faces match, and edges join, by these ids.
+  std::vector<uint32_t> pointIdentity;
 
   size_t cellCount() const { return cellTypes.size(); }
+  uint32_t identity(uint32_t point) const { return pointIdentity.empty() ? point : pointIdentity[point]; }
   size_t pointCount() const { return points.size(); }
   std::span<const uint32_t> cellVertices(size_t cellIndex) const {
     return {connectivity.data() + cellOffsets[cellIndex], cellOffsets[cellIndex + 1] - cellOffsets[cellIndex]};
@@ -110,6 +122,11 @@ class MeshAssembler {
   // known non-volume codes (vertex, line, polygon, quadratic, ...) are
   // skipped and counted.
   void addVtkCell(int vtkType, std::span<const int64_t> ids, Place where);
+  // A zoo cell given by its corners in VTK's order (readers of formats
+  // that are not VTK's map their node orders first); `higherOrder`, when
+  // not empty, names the file's element type the corners were taken from
+  // (counted in stats.readAsCorners). Ids are checked as for addVtkCell.
+  void addCornerCell(CellType type, std::span<const int64_t> corners, const std::string& higherOrder, Place where);
   // A cell the reader leaves out on purpose (blanked, hidden): still a file cell.
   void skipCell(const std::string& reason);
   // Hexahedra of a structured block of dims[0] x dims[1] x dims[2] points

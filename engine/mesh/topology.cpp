@@ -45,7 +45,7 @@ FaceTopology buildFaceTopology(const Mesh& mesh) {
     for (int localFace = 0; localFace < zt.faceCount; ++localFace) {
       const ZooFace& zf = zt.faces[localFace];
       FaceKey key{{UINT32_MAX, UINT32_MAX, UINT32_MAX, UINT32_MAX}};
-      for (int k = 0; k < zf.vertexCount; ++k) key.ids[k] = vertices[zf.vertices[k]];
+      for (int k = 0; k < zf.vertexCount; ++k) key.ids[k] = mesh.identity(vertices[zf.vertices[k]]);
       // Insertion sort of at most 4 ids (std::sort here trips GCC 12's -Warray-bounds).
       for (int k = 1; k < zf.vertexCount; ++k)
         for (int m = k; m > 0 && key.ids[m - 1] > key.ids[m]; --m) std::swap(key.ids[m - 1], key.ids[m]);
@@ -79,7 +79,7 @@ FaceTopology buildFaceTopology(const Mesh& mesh) {
       for (int k = 1; k < 4; ++k)
         if (vertices[zf.vertices[k]] < vertices[zf.vertices[lowest]]) lowest = k;
       uint32_t v[4];
-      for (int k = 0; k < 4; ++k) v[k] = vertices[zf.vertices[(lowest + k) % 4]];
+      for (int k = 0; k < 4; ++k) v[k] = mesh.identity(vertices[zf.vertices[(lowest + k) % 4]]);
       auto triangle = [&](uint32_t a, uint32_t b, uint32_t c) {
         FaceKey key{{a, b, c, UINT32_MAX}};
         for (int k = 1; k < 3; ++k)

@@ -11,6 +11,7 @@ TetMesh buildTetMesh(const Mesh& mesh) {
   // matches their triangles (expected O(n)).
   Mesh tetCells;
   tetCells.points = mesh.points;
+  tetCells.pointIdentity = mesh.pointIdentity;
   for (size_t cellIndex = 0; cellIndex < mesh.cellCount(); ++cellIndex) {
     const CellType type = mesh.cellTypes[cellIndex];
     auto ids = mesh.cellVertices(cellIndex);

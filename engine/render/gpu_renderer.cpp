@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <bit>
+#include <cmath>
 #include <chrono>
 #include <cstring>
 
@@ -64,12 +65,11 @@ constexpr uint32_t kWalkGroup = 64;          // local_size_x of walk_cells.comp
 // The preintegration table's axes for this data: its scalar range, and the
 // longest segment one cell can hold.
 g::PreintegrationAxes preintegrationAxesFor(const std::vector<double>& scalar, const Mesh& mesh) {
-  double low = 0, high = 1;
-  if (!scalar.empty()) {
-    const auto [lowest, highest] = std::minmax_element(scalar.begin(), scalar.end());
-    low = *lowest;
-    high = *highest;
-  }
+  // Finite values only: points of cells left out for a NaN scalar keep it.
+  double low = INFINITY, high = -INFINITY;
+  for (double v : scalar)
+    if (std::isfinite(v)) low = std::min(low, v), high = std::max(high, v);
+  if (!(low <= high)) low = 0, high = 1;
   return g::preintegrationAxes(float(low), float(high), float(mesh.longestCellDiagonal()));
 }
 

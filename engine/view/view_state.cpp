@@ -96,12 +96,13 @@ LocalFace localFace(const Mesh& mesh, uint32_t cell, int f) {
   return result;
 }
 
-// The global ids of plane `half` of a cell's local face.
+// The global ids of plane `half` of a cell's local face, as the topology
+// knows them (Mesh::identity): both cells of a face name it alike.
 std::array<uint32_t, 3> planeIdsOf(const Mesh& mesh, uint32_t cell, const LocalFace& face, int half) {
   auto ids = mesh.cellVertices(cell);
   std::array<uint8_t, 3> local = face.count == 3 ? std::array<uint8_t, 3>{face.corners[0], face.corners[1], face.corners[2]}
                                                  : quadHalf(face.corners, face.oneThree, half);
-  return {ids[local[0]], ids[local[1]], ids[local[2]]};
+  return {mesh.identity(ids[local[0]]), mesh.identity(ids[local[1]]), mesh.identity(ids[local[2]])};
 }
 
 // 0: the same triangle, same orientation; 1: reversed; -1: another triangle.

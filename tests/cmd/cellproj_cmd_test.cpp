@@ -66,11 +66,19 @@ void expectBadInput(const std::string& arguments, const std::string& message) {
   EXPECT_NE(r.err.find(message), std::string::npos) << r.err;
 }
 
-TEST(CellprojBadInput, UnsupportedFormatsAreNamed) {
-  expectBadInput("check " + cellproj::testing::dataPath("disk_out_ref_exodus/disk_out_ref.ex2"),
-                 "byte 0: a netCDF file (Exodus II?): not supported yet");
-  expectBadInput("check " + cellproj::testing::dataPath("globe_silo/globe.silo"), "byte 0: an HDF5 file");
-  expectBadInput("check " + cellproj::testing::dataPath("z1plt_silo/z1plt.silo"), "byte 0: a PDB file (Silo)");
+TEST(CellprojBadInput, DamagedExodusAndSiloFilesAreNamed) {
+  // The magic number of each, and nothing the library can open: one line
+  // naming the file (the libraries print nothing of their own).
+  const std::string header(64, '\0');
+  expectBadInput("check " + cellproj::testing::writeTempFile("bad.exo", "CDF\x01" + header),
+                 "not an Exodus II file libexodusII can open");
+  expectBadInput("check " + cellproj::testing::writeTempFile("bad.h5", "\x89HDF\r\n\x1a\n" + header),
+                 "an HDF5 file libsilo cannot open");
+  expectBadInput("check " + cellproj::testing::writeTempFile("bad.pdb", "!<<PDB:II>>!" + header),
+                 "not a SILO file libsilo can open");
+  // A time step the file does not have.
+  expectBadInput("check " + cellproj::testing::dataPath("z1plt_silo/z1plt.silo") + " --time-step 12",
+                 "time step 12 of 12 (0 to 11, or negative from the last)");
 }
 
 TEST(CellprojBadInput, MissingFile) { expectBadInput("check /nonexistent/mesh.vtk", "/nonexistent/mesh.vtk: cannot open"); }
@@ -519,17 +527,43 @@ double coverage(const cellproj::Image& image) {
 TEST(CellprojOpen, EveryReadableDataFileShowsTheMesh) {
   // issue 14: a file opens without a scene (ParaView's reset camera and
   // Cool to Warm over the first point field, cellproj::defaultSceneText)
-  // and shows the mesh: more than 5 % of the pixels covered. The files of
-  // ../shared/data whose formats are read (Exodus and SILO are not yet;
-  // a PLOT3D grid needs its solution, so a scene).
+  // and shows the mesh: more than 5 % of the pixels covered. Every mesh
+  // file of ../shared/data (a PLOT3D grid finds its solution beside it; a
+  // file without a field, mesh_fs8, is coloured by height).
   for (const char* file : {"spx_tet/spx.vtk", "ugridex_mixed/uGridEx.vtk", "hexa_amr/hexa.vtk", "fire_ug/fire_ug.vtu",
-                           "unisim_ii_d/UNISIM-II-D.vtu", "office_sgrid/office.binary.vtk"}) {
+                           "unisim_ii_d/UNISIM-II-D.vtu", "office_sgrid/office.binary.vtk",
+                           "disk_out_ref_exodus/disk_out_ref.ex2", "edgefaceelem_exodus/edgeFaceElem.exii",
+                           "mesh_fs8_exodus/mesh_fs8.exo", "globe_silo/globe.silo", "z1plt_silo/z1plt.silo",
+                           "curv3d_silo/curv3d.silo", "combustor_plot3d/combxyz.bin", "bluntfin_plot3d/bluntfinxyz.bin",
+                           "bluntfin_multiblock_plot3d/multi-bin.xyz"}) {
     const std::string out = ::testing::TempDir() + "open_" + std::filesystem::path(file).filename().string() + ".png";
     const Result r = run("render " + cellproj::testing::dataPath(file) + " -o " + out +
                          " --set camera.width=80 --set camera.height=60");
     ASSERT_EQ(r.exitCode, 0) << file << ": " << r.err;
     EXPECT_GT(coverage(cellproj::readImage(out)), 0.05) << file;
   }
+}
+
+TEST(CellprojOpen, CellDataConstantIsExactOnTheGlobe) {
+  // mesh.cell_data = "constant" on globe.silo's zone variable t: each cell
+  // one colour and extinction, which thick-exact integrates exactly, so the
+  // GPU path meets the linear reference (1.7e-7 measured); averaged to the
+  // points the image differs.
+  const std::string scene = cellproj::testing::writeTempFile(
+      "globe_constant.toml",
+      "version = 1\n[mesh]\nfile = '" + cellproj::testing::dataPath("globe_silo/globe.silo") +
+          "'\nfield = 't'\ncell_data = 'constant'\n[transfer]\npoints = [[0, 0.2, 0.3, 1, 0], [1199, 1, 0.2, 0, 0.5]]\n"
+          "[camera]\neye = [30.0, 20.0, 40.0]\nlook_at = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov_y = 30.0\n"
+          "width = 96\nheight = 72\n");
+  const std::string dir = ::testing::TempDir();
+  ASSERT_EQ(run("render " + scene + " --reference -o " + dir + "globe_c_ref.exr").exitCode, 0);
+  ASSERT_EQ(run("render " + scene + " -o " + dir + "globe_c.exr").exitCode, 0);
+  ASSERT_EQ(run("render " + scene + " -o " + dir + "globe_p.exr --set mesh.cell_data=points").exitCode, 0);
+  const cellproj::Image ref = cellproj::readImage(dir + "globe_c_ref.exr");
+  const cellproj::ImageErrors constant = cellproj::compareImages(cellproj::readImage(dir + "globe_c.exr"), ref);
+  EXPECT_LT(constant.mean, 1e-5);
+  EXPECT_LT(constant.max, 1.0 / 255.0);
+  EXPECT_GT(cellproj::compareImages(cellproj::readImage(dir + "globe_p.exr"), ref).mean, 1e-3);
 }
 
 TEST(CellprojOpen, SceneWritesWhatRenderOpens) {

@@ -160,6 +160,61 @@ TEST(Scene, CellsWithANanScalarAreLeftOut) {
             std::string::npos);
 }
 
+std::string globeScene(const std::string& cellData) {
+  return concat("version = 1\n[mesh]\nfile = '", testing::dataPath("globe_silo/globe.silo"),
+                "'\nfield = 't'\ncell_data = '", cellData,
+                "'\n[transfer]\npoints = [[0, 0, 0, 1, 0], [1199, 1, 0, 0, 1]]\n[camera]\neye = [0.0, 0.0, 40.0]\n"
+                "look_at = [0.0, 0.0, 0.0]\nup = [0.0, 1.0, 0.0]\nfov_y = 30.0\nwidth = 64\nheight = 48\n");
+}
+
+TEST(Scene, CellDataConstantGivesEachCellItsOwnCorners) {
+  // globe.silo's zone variable t (0 to 1199, one value per zone).
+  const LoadedMesh averaged = loadSceneMesh(loadScene(writeTempFile("points.toml", globeScene("points")), {}));
+  const LoadedMesh constant = loadSceneMesh(loadScene(writeTempFile("constant.toml", globeScene("constant")), {}));
+  const Mesh &a = averaged.mesh, &c = constant.mesh;
+  ASSERT_EQ(c.cellCount(), a.cellCount());
+  EXPECT_EQ(c.pointCount(), a.connectivity.size());
+  const FieldArray* t = c.findPointField("t");
+  ASSERT_NE(t, nullptr);
+  ASSERT_EQ(c.cellFields.size(), a.cellFields.size());
+  const FieldArray* zoneT = nullptr;
+  for (const FieldArray& f : c.cellFields) zoneT = f.name == "t" ? &f : zoneT;
+  ASSERT_NE(zoneT, nullptr);
+  for (size_t cell = 0; cell < c.cellCount(); ++cell) {
+    auto copies = c.cellVertices(cell), originals = a.cellVertices(cell);
+    for (size_t k = 0; k < copies.size(); ++k) {
+      EXPECT_EQ(t->values[copies[k]], zoneT->values[c.sourceCells[cell]]) << "cell " << cell;
+      EXPECT_EQ(c.points[copies[k]], a.points[originals[k]]);
+      // Copies compare as the points they copy (the lowest-index diagonals stay).
+      for (size_t m = 0; m < k; ++m) EXPECT_EQ(copies[m] < copies[k], originals[m] < originals[k]);
+    }
+  }
+  // The topology is the mesh's: the same faces, interior and exterior.
+  const FaceTopology ta = buildFaceTopology(a), tc = buildFaceTopology(c);
+  EXPECT_EQ(tc.faces.size(), ta.faces.size());
+  EXPECT_EQ(tc.exteriorFaces, ta.exteriorFaces);
+  EXPECT_EQ(tc.cellNeighbours, ta.cellNeighbours);
+  // Averaged, a point holds the mean of its cells: not every cell is constant.
+  const FieldArray* tp = a.findPointField("t");
+  bool varies = false;
+  for (size_t cell = 0; cell < a.cellCount() && !varies; ++cell)
+    for (uint32_t id : a.cellVertices(cell)) varies |= tp->values[id] != tp->values[a.cellVertices(cell)[0]];
+  EXPECT_TRUE(varies);
+}
+
+TEST(Scene, CellDataNeedsACellField) {
+  const std::string scene = globeScene("constant");
+  expectSceneError(scene, {"mesh.cell_data=\"nodes\""}, "mesh.cell_data", "expected \"points\" or \"constant\"");
+  const std::string path = writeTempFile("pointfield.toml", replaced(scene, "field = 't'", "field = 'u'"));
+  try {
+    loadSceneMesh(loadScene(path, {}));
+    ADD_FAILURE() << "a point field rendered constant";
+  } catch (const InputError& error) {
+    EXPECT_EQ(error.place(), "key mesh.cell_data");
+    EXPECT_NE(error.problem().find("'u' is not a cell field"), std::string::npos) << error.problem();
+  }
+}
+
 TEST(Generators, TwistedShellFollowsTheFormula) {
   TwistedShellParams params;
   params.cells = {4, 3, 2};

@@ -237,6 +237,33 @@ TEST(VtkLegacyBadInput, NotVtkAndGarbage) {
             "hexahedron cell with 7 vertex ids (expected 8)");
 }
 
+TEST(VtkLegacy, FieldsThatDoNotParseAreSkippedUnlessTheyAreTheScenes) {
+  // A string array and a bad number among the fields: passed over with a
+  // warning each, the fields after them read; an error when the scene
+  // renders that field (ReadOptions::field), or takes the first.
+  const std::string text =
+      replaced(kCubeAscii, "VECTORS velocity double\n",
+               "SCALARS broken float 1\nLOOKUP_TABLE default\n0 1 2 x 4 5 6 7 8\nFIELD labels 1\n"
+               "names 1 9 string\na b c d e f g h i\nVECTORS velocity double\n");
+  const std::string path = writeTempFile("skipped.vtk", text);
+  const LoadedMesh loaded = readVtkLegacy(path, ReadOptions{-1, "temperature"});
+  EXPECT_EQ(loaded.mesh.findPointField("broken"), nullptr);
+  EXPECT_EQ(loaded.mesh.findPointField("names"), nullptr);
+  expectCubeAndPyramid(loaded);
+  ASSERT_EQ(loaded.warnings.size(), 2u);
+  EXPECT_NE(loaded.warnings[0].find("'broken' skipped (SCALARS: 'x' is not a number)"), std::string::npos) << loaded.warnings[0];
+  EXPECT_NE(loaded.warnings[1].find("'names' skipped (unknown data type 'STRING')"), std::string::npos)
+      << loaded.warnings[1];
+  for (const char* strict : {"broken", ""}) {
+    try {
+      readVtkLegacy(path, ReadOptions{-1, strict});
+      ADD_FAILURE() << "read with field '" << strict << "'";
+    } catch (const InputError& error) {
+      EXPECT_NE(error.problem().find("'x' is not a number"), std::string::npos) << error.what();
+    }
+  }
+}
+
 TEST(VtkLegacy, BitFieldsAreRead) {
   // issue 14: a structured grid's `SCALARS name bit` fields rejected the
   // whole file. ASCII: one 0 or 1 per value; BINARY: packed, high bit first.

@@ -675,6 +675,27 @@ TEST(VtuBadInput, Base64GarbageNamesItsByte) {
   EXPECT_NE(message.find(concat("byte ", dataStart + 5, ":")), std::string::npos) << message;
 }
 
+TEST(VtuFields, AnArrayThatDoesNotParseIsSkippedUnlessItIsTheScenes) {
+  // The second point array (velocity) damaged: passed over with a warning
+  // when the scene renders temperature; an error when it renders velocity
+  // or takes the first field (ReadOptions::field).
+  std::string text = writeVtuText({referenceGrid()}, kInline);
+  const size_t velocity = text.find("Name=\"velocity\"");
+  ASSERT_NE(velocity, std::string::npos);
+  const size_t dataStart = text.find_first_not_of(" \n", text.find('>', velocity) + 1);
+  text[dataStart + 5] = '!';
+  const std::string path = writeFile("damaged_velocity.vtu", text);
+  const LoadedMesh loaded = readVtu(path, ReadOptions{-1, "temperature"});
+  EXPECT_EQ(loaded.mesh.findPointField("velocity"), nullptr);
+  EXPECT_NE(loaded.mesh.findPointField("temperature"), nullptr);
+  EXPECT_NE(loaded.mesh.findPointField("small"), nullptr);
+  ASSERT_EQ(loaded.warnings.size(), 1u);
+  EXPECT_NE(loaded.warnings[0].find("array 'velocity' skipped (invalid base64 character '!'"), std::string::npos)
+      << loaded.warnings[0];
+  expectInputError(path, "invalid base64 character '!'");
+  EXPECT_THROW(readVtu(path, ReadOptions{-1, "velocity"}), InputError);
+}
+
 TEST(VtuBadInput, Base64EndsInsideAGroup) {
   std::string text = writeVtuText({referenceGrid()}, kInline);
   const size_t dataStart = text.find_first_not_of(" \n", text.find("format=\"binary\">") + 16);
