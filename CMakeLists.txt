@@ -89,8 +89,11 @@ cellproj_add_shaders(TARGET cellproj_render
   INCLUDE_DIRS shaders/include)
 
 find_package(glfw3 3.3 REQUIRED)
-add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp cmd/view.cpp cmd/export.cpp cmd/regress.cpp cmd/sweep.cpp cmd/scene.cpp)
-target_link_libraries(cellproj PRIVATE cellproj_render cellproj_reference cellproj_io glfw)
+# Dear ImGui (libimgui-dev: a static library with its GLFW and Vulkan
+# backends, over Debian's stb, libstb-dev), for view's panel.
+pkg_check_modules(IMGUI REQUIRED IMPORTED_TARGET imgui)
+add_executable(cellproj cmd/cellproj.cpp cmd/check.cpp cmd/render.cpp cmd/bench.cpp cmd/view.cpp cmd/view_panel.cpp cmd/export.cpp cmd/regress.cpp cmd/sweep.cpp cmd/scene.cpp)
+target_link_libraries(cellproj PRIVATE cellproj_render cellproj_reference cellproj_io glfw PkgConfig::IMGUI)
 # sweep runs tools/sweep_chart.py from the source tree.
 target_compile_definitions(cellproj PRIVATE CELLPROJ_TOOLS_DIR="${CMAKE_SOURCE_DIR}/tools")
 

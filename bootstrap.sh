@@ -10,7 +10,7 @@ packages=(
   libglm-dev libtomlplusplus-dev libpugixml-dev zlib1g-dev nlohmann-json3-dev
   libcgal-dev libgmp-dev libmpfr-dev libboost-dev
   libopenexr-dev libpng-dev
-  libexodusii-dev libsilo-dev libimgui-dev
+  libexodusii-dev libsilo-dev libimgui-dev libstb-dev
   libvulkan-dev mesa-vulkan-drivers vulkan-validationlayers glslang-tools
   libglfw3-dev xvfb xauth x11-apps xdotool
   chromium python3-matplotlib

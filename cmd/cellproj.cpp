@@ -28,7 +28,7 @@ constexpr const char* kUsage =
     "usage: cellproj check MESH|SCENE.toml [--solution Q] [--time-step N] [--cheap]\n"
     "       cellproj render SCENE.toml|MESH -o OUT.{png,exr} [--field NAME] [--time-step N] [--set key=value]... [--reference [linear|trilinear]]\n"
     "       cellproj bench SCENE.toml [--frames N] [--threads N] [--json]\n"
-    "       cellproj view SCENE.toml|MESH [--field NAME] [--time-step N] [--set key=value]... [--device NAME] [--frames N]\n"
+    "       cellproj view SCENE.toml|MESH [--field NAME] [--time-step N] [--set key=value]... [--device NAME] [--frames N] [--no-panel] [--shots DIR]\n"
     "       cellproj export SCENE.toml -o OUT.vtk [--tets] [--set key=value]...\n"
     "       cellproj regress [SCENE.toml|DIR]... [--out DIR] [--cache DIR] [--jobs N] [--device NAME]\n"
     "       cellproj sweep SCENE.toml -o DIR [--frames N] [--threads N] [--set key=value]... [--peers] [--device NAME]\n"

@@ -1,32 +1,43 @@
-// `cellproj view SCENE.toml [--set key=value]... [--device NAME] [--frames N]`:
-// the scene in a window (GLFW), rendered by the same GPU frame as `render`
-// and blitted to the window's swapchain (engine/gpu/swapchain.h).
+// `cellproj view SCENE.toml|MESH [--set key=value]... [--device NAME]
+// [--frames N] [--no-panel] [--shots DIR]`: the scene in a window (GLFW),
+// rendered by the same GPU frame as `render` at the window's size (made
+// again when the window is resized) and blitted to the window's swapchain
+// (engine/gpu/swapchain.h), with the panel over it (cmd/view_panel.h:
+// methods, the transfer function, the frame's figures).
 //
-// Mouse: drag with the left button to orbit about look_at, the wheel to
-// move closer or away. Keys: C cycles the colour method, T cycles
-// subdivide, S cycles the sort (each through its implemented methods in the
-// order of engine/core/methods.h), R puts the camera back,
-// Q or Esc quits. The title shows the methods, the cycles the sort broke and
-// the last frame's milliseconds. With --frames N the window closes after N
-// frames and the median frame time is printed (scripts, tests); stdout gets
-// one line when the first frame is on the screen; SIGINT or SIGTERM close
-// the window like Q.
+// Mouse (where the panel is not): drag with the left button to orbit about
+// look_at, the wheel to move closer or away. Keys: C cycles the colour
+// method, T cycles subdivide, S cycles the sort (each through its
+// implemented methods in the order of engine/core/methods.h), R puts the
+// camera back, F1 shows or hides the panel, F12 writes a screenshot (the
+// frame again with readback: DIR/cellproj_view_NNN.exr and .png, as
+// `render` writes them), Q or Esc quits. The title shows the methods, the
+// cycles the sort broke and the last frame's milliseconds. With --frames N
+// the window closes after N frames and the median frame time is printed
+// (scripts, tests); stdout gets one line when the first frame is on the
+// screen (before it, with CELLPROJ_VIEW_LAYOUT=1, a line per panel widget
+// with its box in window pixels, for scripts that click on it), and one per
+// screenshot; SIGINT or SIGTERM close the window like Q.
 #define GLFW_INCLUDE_VULKAN
 #include <GLFW/glfw3.h>
 
-#include <csignal>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cmd/command_line.h"
+#include "cmd/view_panel.h"
 #include "engine/core/error.h"
 #include "engine/gpu/context.h"
 #include "engine/gpu/error.h"
 #include "engine/gpu/swapchain.h"
+#include "engine/io/image_io.h"
 #include "engine/io/scene.h"
 #include "engine/render/gpu_renderer.h"
 #include "engine/render/scene_render.h"
@@ -80,6 +91,8 @@ struct Controls {
   double azimuthDeg = 0, elevationDeg = 0;  // accumulated since the last frame
   double dolly = 1.0;                       // factor on the eye's distance
   bool cycleColor = false, toggleTets = false, cycleSort = false, reset = false;
+  bool screenshot = false, togglePanel = false;
+  const ViewPanel* panel = nullptr;  // the mouse and keys it takes are not the window's
 };
 
 Controls& controlsOf(GLFWwindow* window) { return *static_cast<Controls*>(glfwGetWindowUserPointer(window)); }
@@ -87,6 +100,9 @@ Controls& controlsOf(GLFWwindow* window) { return *static_cast<Controls*>(glfwGe
 void onKey(GLFWwindow* window, int key, int, int action, int) {
   if (action != GLFW_PRESS) return;
   Controls& c = controlsOf(window);
+  if (key == GLFW_KEY_F1) c.togglePanel = true;
+  if (key == GLFW_KEY_F12) c.screenshot = true;
+  if (c.panel && c.panel->wantsKeyboard()) return;
   if (key == GLFW_KEY_ESCAPE || key == GLFW_KEY_Q) glfwSetWindowShouldClose(window, GLFW_TRUE);
   if (key == GLFW_KEY_C) c.cycleColor = true;
   if (key == GLFW_KEY_T) c.toggleTets = true;
@@ -97,7 +113,7 @@ void onKey(GLFWwindow* window, int key, int, int action, int) {
 void onButton(GLFWwindow* window, int button, int action, int) {
   if (button != GLFW_MOUSE_BUTTON_LEFT) return;
   Controls& c = controlsOf(window);
-  c.dragging = action == GLFW_PRESS;
+  c.dragging = action == GLFW_PRESS && !(c.panel && c.panel->wantsMouse());
   glfwGetCursorPos(window, &c.lastX, &c.lastY);
 }
 
@@ -110,20 +126,29 @@ void onCursor(GLFWwindow* window, double x, double y) {
   c.lastY = y;
 }
 
-void onScroll(GLFWwindow* window, double, double steps) { controlsOf(window).dolly *= std::pow(kDollyPerWheelStep, steps); }
+void onScroll(GLFWwindow* window, double, double steps) {
+  Controls& c = controlsOf(window);
+  if (c.panel && c.panel->wantsMouse()) return;
+  c.dolly *= std::pow(kDollyPerWheelStep, steps);
+}
 
 }  // namespace
 
 int runView(const std::vector<std::string>& args) {
   const std::string command = "cellproj view";
-  std::string scenePath, device;
+  std::string scenePath, device, shots = ".";
   MeshChoice choice;
   std::vector<std::string> overrides;
   long frameLimit = 0;  // 0: until the window closes
+  bool showPanel = true;
   ArgumentReader reader(command, args);
   while (reader.next()) {
     if (reader.is("--frames"))
       frameLimit = reader.integer("a frame count", 1, 100000000);
+    else if (reader.is("--no-panel"))
+      showPanel = false;
+    else if (reader.is("--shots"))
+      shots = reader.value("a directory for screenshots");
     else if (reader.meshOption(&choice)) {
     } else if (!reader.sceneOption(&overrides, &device))
       reader.positional(&scenePath);
@@ -169,11 +194,17 @@ int runView(const std::vector<std::string>& args) {
   int framebufferWidth = 0, framebufferHeight = 0;
   glfwGetFramebufferSize(window.handle, &framebufferWidth, &framebufferHeight);
   gpu::Swapchain swapchain(context, uint32_t(framebufferWidth), uint32_t(framebufferHeight));
+  ViewPanel panel(window.handle, context, swapchain);
+  panel.visible = showPanel;
+  controls.panel = &panel;
+  const bool printLayout = std::getenv("CELLPROJ_VIEW_LAYOUT") && std::string(std::getenv("CELLPROJ_VIEW_LAYOUT")) == "1";
 
-  const Camera home = scene.camera;
+  Camera home = scene.camera;
   Camera camera = home;
   std::vector<double> frameMs;
-  long presented = 0;
+  long presented = 0, shotCount = 0;
+  GpuFrameStats stats;
+  GpuFrameTimings timings;
   std::signal(SIGINT, onStopSignal);
   std::signal(SIGTERM, onStopSignal);
   while (!glfwWindowShouldClose(window.handle) && !stopRequested && (frameLimit == 0 || presented < frameLimit)) {
@@ -194,20 +225,56 @@ int runView(const std::vector<std::string>& args) {
       remakeRenderer();
     }
     controls.toggleTets = controls.cycleSort = false;
+    if (controls.togglePanel) panel.visible = !panel.visible;
+    controls.togglePanel = false;
+    // The picture is rendered at the window's size: a resized window gets
+    // a renderer of its new size (the camera keeps its vertical angle).
+    glfwGetFramebufferSize(window.handle, &framebufferWidth, &framebufferHeight);
+    if (framebufferWidth > 0 && framebufferHeight > 0 &&
+        (framebufferWidth != scene.camera.width || framebufferHeight != scene.camera.height)) {
+      scene.camera.width = home.width = camera.width = framebufferWidth;
+      scene.camera.height = home.height = camera.height = framebufferHeight;
+      remakeRenderer();
+    }
 
-    GpuFrameTimings timings;
-    GpuFrameStats stats;
     renderer->render(camera, scene.color, false, &stats, &timings);
     frameMs.push_back(timings.total);
-    glfwGetFramebufferSize(window.handle, &framebufferWidth, &framebufferHeight);
-    if (swapchain.present(renderer->target(), uint32_t(framebufferWidth), uint32_t(framebufferHeight))) {
+    // ImGui sizes a window on its first frame and shows it from the second:
+    // the first presented frame is the panel's second.
+    if (presented == 0 && panel.visible) panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height);
+    const ViewPanel::Changes changes = panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height);
+    if (swapchain.present(renderer->target(), uint32_t(framebufferWidth), uint32_t(framebufferHeight),
+                          [&](VkCommandBuffer commands) { panel.draw(commands); })) {
       // One line on stdout when the window first shows the scene (scripts
-      // that capture the screen wait for it).
+      // that capture the screen wait for it), after the panel's layout.
       if (++presented == 1) {
+        if (printLayout)
+          for (const auto& [name, box] : panel.layout)
+            std::printf("cellproj view: panel '%s' %.0f %.0f %.0f %.0f\n", name.c_str(), box[0], box[1], box[2], box[3]);
         std::printf("cellproj view: first frame presented\n");
         std::fflush(stdout);
       }
     }
+    if (changes.methods || changes.transfer) remakeRenderer();
+    if (changes.resetCamera) controls.reset = true;
+    if (changes.screenshot || controls.screenshot) {
+      // The frame again, read back over transparent black: the EXR and PNG
+      // `render` would write (the window's frames are cleared to the
+      // background, opaque).
+      renderer->setClearColor({0.0f, 0.0f, 0.0f, 0.0f});
+      const Image image = renderer->render(camera, scene.color, true, nullptr, nullptr);
+      renderer->setClearColor(background);
+      char name[64];
+      std::snprintf(name, sizeof name, "cellproj_view_%03ld", ++shotCount);
+      const std::string base = (std::filesystem::path(shots) / name).string();
+      writeImage(base + ".exr", image, scene.background);
+      writeImage(base + ".png", image, scene.background);
+      std::printf("cellproj view: wrote %s.exr and %s.png (%dx%d, %s, %s, %s)\n", base.c_str(), base.c_str(),
+                  image.width, image.height, std::string(methodName(scene.subdivide)).c_str(),
+                  std::string(methodName(scene.sort)).c_str(), std::string(methodName(scene.color)).c_str());
+      std::fflush(stdout);
+    }
+    controls.screenshot = false;
     const std::string title =
         concat("cellproj view - ", methodName(scene.subdivide), ", ", methodName(scene.sort), " (", stats.cycleBreaks,
                " cycles), ", methodName(scene.color), " - ", int(timings.total + 0.5), " ms");

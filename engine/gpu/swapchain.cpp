@@ -58,6 +58,40 @@ Swapchain::Swapchain(Context& context, uint32_t framebufferWidth, uint32_t frame
   filter_ = (source.optimalTilingFeatures & VK_FORMAT_FEATURE_SAMPLED_IMAGE_FILTER_LINEAR_BIT) ? VK_FILTER_LINEAR
                                                                                              : VK_FILTER_NEAREST;
   acquired_ = makeSemaphore(context.device());
+  // The overlay pass: the blitted picture kept (LOAD), drawn over, left for
+  // presentation. Its dependency orders the blit's write before the
+  // overlay's colour reads and writes.
+  VkAttachmentDescription attachment{};
+  attachment.format = format_;
+  attachment.samples = VK_SAMPLE_COUNT_1_BIT;
+  attachment.loadOp = VK_ATTACHMENT_LOAD_OP_LOAD;
+  attachment.storeOp = VK_ATTACHMENT_STORE_OP_STORE;
+  attachment.stencilLoadOp = VK_ATTACHMENT_LOAD_OP_DONT_CARE;
+  attachment.stencilStoreOp = VK_ATTACHMENT_STORE_OP_DONT_CARE;
+  attachment.initialLayout = VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL;
+  attachment.finalLayout = VK_IMAGE_LAYOUT_PRESENT_SRC_KHR;
+  VkAttachmentReference colour{0, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL};
+  VkSubpassDescription subpass{};
+  subpass.pipelineBindPoint = VK_PIPELINE_BIND_POINT_GRAPHICS;
+  subpass.colorAttachmentCount = 1;
+  subpass.pColorAttachments = &colour;
+  VkSubpassDependency dependency{};
+  dependency.srcSubpass = VK_SUBPASS_EXTERNAL;
+  dependency.dstSubpass = 0;
+  dependency.srcStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dependency.dstStageMask = VK_PIPELINE_STAGE_COLOR_ATTACHMENT_OUTPUT_BIT;
+  dependency.srcAccessMask = VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  dependency.dstAccessMask = VK_ACCESS_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_COLOR_ATTACHMENT_WRITE_BIT;
+  auto passInfo = vkStruct<VkRenderPassCreateInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_CREATE_INFO);
+  passInfo.attachmentCount = 1;
+  passInfo.pAttachments = &attachment;
+  passInfo.subpassCount = 1;
+  passInfo.pSubpasses = &subpass;
+  passInfo.dependencyCount = 1;
+  passInfo.pDependencies = &dependency;
+  VkRenderPass pass = VK_NULL_HANDLE;
+  CELLPROJ_VK(vkCreateRenderPass(context.device(), &passInfo, nullptr, &pass));
+  overlayPass_ = UniqueRenderPass(context.device(), pass);
   create(framebufferWidth, framebufferHeight);
 }
 
@@ -81,9 +115,12 @@ void Swapchain::create(uint32_t width, uint32_t height) {
     extent_.height = std::clamp(height, caps.minImageExtent.height, caps.maxImageExtent.height);
   }
   UniqueSwapchain old = std::move(swapchain_);
+  framebuffers_.clear();
+  views_.clear();
   images_.clear();
   blitted_.clear();
   if (extent_.width == 0 || extent_.height == 0) return;  // minimised: made again when it has a size
+  minImageCount_ = std::max(caps.minImageCount, 2u);
   uint32_t imageCount = caps.minImageCount + 1;
   if (caps.maxImageCount > 0) imageCount = std::min(imageCount, caps.maxImageCount);
   VkCompositeAlphaFlagBitsKHR alpha = VK_COMPOSITE_ALPHA_OPAQUE_BIT_KHR;
@@ -96,7 +133,8 @@ void Swapchain::create(uint32_t width, uint32_t height) {
   info.imageColorSpace = colorSpace_;
   info.imageExtent = extent_;
   info.imageArrayLayers = 1;
-  info.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT;
+  // Colour attachment too where the surface allows it: the overlay's pass.
+  info.imageUsage = VK_IMAGE_USAGE_TRANSFER_DST_BIT | (caps.supportedUsageFlags & VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT);
   info.imageSharingMode = VK_SHARING_MODE_EXCLUSIVE;
   info.preTransform = caps.currentTransform;
   info.compositeAlpha = alpha;
@@ -113,9 +151,31 @@ void Swapchain::create(uint32_t width, uint32_t height) {
   CELLPROJ_VK(vkGetSwapchainImagesKHR(device, handle, &count, images_.data()), VK_INCOMPLETE);
   images_.resize(count);
   for (uint32_t k = 0; k < count; ++k) blitted_.push_back(makeSemaphore(device));
+  if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT)) return;  // no overlay
+  for (VkImage image : images_) {
+    auto viewInfo = vkStruct<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
+    viewInfo.image = image;
+    viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
+    viewInfo.format = format_;
+    viewInfo.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+    VkImageView view = VK_NULL_HANDLE;
+    CELLPROJ_VK(vkCreateImageView(device, &viewInfo, nullptr, &view));
+    views_.emplace_back(device, view);
+    auto fbInfo = vkStruct<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
+    fbInfo.renderPass = overlayPass_.get();
+    fbInfo.attachmentCount = 1;
+    fbInfo.pAttachments = &view;
+    fbInfo.width = extent_.width;
+    fbInfo.height = extent_.height;
+    fbInfo.layers = 1;
+    VkFramebuffer framebuffer = VK_NULL_HANDLE;
+    CELLPROJ_VK(vkCreateFramebuffer(device, &fbInfo, nullptr, &framebuffer));
+    framebuffers_.emplace_back(device, framebuffer);
+  }
 }
 
-bool Swapchain::present(const RenderTarget& source, uint32_t framebufferWidth, uint32_t framebufferHeight) {
+bool Swapchain::present(const RenderTarget& source, uint32_t framebufferWidth, uint32_t framebufferHeight,
+                        const Overlay& overlay) {
   if (!swapchain_) {
     create(framebufferWidth, framebufferHeight);
     return false;
@@ -145,10 +205,24 @@ bool Swapchain::present(const RenderTarget& source, uint32_t framebufferWidth, u
   region.dstOffsets[1] = {int32_t(extent_.width), int32_t(extent_.height), 1};
   vkCmdBlitImage(commands_.handle(), source.image(), VK_IMAGE_LAYOUT_TRANSFER_SRC_OPTIMAL, image,
                  VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, 1, &region, filter_);
-  // Presentation needs no destination stage: the semaphore orders it.
-  commands_.imageBarrier(image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
-                         VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_NONE,
-                         VK_ACCESS_2_NONE);
+  if (overlay && !framebuffers_.empty()) {
+    commands_.imageBarrier(image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_COLOR_ATTACHMENT_OPTIMAL,
+                           VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT,
+                           VK_PIPELINE_STAGE_2_COLOR_ATTACHMENT_OUTPUT_BIT,
+                           VK_ACCESS_2_COLOR_ATTACHMENT_READ_BIT | VK_ACCESS_2_COLOR_ATTACHMENT_WRITE_BIT);
+    auto begin = vkStruct<VkRenderPassBeginInfo>(VK_STRUCTURE_TYPE_RENDER_PASS_BEGIN_INFO);
+    begin.renderPass = overlayPass_.get();
+    begin.framebuffer = framebuffers_[index].get();
+    begin.renderArea.extent = extent_;
+    vkCmdBeginRenderPass(commands_.handle(), &begin, VK_SUBPASS_CONTENTS_INLINE);
+    overlay(commands_.handle());
+    vkCmdEndRenderPass(commands_.handle());  // leaves the image in PRESENT_SRC
+  } else {
+    // Presentation needs no destination stage: the semaphore orders it.
+    commands_.imageBarrier(image, VK_IMAGE_LAYOUT_TRANSFER_DST_OPTIMAL, VK_IMAGE_LAYOUT_PRESENT_SRC_KHR,
+                           VK_PIPELINE_STAGE_2_BLIT_BIT, VK_ACCESS_2_TRANSFER_WRITE_BIT, VK_PIPELINE_STAGE_2_NONE,
+                           VK_ACCESS_2_NONE);
+  }
   commands_.end();
 
   auto wait = vkStruct<VkSemaphoreSubmitInfo>(VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO);
@@ -156,7 +230,7 @@ bool Swapchain::present(const RenderTarget& source, uint32_t framebufferWidth, u
   wait.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
   auto signal = vkStruct<VkSemaphoreSubmitInfo>(VK_STRUCTURE_TYPE_SEMAPHORE_SUBMIT_INFO);
   signal.semaphore = blitted_[index].get();
-  signal.stageMask = VK_PIPELINE_STAGE_2_BLIT_BIT;
+  signal.stageMask = VK_PIPELINE_STAGE_2_ALL_COMMANDS_BIT;
   auto bufferInfo = vkStruct<VkCommandBufferSubmitInfo>(VK_STRUCTURE_TYPE_COMMAND_BUFFER_SUBMIT_INFO);
   bufferInfo.commandBuffer = commands_.handle();
   auto submit = vkStruct<VkSubmitInfo2>(VK_STRUCTURE_TYPE_SUBMIT_INFO_2);

@@ -12,11 +12,18 @@
 // so one acquire semaphore suffices; the semaphore the presentation waits
 // for is one per swapchain image, reused only when that image is acquired
 // again.
+//
+// An overlay (cmd/view.cpp's panel) may draw over the blitted picture: a
+// render pass over the swapchain image (loadOp LOAD, ending in
+// PRESENT_SRC), which present() begins after the blit and in which the
+// overlay records its draws. A render pass rather than dynamic rendering,
+// because Dear ImGui 1.86's Vulkan backend (Debian 12's) takes one.
 #pragma once
 
 #include <vulkan/vulkan.h>
 
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "engine/gpu/command.h"
@@ -44,10 +51,21 @@ class Swapchain {
   // when nothing was shown because the swapchain no longer matched the
   // surface (a resized or minimised window): it has been made again at the
   // given size, and the caller simply goes on.
-  bool present(const RenderTarget& source, uint32_t framebufferWidth, uint32_t framebufferHeight);
+  // `overlay`, when given, records draws into the overlay pass (subpass 0)
+  // over the blitted image.
+  using Overlay = std::function<void(VkCommandBuffer)>;
+  bool present(const RenderTarget& source, uint32_t framebufferWidth, uint32_t framebufferHeight,
+               const Overlay& overlay = {});
 
   VkFormat format() const { return format_; }
   VkExtent2D extent() const { return extent_; }
+  // The overlay's render pass: one colour attachment of format(), for the
+  // life of the swapchain.
+  VkRenderPass overlayPass() const { return overlayPass_.get(); }
+  // Images of the swapchain now, and the fewest the surface allows (what
+  // an overlay's own per-image resources need to know).
+  uint32_t imageCount() const { return uint32_t(images_.size()); }
+  uint32_t minImageCount() const { return minImageCount_; }
 
  private:
   void create(uint32_t width, uint32_t height);
@@ -60,6 +78,10 @@ class Swapchain {
   UniqueSwapchain swapchain_;
   std::vector<VkImage> images_;           // owned by the swapchain
   std::vector<UniqueSemaphore> blitted_;  // per image: the blit is done, present may read it
+  std::vector<UniqueImageView> views_;    // per image, for its framebuffer
+  std::vector<UniqueFramebuffer> framebuffers_;  // per image: the overlay pass over it
+  UniqueRenderPass overlayPass_;
+  uint32_t minImageCount_ = 2;
   UniqueSemaphore acquired_;
   CommandBuffer commands_;
   Fence fence_;

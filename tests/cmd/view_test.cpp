@@ -95,7 +95,7 @@ background = [0.6, 0.1, 0.0]
   // (view ends its loop as if Q were pressed) and passes on view's exit
   // status: 1 if the validation layer said anything.
   const std::string inner = "rm -f " + fifo + "; mkfifo " + fifo + "; CELLPROJ_VALIDATION=1 " + binary + " view " +
-                            scene + " --frames 100000 >" + fifo + " 2>" + log + " & pid=$!; read line <" + fifo +
+                            scene + " --no-panel --frames 100000 >" + fifo + " 2>" + log + " & pid=$!; read line <" + fifo +
                             "; xwd -root -silent >" + xwd + "; kill $pid; wait $pid";
   EXPECT_EQ(runShell("xvfb-run -a -s '-screen 0 96x72x24' bash -c '" + inner + "'"), 0)
       << std::ifstream(log).rdbuf();
@@ -124,6 +124,88 @@ background = [0.6, 0.1, 0.0]
   EXPECT_NEAR(screen.at(0, 0)[0], 203, 2);
   EXPECT_NEAR(screen.at(0, 0)[1], 89, 2);
   EXPECT_NE(screen.at(32, 24)[0], screen.at(0, 0)[0]);
+}
+
+TEST(CellprojView, PanelChangesTheMethodAndOpacityAndTheWindowRendersAtItsSize) {
+  // The panel driven as a user would, with xdotool under Xvfb: a click on
+  // the pixel-exact button, a drag of the opacity curve's last point, F12
+  // for screenshots, and the window resized. Each screenshot (EXR and PNG)
+  // is the frame the window shows, read back.
+  if (std::system("command -v xvfb-run >/dev/null && command -v xdotool >/dev/null") != 0)
+    GTEST_SKIP() << "xvfb-run or xdotool missing (bootstrap.sh installs xvfb and xdotool)";
+  const std::string scene = cellproj::testing::writeTempFile("panel_box.toml", R"([mesh]
+generator = "box"
+[mesh.params]
+cells = [3, 3, 3]
+gradient = [0.3, -0.4, 0.8]
+[transfer]
+points = [[-0.4, 0.1, 0.2, 0.9, 0.2], [0.3, 0.9, 0.9, 0.9, 0.6], [1.2, 0.9, 0.1, 0.1, 1.0]]
+[camera]
+eye = [2.6, -1.9, 2.2]
+look_at = [0.5, 0.5, 0.5]
+fov_y = 40.0
+width = 400
+height = 300
+[render]
+subdivide = "problem"
+sort = "mpvonc"
+color = "thick-exact"
+)");
+  const std::string dir = ::testing::TempDir() + "cellproj_panel/";
+  const std::string binary = CELLPROJ_BINARY;
+  ASSERT_EQ(runShell("rm -rf " + dir + " && mkdir -p " + dir), 0);
+  const std::string script = R"(set -u
+dir=)" + dir + R"(; fifo=$dir/fifo; rm -f $fifo; mkfifo $fifo
+CELLPROJ_VALIDATION=1 CELLPROJ_VIEW_LAYOUT=1 )" + binary + " view " + scene +
+                             R"( --shots $dir --frames 100000 >$fifo 2>$dir/log.txt & pid=$!
+exec 3<$fifo
+while read -t 120 line <&3; do echo "$line" >>$dir/lines.txt; case "$line" in *"first frame"*) break;; esac; done
+centre() { awk -v name="'$1'" '$4 == name || $4" "$5 == name { n = NF; print int(($(n-3) + $(n-1)) / 2), int(($(n-2) + $(n)) / 2) }' $dir/lines.txt; }
+shot() { xdotool key F12; read -t 120 line <&3; echo "$line" >>$dir/lines.txt; }
+wid=$(xdotool search --name "cellproj view" | head -1)
+xdotool mousemove $(centre "color pixel-exact"); sleep 1; xdotool click 1
+for i in $(seq 200); do xdotool getwindowname $wid | grep -q pixel-exact && break; sleep 0.1; done
+xdotool getwindowname $wid >>$dir/lines.txt
+shot
+set -- $(centre "point 2")
+xdotool mousemove $1 $2; sleep 1; xdotool mousedown 1; sleep 1; xdotool mousemove $1 $(( $2 - 60 )); sleep 1
+xdotool mouseup 1; sleep 1
+shot
+xdotool windowsize $wid 200 150; sleep 1
+xdotool mousemove 150 100; shot
+kill $pid; wait $pid
+)";
+  EXPECT_EQ(runShell("xvfb-run -a -s '-screen 0 640x480x24' bash " +
+                     cellproj::testing::writeTempFile("panel.sh", script)),
+            0)
+      << std::ifstream(dir + "log.txt").rdbuf();
+  std::ifstream linesFile(dir + "lines.txt");
+  const std::string lines((std::istreambuf_iterator<char>(linesFile)), std::istreambuf_iterator<char>());
+  for (int k = 1; k <= 3; ++k) {
+    const std::string base = dir + "cellproj_view_00" + std::to_string(k);
+    ASSERT_NE(lines.find("wrote " + base + ".exr and " + base + ".png"), std::string::npos) << lines;
+    ASSERT_TRUE(std::ifstream(base + ".png").good()) << base;
+  }
+  EXPECT_NE(lines.find("pixel-exact - "), std::string::npos) << "the title names the method: " << lines;
+  // The first screenshot is what `render` draws with pixel-exact.
+  const std::string expected = dir + "expected.exr";
+  ASSERT_EQ(runShell(binary + " render " + scene + " -o " + expected + " --set render.color=pixel-exact 2>/dev/null"), 0);
+  const cellproj::Image first = cellproj::readImage(dir + "cellproj_view_001.exr");
+  ASSERT_EQ(first.width, 400);
+  EXPECT_LT(cellproj::compareImages(first, cellproj::readImage(expected)).max, 1e-6);
+  // Dragging the last point up raised the extinction: more opaque.
+  const cellproj::Image second = cellproj::readImage(dir + "cellproj_view_002.exr");
+  ASSERT_EQ(second.width, 400);
+  auto meanAlpha = [](const cellproj::Image& image) {
+    double sum = 0;
+    for (const glm::vec4& p : image.pixels) sum += p.a;
+    return sum / double(image.pixels.size());
+  };
+  EXPECT_GT(meanAlpha(second), meanAlpha(first) * 1.2) << meanAlpha(first);
+  // The resized window renders at its own size.
+  const cellproj::Image third = cellproj::readImage(dir + "cellproj_view_003.exr");
+  EXPECT_EQ(third.width, 200);
+  EXPECT_EQ(third.height, 150);
 }
 
 }  // namespace
