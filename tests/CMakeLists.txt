@@ -34,7 +34,9 @@ endfunction()
 cellproj_tests(core cellproj_core)
 cellproj_tests(mesh cellproj_mesh)
 cellproj_tests(geom cellproj_geom)
-cellproj_tests(io cellproj_io)
+cellproj_tests(io cellproj_io ${EXODUS_LIBRARY} PkgConfig::SILO)
+# The Exodus and SILO tests write files of their own with the libraries.
+target_include_directories(test_io PRIVATE ${EXODUS_INCLUDE_DIR})
 # The binary's GPU commands (view, render) run with validation in these
 # tests: the same suppressions as the Vulkan tests.
 cellproj_tests(cmd cellproj_io nlohmann_json::nlohmann_json EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/gpu/lsan.supp")

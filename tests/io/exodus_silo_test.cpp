@@ -1,6 +1,8 @@
 // Exodus II and SILO readers (issue 14): the counts ../shared/data/SOURCES.md
 // gives for each file, time steps, fields, and bad input.
 #include <gtest/gtest.h>
+#include <exodusII.h>
+#include <silo.h>
 
 #include <algorithm>
 #include <cmath>
@@ -185,6 +187,182 @@ TEST(Silo, Curv3dIsACurvilinearQuadMesh) {
   EXPECT_LE(dHi, 4.96);
   EXPECT_NO_THROW(field(loaded, "p"));
   ASSERT_EQ(loaded.materials.size(), 1u);
+}
+
+// Corners of a unit cell of each zoo type in VTK's order, offset along x.
+std::vector<std::array<double, 3>> zooCorners(CellType type, double x0) {
+  std::vector<std::array<double, 3>> c;
+  switch (type) {
+    case CellType::Tetra: c = {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}}; break;
+    case CellType::Pyramid: c = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0.5, 0.5, 1}}; break;
+    case CellType::Wedge: c = {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 0, 1}, {0, 1, 1}, {1, 0, 1}}; break;
+    case CellType::Hexahedron:
+      c = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+      break;
+  }
+  for (auto& p : c) p[0] += x0;
+  return c;
+}
+
+TEST(Exodus, HigherOrderBlocksAreTheirCornersAndATruthTableLeavesBlocksOut) {
+  // One element each of HEX20, TETRA10, WEDGE15 and PYRAMID13, written with
+  // libexodusII: the corners first (Exodus's order: VTK's, the wedge's
+  // triangles the other way round), then mid-edge nodes. A nodal variable
+  // over two time steps, and an element variable the truth table gives
+  // only the first two blocks.
+  struct Block {
+    const char* topology;
+    CellType type;
+    int nodes;
+  };
+  const Block blocks[] = {{"HEX20", CellType::Hexahedron, 20},
+                          {"TETRA10", CellType::Tetra, 10},
+                          {"WEDGE15", CellType::Wedge, 15},
+                          {"PYRAMID13", CellType::Pyramid, 13}};
+  std::vector<double> x, y, z;
+  std::vector<std::vector<int>> connectivity;
+  for (int b = 0; b < 4; ++b) {
+    std::vector<std::array<double, 3>> corners = zooCorners(blocks[b].type, 2.0 * b);
+    if (blocks[b].type == CellType::Wedge) corners = {corners[0], corners[2], corners[1], corners[3], corners[5], corners[4]};
+    std::vector<int> conn;
+    for (const auto& c : corners) {
+      x.push_back(c[0]), y.push_back(c[1]), z.push_back(c[2]);
+      conn.push_back(int(x.size()));  // 1-based
+    }
+    // Mid-edge nodes: points of their own (where they are does not matter).
+    while (int(conn.size()) < blocks[b].nodes) {
+      x.push_back(2.0 * b + 0.5), y.push_back(0.5), z.push_back(0.25);
+      conn.push_back(int(x.size()));
+    }
+    connectivity.push_back(conn);
+  }
+  const std::string path = ::testing::TempDir() + "higher_order.exo";
+  int cpu = 8, io = 8;
+  const int id = ex_create(path.c_str(), EX_CLOBBER, &cpu, &io);
+  ASSERT_GE(id, 0);
+  ASSERT_GE(ex_put_init(id, "higher order", 3, int64_t(x.size()), 4, 4, 0, 0), 0);
+  ASSERT_GE(ex_put_coord(id, x.data(), y.data(), z.data()), 0);
+  for (int b = 0; b < 4; ++b) {
+    ASSERT_GE(ex_put_block(id, EX_ELEM_BLOCK, 10 + b, blocks[b].topology, 1, blocks[b].nodes, 0, 0, 0), 0);
+    ASSERT_GE(ex_put_conn(id, EX_ELEM_BLOCK, 10 + b, connectivity[size_t(b)].data(), nullptr, nullptr), 0);
+  }
+  char nodal[] = "T", element[] = "STRESS";
+  char* nodalNames[] = {nodal};
+  char* elementNames[] = {element};
+  ASSERT_GE(ex_put_variable_param(id, EX_NODAL, 1), 0);
+  ASSERT_GE(ex_put_variable_names(id, EX_NODAL, 1, nodalNames), 0);
+  ASSERT_GE(ex_put_variable_param(id, EX_ELEM_BLOCK, 1), 0);
+  ASSERT_GE(ex_put_variable_names(id, EX_ELEM_BLOCK, 1, elementNames), 0);
+  int truth[4] = {1, 1, 0, 0};
+  ASSERT_GE(ex_put_truth_table(id, EX_ELEM_BLOCK, 4, 1, truth), 0);
+  for (int step = 1; step <= 2; ++step) {
+    const double time = 0.5 * step;
+    ASSERT_GE(ex_put_time(id, step, &time), 0);
+    std::vector<double> t(x.size());
+    for (size_t k = 0; k < t.size(); ++k) t[k] = double(step) * 100.0 + double(k);
+    ASSERT_GE(ex_put_var(id, step, EX_NODAL, 1, 1, int64_t(t.size()), t.data()), 0);
+    for (int b = 0; b < 2; ++b) {
+      const double stress = 10.0 * (b + 1) * step;
+      ASSERT_GE(ex_put_var(id, step, EX_ELEM_BLOCK, 1, 10 + b, 1, &stress), 0);
+    }
+  }
+  ASSERT_GE(ex_close(id), 0);
+
+  const LoadedMesh loaded = cellproj::readMeshFile(path);
+  ASSERT_EQ(loaded.mesh.cellCount(), 4u);
+  for (const Block& block : blocks) {
+    EXPECT_EQ(count(loaded, block.type), 1u) << block.topology;
+    EXPECT_EQ(loaded.stats.readAsCorners.at(block.topology), 1u) << block.topology;
+  }
+  EXPECT_EQ(loaded.stats.reoriented, 0u);
+  EXPECT_EQ(geometry(loaded).invertedCells, 0u);
+  EXPECT_EQ(loaded.timeSteps, 2u);
+  EXPECT_EQ(loaded.time, 1.0);
+  // The nodal variable at the last step, at the first node.
+  EXPECT_EQ(field(loaded, "T").values[0], 200.0);
+  EXPECT_EQ(cellproj::readMeshFile(path, ReadOptions{0, ""}).mesh.findPointField("T")->values[0], 100.0);
+  // STRESS: the hexahedron's and the tetrahedron's values; NaN in the
+  // blocks without it (and at the points only they use).
+  const FieldArray* stress = nullptr;
+  for (const FieldArray& f : loaded.mesh.cellFields) stress = f.name == "STRESS" ? &f : stress;
+  ASSERT_NE(stress, nullptr);
+  EXPECT_EQ(stress->values[0], 20.0);
+  EXPECT_EQ(stress->values[1], 40.0);
+  EXPECT_TRUE(std::isnan(stress->values[2]));
+  EXPECT_TRUE(std::isnan(stress->values[3]));
+  const FieldArray& averaged = field(loaded, "STRESS");
+  EXPECT_EQ(averaged.values[0], 20.0);
+  EXPECT_TRUE(std::isnan(averaged.values[size_t(connectivity[2][0] - 1)]));
+}
+
+TEST(Silo, MultimeshBlocksOfUcdAndQuadMeshesAreOneMesh) {
+  // A multimesh of a ucd block (one zone of each shape, in SILO's node
+  // orders) and a 3 x 2 x 2-node curvilinear quad block, with a multivar
+  // over both; written with libsilo's PDB driver.
+  const std::string path = ::testing::TempDir() + "multi.silo";
+  DBfile* db = DBCreate(path.c_str(), DB_CLOBBER, DB_LOCAL, "multimesh test", DB_PDB);
+  ASSERT_NE(db, nullptr);
+  // vtk[k] = silo[order[k]] (the reader's tables), so silo[order[k]] = vtk[k].
+  const int tetOrder[4] = {1, 0, 2, 3}, pyramidOrder[5] = {0, 3, 2, 1, 4}, prismOrder[6] = {2, 1, 5, 3, 0, 4};
+  std::vector<double> x, y, z;
+  std::vector<int> nodelist;
+  const CellType shapes[4] = {CellType::Tetra, CellType::Pyramid, CellType::Wedge, CellType::Hexahedron};
+  const int* orders[4] = {tetOrder, pyramidOrder, prismOrder, nullptr};
+  int shapeType[4] = {DB_ZONETYPE_TET, DB_ZONETYPE_PYRAMID, DB_ZONETYPE_PRISM, DB_ZONETYPE_HEX};
+  int shapeSize[4] = {4, 5, 6, 8}, shapeCount[4] = {1, 1, 1, 1};
+  for (int s = 0; s < 4; ++s) {
+    const std::vector<std::array<double, 3>> corners = zooCorners(shapes[s], 2.0 * s);
+    std::vector<int> silo(corners.size());
+    for (size_t k = 0; k < corners.size(); ++k) {
+      silo[orders[s] ? size_t(orders[s][k]) : k] = int(x.size());
+      x.push_back(corners[k][0]), y.push_back(corners[k][1]), z.push_back(corners[k][2]);
+    }
+    nodelist.insert(nodelist.end(), silo.begin(), silo.end());
+  }
+  ASSERT_EQ(DBMkDir(db, "block0"), 0);
+  ASSERT_EQ(DBSetDir(db, "block0"), 0);
+  ASSERT_EQ(DBPutZonelist2(db, "zl", 4, 3, nodelist.data(), int(nodelist.size()), 0, 0, 0, shapeType, shapeSize,
+                           shapeCount, 4, nullptr),
+            0);
+  const double* coords[3] = {x.data(), y.data(), z.data()};
+  ASSERT_EQ(DBPutUcdmesh(db, "mesh", 3, nullptr, coords, int(x.size()), 4, "zl", nullptr, DB_DOUBLE, nullptr), 0);
+  std::vector<double> p0(x.size(), 1.0);
+  ASSERT_EQ(DBPutUcdvar1(db, "p", "mesh", p0.data(), int(p0.size()), nullptr, 0, DB_DOUBLE, DB_NODECENT, nullptr), 0);
+  ASSERT_EQ(DBSetDir(db, ".."), 0);
+  ASSERT_EQ(DBMkDir(db, "block1"), 0);
+  ASSERT_EQ(DBSetDir(db, "block1"), 0);
+  int dims[3] = {3, 2, 2};
+  std::vector<double> qx, qy, qz, p1;
+  for (int k = 0; k < 2; ++k)
+    for (int j = 0; j < 2; ++j)
+      for (int i = 0; i < 3; ++i) {
+        qx.push_back(10.0 + i), qy.push_back(j + 0.1 * i), qz.push_back(k);
+        p1.push_back(2.0 + i);
+      }
+  const double* qcoords[3] = {qx.data(), qy.data(), qz.data()};
+  ASSERT_EQ(DBPutQuadmesh(db, "mesh", nullptr, qcoords, dims, 3, DB_DOUBLE, DB_NONCOLLINEAR, nullptr), 0);
+  ASSERT_EQ(DBPutQuadvar1(db, "p", "mesh", p1.data(), dims, 3, nullptr, 0, DB_DOUBLE, DB_NODECENT, nullptr), 0);
+  ASSERT_EQ(DBSetDir(db, ".."), 0);
+  const char* meshNames[2] = {"/block0/mesh", "/block1/mesh"};
+  int meshTypes[2] = {DB_UCDMESH, DB_QUADMESH};
+  ASSERT_EQ(DBPutMultimesh(db, "mmesh", 2, meshNames, meshTypes, nullptr), 0);
+  const char* varNames[2] = {"/block0/p", "/block1/p"};
+  int varTypes[2] = {DB_UCDVAR, DB_QUADVAR};
+  ASSERT_EQ(DBPutMultivar(db, "p", 2, varNames, varTypes, nullptr), 0);
+  ASSERT_EQ(DBClose(db), 0);
+
+  const LoadedMesh loaded = cellproj::readMeshFile(path);
+  EXPECT_EQ(loaded.blocks, 2u);
+  EXPECT_EQ(loaded.mesh.pointCount(), x.size() + qx.size());
+  EXPECT_EQ(count(loaded, CellType::Tetra), 1u);
+  EXPECT_EQ(count(loaded, CellType::Pyramid), 1u);
+  EXPECT_EQ(count(loaded, CellType::Wedge), 1u);
+  EXPECT_EQ(count(loaded, CellType::Hexahedron), 3u);  // 1 ucd, 2 quad
+  EXPECT_EQ(loaded.stats.reoriented, 0u);
+  EXPECT_EQ(geometry(loaded).invertedCells, 0u);
+  const FieldArray& p = field(loaded, "p");
+  EXPECT_EQ(p.values[0], 1.0);
+  EXPECT_EQ(p.values[x.size() + 2], 4.0);  // the quad block's (i = 2, j = 0, k = 0)
 }
 
 // The first `bytes` of a data file, as a file of its own.
