@@ -10,6 +10,17 @@
 
 namespace cellproj::gpu {
 
+UniqueImageView makeColorView(VkDevice device, VkImage image, VkFormat format) {
+  auto viewInfo = vkStruct<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
+  viewInfo.image = image;
+  viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
+  viewInfo.format = format;
+  viewInfo.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
+  VkImageView view = VK_NULL_HANDLE;
+  CELLPROJ_VK(vkCreateImageView(device, &viewInfo, nullptr, &view));
+  return UniqueImageView(device, view);
+}
+
 RenderTarget::RenderTarget(Context& context, uint32_t width, uint32_t height, std::string debugName)
     : width_(width), height_(height) {
   const uint32_t limit = context.limits().maxImageDimension2D;
@@ -38,14 +49,8 @@ RenderTarget::RenderTarget(Context& context, uint32_t width, uint32_t height, st
   memory_ = allocateMemory(context, requirements, 0, VK_MEMORY_PROPERTY_DEVICE_LOCAL_BIT).memory;
   CELLPROJ_VK(vkBindImageMemory(device, image, memory_.get(), 0));
 
-  auto viewInfo = vkStruct<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
-  viewInfo.image = image;
-  viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
-  viewInfo.format = kFormat;
-  viewInfo.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-  VkImageView view = VK_NULL_HANDLE;
-  CELLPROJ_VK(vkCreateImageView(device, &viewInfo, nullptr, &view));
-  view_ = UniqueImageView(device, view);
+  view_ = makeColorView(device, image, kFormat);
+  VkImageView view = view_.get();
 
   if (!debugName.empty()) {
     context.setDebugName(VK_OBJECT_TYPE_IMAGE, uint64_t(image), debugName);

@@ -45,6 +45,9 @@ enum class TargetLayout {
   TransferSrc,      // TRANSFER_SRC_OPTIMAL: copies to a Readback buffer
 };
 
+// A 2-D colour view of the whole of `image` (one level, one layer).
+UniqueImageView makeColorView(VkDevice device, VkImage image, VkFormat format);
+
 class RenderTarget {
  public:
   static constexpr VkFormat kFormat = VK_FORMAT_R32G32B32A32_SFLOAT;

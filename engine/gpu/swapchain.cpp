@@ -153,14 +153,8 @@ void Swapchain::create(uint32_t width, uint32_t height) {
   for (uint32_t k = 0; k < count; ++k) blitted_.push_back(makeSemaphore(device));
   if (!(caps.supportedUsageFlags & VK_IMAGE_USAGE_COLOR_ATTACHMENT_BIT)) return;  // no overlay
   for (VkImage image : images_) {
-    auto viewInfo = vkStruct<VkImageViewCreateInfo>(VK_STRUCTURE_TYPE_IMAGE_VIEW_CREATE_INFO);
-    viewInfo.image = image;
-    viewInfo.viewType = VK_IMAGE_VIEW_TYPE_2D;
-    viewInfo.format = format_;
-    viewInfo.subresourceRange = {VK_IMAGE_ASPECT_COLOR_BIT, 0, 1, 0, 1};
-    VkImageView view = VK_NULL_HANDLE;
-    CELLPROJ_VK(vkCreateImageView(device, &viewInfo, nullptr, &view));
-    views_.emplace_back(device, view);
+    views_.push_back(makeColorView(device, image, format_));
+    VkImageView view = views_.back().get();
     auto fbInfo = vkStruct<VkFramebufferCreateInfo>(VK_STRUCTURE_TYPE_FRAMEBUFFER_CREATE_INFO);
     fbInfo.renderPass = overlayPass_.get();
     fbInfo.attachmentCount = 1;

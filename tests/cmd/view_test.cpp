@@ -57,6 +57,22 @@ Screen readXwd(const std::string& path) {
   return screen;
 }
 
+// The 3 x 3 x 3 box with a linear field, seen from a corner: the
+// transfer function's three extinctions, the window's size, and [render]
+// lines (thick-exact unless they say otherwise).
+std::string boxScene(const std::string& taus, int width, int height, const std::string& render) {
+  double tau[3];
+  std::sscanf(taus.c_str(), "[%lf, %lf, %lf]", &tau[0], &tau[1], &tau[2]);
+  char text[1024];
+  std::snprintf(text, sizeof text,
+                "[mesh]\ngenerator = \"box\"\n[mesh.params]\ncells = [3, 3, 3]\ngradient = [0.3, -0.4, 0.8]\n"
+                "[transfer]\npoints = [[-0.4, 0.1, 0.2, 0.9, %g], [0.3, 0.9, 0.9, 0.9, %g], [1.2, 0.9, 0.1, 0.1, %g]]\n"
+                "[camera]\neye = [2.6, -1.9, 2.2]\nlook_at = [0.5, 0.5, 0.5]\nfov_y = 40.0\nwidth = %d\nheight = %d\n"
+                "[render]\ncolor = \"thick-exact\"\n%s",
+                tau[0], tau[1], tau[2], width, height, render.c_str());
+  return text;
+}
+
 int runShell(const std::string& script) {
   const std::string path = cellproj::testing::writeTempFile("view.sh", script);
   const int status = std::system(("bash " + path).c_str());
@@ -66,25 +82,9 @@ int runShell(const std::string& script) {
 TEST(CellprojView, WindowShowsWhatRenderWrites) {
   if (std::system("command -v xvfb-run >/dev/null && command -v xwd >/dev/null") != 0)
     GTEST_SKIP() << "xvfb-run or xwd missing (bootstrap.sh installs xvfb and x11-apps)";
-  const std::string scene = cellproj::testing::writeTempFile("view_box.toml", R"([mesh]
-generator = "box"
-[mesh.params]
-cells = [3, 3, 3]
-gradient = [0.3, -0.4, 0.8]
-[transfer]
-points = [[-0.4, 0.1, 0.2, 0.9, 0.5], [0.3, 0.9, 0.9, 0.9, 2.5], [1.2, 0.9, 0.1, 0.1, 6.0]]
-[camera]
-eye = [2.6, -1.9, 2.2]
-look_at = [0.5, 0.5, 0.5]
-fov_y = 40.0
-width = 64
-height = 48
-[render]
-subdivide = "tets"
-sort = "centroid"
-color = "thick-exact"
-background = [0.6, 0.1, 0.0]
-)");
+  const std::string scene = cellproj::testing::writeTempFile(
+      "view_box.toml", boxScene("[0.5, 2.5, 6.0]", 64, 48,
+                                "subdivide = \"tets\"\nsort = \"centroid\"\nbackground = [0.6, 0.1, 0.0]\n"));
   const std::string dir = ::testing::TempDir();
   const std::string png = dir + "cellproj_view_box.png", xwd = dir + "cellproj_view_box.xwd",
                     fifo = dir + "cellproj_view_fifo", log = dir + "cellproj_view_log.txt";
@@ -133,24 +133,8 @@ TEST(CellprojView, PanelChangesTheMethodAndOpacityAndTheWindowRendersAtItsSize) 
   // is the frame the window shows, read back.
   if (std::system("command -v xvfb-run >/dev/null && command -v xdotool >/dev/null") != 0)
     GTEST_SKIP() << "xvfb-run or xdotool missing (bootstrap.sh installs xvfb and xdotool)";
-  const std::string scene = cellproj::testing::writeTempFile("panel_box.toml", R"([mesh]
-generator = "box"
-[mesh.params]
-cells = [3, 3, 3]
-gradient = [0.3, -0.4, 0.8]
-[transfer]
-points = [[-0.4, 0.1, 0.2, 0.9, 0.2], [0.3, 0.9, 0.9, 0.9, 0.6], [1.2, 0.9, 0.1, 0.1, 1.0]]
-[camera]
-eye = [2.6, -1.9, 2.2]
-look_at = [0.5, 0.5, 0.5]
-fov_y = 40.0
-width = 400
-height = 300
-[render]
-subdivide = "problem"
-sort = "mpvonc"
-color = "thick-exact"
-)");
+  const std::string scene = cellproj::testing::writeTempFile(
+      "panel_box.toml", boxScene("[0.2, 0.6, 1.0]", 400, 300, "subdivide = \"problem\"\nsort = \"mpvonc\"\n"));
   const std::string dir = ::testing::TempDir() + "cellproj_panel/";
   const std::string binary = CELLPROJ_BINARY;
   ASSERT_EQ(runShell("rm -rf " + dir + " && mkdir -p " + dir), 0);
