@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -244,28 +245,44 @@ Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& o
 
 namespace {
 
-// The solution beside a PLOT3D grid, by the names NASA's and VTK's data
-// use (combxyz.bin -> combq.bin, multi-bin.xyz -> multi-bin.q): the last
-// "xyz" of the file name as "q"; empty when there is no such file.
-std::string plot3dSolutionBeside(const std::string& gridFile) {
-  const std::filesystem::path grid(gridFile);
-  std::string name = grid.filename().string();
-  const size_t at = name.rfind("xyz");
+// The solution beside a PLOT3D grid, or the grid beside a solution, by the
+// names NASA's and VTK's data use (combxyz.bin and combq.bin, multi-bin.xyz
+// and multi-bin.q): the last `from` of the file name as `to`; empty when
+// there is no such file.
+std::string plot3dFileBeside(const std::string& file, const char* from, const char* to) {
+  const std::filesystem::path path(file);
+  std::string name = path.filename().string();
+  const size_t at = name.rfind(from);
   if (at == std::string::npos) return "";
-  name.replace(at, 3, "q");
-  const std::filesystem::path solution = grid.parent_path() / name;
+  name.replace(at, std::strlen(from), to);
+  const std::filesystem::path beside = path.parent_path() / name;
   std::error_code error;
-  return std::filesystem::is_regular_file(solution, error) ? solution.string() : "";
+  return beside != path && std::filesystem::is_regular_file(beside, error) ? beside.string() : "";
 }
 
 }  // namespace
 
 std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choice) {
   const std::string& fieldName = choice.field;
-  LoadedMesh loaded = readMeshFile(meshFile, ReadOptions{choice.timeStep.value_or(-1), fieldName, fieldName.empty()});
-  std::string solution, note;
+  std::string gridFile = meshFile, solution, note;
+  LoadedMesh loaded;
+  try {
+    loaded = readMeshFile(meshFile, ReadOptions{choice.timeStep.value_or(-1), fieldName, fieldName.empty()});
+  } catch (const InputError& error) {
+    // A PLOT3D solution on its own (no magic number says so): with the grid
+    // beside it, that grid and this solution; otherwise what the readers said.
+    gridFile = plot3dFileBeside(meshFile, "q", "xyz");
+    if (gridFile.empty()) throw;
+    try {
+      loaded = readPlot3d(gridFile, meshFile);
+    } catch (const InputError&) {
+      throw error;
+    }
+    solution = meshFile;
+    note = concat("# A PLOT3D solution; the grid beside it: ", gridFile, "\n");
+  }
   if (loaded.format == "plot3d" && loaded.mesh.pointFields.empty()) {
-    solution = plot3dSolutionBeside(meshFile);
+    solution = plot3dFileBeside(meshFile, "xyz", "q");
     if (!solution.empty()) {
       loaded = readPlot3d(meshFile, solution);
       note = concat("# The PLOT3D solution beside the grid: ", solution, "\n");
@@ -318,7 +335,7 @@ std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choi
     return toml::value<std::string>(std::filesystem::absolute(file).lexically_normal().string());
   };
   std::string text = concat("# cellproj scene ", meshFile, ": a first look (cellproj scene writes it).\n", note,
-                            "version = 1\n\n[mesh]\nfile = ", absolute(meshFile));
+                            "version = 1\n\n[mesh]\nfile = ", absolute(gridFile));
   if (!solution.empty()) text += concat("\nsolution = ", absolute(solution));
   text += concat("\nfield = ", toml::value<std::string>(field->name));
   if (component >= 0) text += concat("\ncomponent = ", component);

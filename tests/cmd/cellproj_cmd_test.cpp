@@ -527,15 +527,17 @@ double coverage(const cellproj::Image& image) {
 TEST(CellprojOpen, EveryReadableDataFileShowsTheMesh) {
   // issue 14: a file opens without a scene (ParaView's reset camera and
   // Cool to Warm over the first point field, cellproj::defaultSceneText)
-  // and shows the mesh: more than 5 % of the pixels covered. Every mesh
-  // file of ../shared/data (a PLOT3D grid finds its solution beside it; a
-  // file without a field, mesh_fs8, is coloured by height).
+  // and shows the mesh: more than 5 % of the pixels covered. Every file of
+  // ../shared/data but SOURCES.md (a PLOT3D grid finds its solution beside
+  // it, a solution its grid; a file without a field, mesh_fs8, is coloured
+  // by height).
   for (const char* file : {"spx_tet/spx.vtk", "ugridex_mixed/uGridEx.vtk", "hexa_amr/hexa.vtk", "fire_ug/fire_ug.vtu",
                            "unisim_ii_d/UNISIM-II-D.vtu", "office_sgrid/office.binary.vtk",
                            "disk_out_ref_exodus/disk_out_ref.ex2", "edgefaceelem_exodus/edgeFaceElem.exii",
                            "mesh_fs8_exodus/mesh_fs8.exo", "globe_silo/globe.silo", "z1plt_silo/z1plt.silo",
                            "curv3d_silo/curv3d.silo", "combustor_plot3d/combxyz.bin", "bluntfin_plot3d/bluntfinxyz.bin",
-                           "bluntfin_multiblock_plot3d/multi-bin.xyz"}) {
+                           "bluntfin_multiblock_plot3d/multi-bin.xyz", "combustor_plot3d/combq.bin",
+                           "bluntfin_plot3d/bluntfinq.bin", "bluntfin_multiblock_plot3d/multi-bin.q"}) {
     const std::string out = ::testing::TempDir() + "open_" + std::filesystem::path(file).filename().string() + ".png";
     const Result r = run("render " + cellproj::testing::dataPath(file) + " -o " + out +
                          " --set camera.width=80 --set camera.height=60");
