@@ -34,21 +34,21 @@ endfunction()
 cellproj_tests(core cellproj_core)
 cellproj_tests(mesh cellproj_mesh)
 cellproj_tests(geom cellproj_geom)
-cellproj_tests(io cellproj_io ${EXODUS_LIBRARY} PkgConfig::SILO EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp")
+cellproj_tests(io cellproj_io ${EXODUS_LIBRARY} PkgConfig::SILO EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0")
 # The Exodus and SILO tests write files of their own with the libraries.
 target_include_directories(test_io PRIVATE ${EXODUS_INCLUDE_DIR})
 # The binary's GPU commands (view, render) run with validation in these
 # tests: the same suppressions as the Vulkan tests.
-cellproj_tests(cmd cellproj_io nlohmann_json::nlohmann_json EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp")
+cellproj_tests(cmd cellproj_io nlohmann_json::nlohmann_json EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0")
 cellproj_tests(view cellproj_view cellproj_reference cellproj_io)
 cellproj_tests(sort cellproj_sort)
 cellproj_tests(reference cellproj_reference)
 cellproj_tests(render cellproj_render cellproj_io
-  EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp")
+  EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0")
 cellproj_tests(optics cellproj_optics)
 # Vulkan tests (validation on). Under AddressSanitizer, Mesa, LLVM and the
 # validation layer leak at exit; support/lsan.supp suppresses those libraries only.
-cellproj_tests(gpu cellproj_gpu EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp")
+cellproj_tests(gpu cellproj_gpu EXTRA_ENV "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0")
 if(TARGET test_gpu)
   cellproj_add_shaders(TARGET test_gpu SOURCES
     ${CMAKE_SOURCE_DIR}/shaders/gpu_selftest/fill.comp
@@ -82,7 +82,7 @@ add_test(NAME regress_scenes
   COMMAND cellproj regress ${CMAKE_SOURCE_DIR}/scenes --out ${CMAKE_CURRENT_BINARY_DIR}/regress-report
           --cache ${CMAKE_CURRENT_BINARY_DIR}/regress-cache)
 set_tests_properties(regress_scenes PROPERTIES FIXTURES_SETUP regress_report
-  ENVIRONMENT "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp")
+  ENVIRONMENT "UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/support/lsan.supp:print_suppressions=0")
 add_test(NAME regress_report_loads_in_chromium
   COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/regress/report_loads.sh ${CMAKE_CURRENT_BINARY_DIR}/regress-report/report.html)
 set_tests_properties(regress_report_loads_in_chromium PROPERTIES FIXTURES_REQUIRED regress_report)
