@@ -88,6 +88,8 @@ int runCheck(const std::vector<std::string>& args) {
   if (loaded.timeSteps)
     std::printf("time step: %llu of %llu (0 to %llu), time %.6g\n", (unsigned long long)loaded.timeStep,
                 (unsigned long long)loaded.timeSteps, (unsigned long long)loaded.timeSteps - 1, loaded.time);
+  if (!loaded.displacement.empty())
+    std::printf("displacement: %s added to the coordinates (mesh.displacements)\n", loaded.displacement.c_str());
   for (const std::string& material : loaded.materials) std::printf("material: %s\n", material.c_str());
   for (const std::string& warning : loaded.warnings) std::printf("warning: %s\n", warning.c_str());
   std::printf("points: %zu\n", mesh.pointCount());

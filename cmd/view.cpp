@@ -241,8 +241,11 @@ int runView(const std::vector<std::string>& args) {
     frameMs.push_back(timings.total);
     // ImGui sizes a window on its first frame and shows it from the second:
     // the first presented frame is the panel's second.
-    if (presented == 0 && panel.visible) panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height);
-    const ViewPanel::Changes changes = panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height);
+    const ViewPanel::MeshTime meshTime{sceneMesh.loaded.timeSteps, sceneMesh.loaded.timeStep, sceneMesh.loaded.time};
+    if (presented == 0 && panel.visible)
+      panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height, meshTime);
+    const ViewPanel::Changes changes =
+        panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height, meshTime);
     if (swapchain.present(renderer->target(), uint32_t(framebufferWidth), uint32_t(framebufferHeight),
                           [&](VkCommandBuffer commands) { panel.draw(commands); })) {
       // One line on stdout when the window first shows the scene (scripts
@@ -255,7 +258,13 @@ int runView(const std::vector<std::string>& args) {
         std::fflush(stdout);
       }
     }
-    if (changes.methods || changes.transfer) remakeRenderer();
+    if (changes.timeStep) {
+      // Another time step: the mesh (its points move with a deforming
+      // mesh) and its fields read again, the transfer function kept.
+      sceneMesh = prepareSceneMesh(scene, false);
+      std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
+    }
+    if (changes.methods || changes.transfer || changes.timeStep) remakeRenderer();
     if (changes.resetCamera) controls.reset = true;
     if (changes.screenshot || controls.screenshot) {
       // The frame again, read back over transparent black: the EXR and PNG

@@ -130,7 +130,7 @@ bool ViewPanel::wantsMouse() const { return visible && ImGui::GetIO().WantCaptur
 bool ViewPanel::wantsKeyboard() const { return visible && ImGui::GetIO().WantCaptureKeyboard; }
 
 ViewPanel::Changes ViewPanel::build(Scene* scene, const GpuFrameStats& stats, const GpuFrameTimings& timings,
-                                    int renderWidth, int renderHeight) {
+                                    int renderWidth, int renderHeight, const MeshTime& meshTime) {
   Changes changes;
   ImGui_ImplVulkan_NewFrame();
   ImGui_ImplGlfw_NewFrame();
@@ -166,6 +166,21 @@ ViewPanel::Changes ViewPanel::build(Scene* scene, const GpuFrameStats& stats, co
     if (ImGui::RadioButton(name.c_str(), scene->color == entry.mode)) scene->color = entry.mode;
     if (ImGui::IsItemHovered()) ImGui::SetTooltip("%.*s", int(entry.description.size()), entry.description.data());
     remember("color " + name);
+  }
+
+  // Time steps (Exodus) or states (SILO): the mesh is read again at the
+  // step the slider is let go at.
+  if (meshTime.steps > 1) {
+    ImGui::Separator();
+    if (!ImGui::IsAnyItemActive() || step_ < 0) step_ = int(meshTime.step);
+    ImGui::SliderInt("time step", &step_, 0, int(meshTime.steps) - 1);
+    remember("time step");
+    if (ImGui::IsItemDeactivatedAfterEdit() && uint64_t(step_) != meshTime.step) {
+      scene->timeStep = step_;
+      changes.timeStep = true;
+    }
+    ImGui::Text("t = %.6g (step %llu of %llu)", meshTime.time, (unsigned long long)meshTime.step,
+                (unsigned long long)meshTime.steps);
   }
 
   ImGui::Separator();
@@ -210,9 +225,13 @@ ViewPanel::Changes ViewPanel::build(Scene* scene, const GpuFrameStats& stats, co
     }
     return best;
   };
+  // The box's range: up to 1.25 times the largest extinction now, so one
+  // drag raises it by at most that much (a fixed range would not fit every
+  // data set's units).
   const double mouseS = s0 + double((mouse.x - canvas.x - inset) / boxWidth) * (s1 - s0);
-  const double mouseTau = std::max(0.0, double((canvas.y + inset + boxHeight - mouse.y) / boxHeight) * tauMax);
-  if (ImGui::IsItemClicked(ImGuiMouseButton_Left)) {
+  const double mouseTau =
+      std::clamp(double((canvas.y + inset + boxHeight - mouse.y) / boxHeight) * tauMax, 0.0, tauMax);
+  if (ImGui::IsItemClicked(ImGuiMouseButton_Left) && ImGui::IsMousePosValid()) {
     selected_ = nearest();
     // A click away from the points adds one on the curve's box, its colour
     // interpolated between its neighbours.
@@ -236,7 +255,9 @@ ViewPanel::Changes ViewPanel::build(Scene* scene, const GpuFrameStats& stats, co
     }
     selected_ = -1;
   }
-  if (selected_ >= 0 && ImGui::IsItemActive() && ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f)) {
+  // (No mouse position while the window is not focused: nothing to follow.)
+  if (selected_ >= 0 && ImGui::IsItemActive() && ImGui::IsMousePosValid() &&
+      ImGui::IsMouseDragging(ImGuiMouseButton_Left, 0.0f)) {
     TransferPoint& p = points[size_t(selected_)];
     p.tau = mouseTau;
     // Inner points move along the scalar too, between their neighbours.

@@ -43,11 +43,18 @@ class ViewPanel {
     bool transfer = false;    // scene.transfer: the renderer is made again
     bool screenshot = false;  // the button
     bool resetCamera = false;
+    bool timeStep = false;    // scene.time_step: the mesh is read again
+  };
+  // What the panel shows of the mesh read: its time steps (Exodus) or
+  // states (SILO), the one shown, and its time.
+  struct MeshTime {
+    uint64_t steps = 0, step = 0;
+    double time = 0;
   };
   // One frame of the panel over `scene` (edited in place), with the last
   // frame's figures. Call once per presented frame, before draw().
   Changes build(Scene* scene, const GpuFrameStats& stats, const GpuFrameTimings& timings, int renderWidth,
-                int renderHeight);
+                int renderHeight, const MeshTime& meshTime);
   // Records the panel's draws (Swapchain::Overlay).
   void draw(VkCommandBuffer commands);
 
@@ -67,6 +74,7 @@ class ViewPanel {
   gpu::UniqueDescriptorPool pool_;
   int selected_ = -1;  // the transfer point being dragged
   int preset_ = 0;
+  int step_ = -1;  // the time step slider's value while it is dragged
 };
 
 }  // namespace cellproj

@@ -11,6 +11,8 @@
 //   (NaN in the blocks the truth table leaves without them), at one time
 //   step: ReadOptions::timeStep, the last by default; three variables
 //   named P_X, P_Y, P_Z (or PX, PY, PZ) also make the vector P;
+// - the displacement (the first such vector named DIS...) added to the
+//   coordinates, as ParaView does by default (ReadOptions::applyDisplacements);
 // - node sets, side sets, edge and face blocks, maps and globals are ignored.
 //
 // Counts come from the file's header. Before anything is allocated from
@@ -284,6 +286,43 @@ LoadedMesh readExodus(const std::string& path, const ReadOptions& options) {
   std::vector<Vec3> points(nodes);
   for (size_t k = 0; k < nodes; ++k) points[k] = Vec3(x[k], y[k], z[k]);
   x = {}, y = {}, z = {};
+
+  // Nodal variables first: a displacement moves the points before the
+  // cells are made of them.
+  std::vector<FieldArray> pointFields;
+  if (step > 0) {
+    int nodal = 0;
+    file.check(ex_get_variable_param(file.id(), EX_NODAL, &nodal), "", "the nodal variables");
+    file.checkedCount(nodal, 1, "", "nodal variables");
+    int index = 0;
+    for (const std::string& name : variableNames(file, EX_NODAL, nodal, "the nodal variable names")) {
+      FieldArray field{name, 1, std::vector<double>(nodes)};
+      if (ex_get_var(file.id(), step, EX_NODAL, ++index, 1, int64_t(nodes), field.values.data()) < 0) {
+        // Only the scene's field must be read (ReadOptions::field).
+        if (options.mustRead(name))
+          file.check(-1, concat("nodal variable ", name), "its values");
+        loaded.warnings.push_back(concat("nodal variable '", name, "' unreadable, skipped"));
+        continue;
+      }
+      pointFields.push_back(std::move(field));
+    }
+    addVectors(&pointFields, nodes);
+    // As ParaView's Exodus reader ("Apply Displacements", on by default):
+    // the first vector whose name starts with "dis" (DISPL, DISP,
+    // displacement) is added to the coordinates, so a deformed mesh is
+    // seen deformed at its time step.
+    if (options.applyDisplacements)
+      for (const FieldArray& field : pointFields) {
+        if (field.components != 3 || field.name.size() < 3) continue;
+        std::string head = field.name.substr(0, 3);
+        for (char& c : head) c = char(std::tolower(static_cast<unsigned char>(c)));
+        if (head != "dis") continue;
+        for (size_t k = 0; k < nodes; ++k)
+          points[k] += Vec3(field.values[3 * k], field.values[3 * k + 1], field.values[3 * k + 2]);
+        loaded.displacement = field.name;
+        break;
+      }
+  }
   MeshAssembler assembler(path);
   assembler.setPoints(std::move(points), Place{"node", 0});
 
@@ -334,25 +373,9 @@ LoadedMesh readExodus(const std::string& path, const ReadOptions& options) {
   ids = {};
 
   if (step > 0) {
-    int nodal = 0, element = 0;
-    file.check(ex_get_variable_param(file.id(), EX_NODAL, &nodal), "", "the nodal variables");
+    int element = 0;
     file.check(ex_get_variable_param(file.id(), EX_ELEM_BLOCK, &element), "", "the element variables");
-    file.checkedCount(nodal, 1, "", "nodal variables");
     file.checkedCount(element, 1, "", "element variables");
-    std::vector<FieldArray> pointFields;
-    int index = 0;
-    for (const std::string& name : variableNames(file, EX_NODAL, nodal, "the nodal variable names")) {
-      FieldArray field{name, 1, std::vector<double>(nodes)};
-      if (ex_get_var(file.id(), step, EX_NODAL, ++index, 1, int64_t(nodes), field.values.data()) < 0) {
-        // Only the scene's field must be read (ReadOptions::field).
-        if (options.mustRead(name))
-          file.check(-1, concat("nodal variable ", name), "its values");
-        loaded.warnings.push_back(concat("nodal variable '", name, "' unreadable, skipped"));
-        continue;
-      }
-      pointFields.push_back(std::move(field));
-    }
-    addVectors(&pointFields, nodes);
     for (FieldArray& field : pointFields) assembler.addPointField(std::move(field), Place{"node", 0});
 
     std::vector<int> truth(size_t(element) * blockCount, 1);
@@ -362,7 +385,7 @@ LoadedMesh readExodus(const std::string& path, const ReadOptions& options) {
     const uint64_t cells = assembler.fileCells();
     std::vector<FieldArray> cellFields;
     std::vector<double> values;
-    index = 0;
+    int index = 0;
     for (const std::string& name : variableNames(file, EX_ELEM_BLOCK, element, "the element variable names")) {
       ++index;
       FieldArray field{name, 1, std::vector<double>(cells, std::numeric_limits<double>::quiet_NaN())};

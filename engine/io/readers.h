@@ -21,6 +21,9 @@ struct LoadedMesh {
   // was read (0 first) and its time; timeSteps 0 for files without.
   uint64_t timeSteps = 0, timeStep = 0;
   double time = 0;
+  // Exodus: the displacement added to the coordinates (a nodal vector
+  // field's name), empty for none.
+  std::string displacement;
   // SILO materials, by name (or number): listed, not used.
   std::vector<std::string> materials;
   // What a reader left out and went on without: fields that would not
@@ -40,6 +43,9 @@ struct ReadOptions {
   // ... or whatever it is (cellproj check; a first look at a file, which
   // takes the first field that reads).
   bool skipAnyBadField = false;
+  // mesh.displacements: Exodus displacements added to the coordinates (as
+  // ParaView's "Apply Displacements", on by default).
+  bool applyDisplacements = true;
 
   bool mustRead(const std::string& name) const { return !skipAnyBadField && (field.empty() || field == name); }
 };

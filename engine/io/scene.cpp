@@ -386,6 +386,7 @@ Scene loadSceneText(const std::string& text, const std::string& path, const std:
     reader.string("solution", &solution);
     reader.string("field", &scene.field);
     reader.integer("time_step", -(int64_t(1) << 31), (int64_t(1) << 31) - 1, &scene.timeStep);
+    reader.boolean("displacements", &scene.displacements);
     if (const toml::node* node = reader.get("cell_data")) {
       const std::optional<std::string> value = node->value<std::string>();
       if (!value || (*value != "points" && *value != "constant"))
@@ -627,8 +628,11 @@ LoadedMesh loadSceneMesh(const Scene& scene) {
     loaded = makeCells(scene.cell);
   else if (!scene.solutionFile.empty())
     loaded = readPlot3d(scene.meshFile, scene.solutionFile);
-  else
-    loaded = readMeshFile(scene.meshFile, ReadOptions{scene.timeStep, scene.field});
+  else {
+    ReadOptions options{scene.timeStep, scene.field};
+    options.applyDisplacements = scene.displacements;
+    loaded = readMeshFile(scene.meshFile, options);
+  }
   if (scene.cellDataConstant) {
     const FieldArray* cellField = nullptr;
     for (const FieldArray& f : loaded.mesh.cellFields)
@@ -715,6 +719,7 @@ std::string geometrySummary(const LoadedMesh& loaded, const GeometryReport& repo
   if (loaded.stats.droppedNonFinite)
     line += concat(", ", loaded.stats.droppedNonFinite, " with a NaN scalar at a corner left out");
   if (loaded.timeSteps) line += concat("; time step ", loaded.timeStep, " of ", loaded.timeSteps, " (t = ", loaded.time, ")");
+  if (!loaded.displacement.empty()) line += concat("; displaced by ", loaded.displacement);
   for (const std::string& warning : loaded.warnings) line += concat("; warning: ", warning);
   line += concat("; ", report.warp.overTolerance, " of ", report.warp.quadFaces, " quads warped over ",
                  report.warp.tolerance, " (max ", report.warp.max, ")");

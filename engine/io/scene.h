@@ -75,6 +75,9 @@ struct Scene {
   // "constant": every cell's corners copied, each copy with its cell's
   // value; Mesh::pointIdentity keeps the topology).
   bool cellDataConstant = false;
+  // mesh.displacements: Exodus displacements added to the coordinates
+  // (ReadOptions::applyDisplacements; true, as ParaView, when not given).
+  bool displacements = true;
 
   // [transfer]
   std::vector<TransferPoint> transfer;

@@ -128,7 +128,7 @@ TEST(CellprojView, WindowShowsWhatRenderWrites) {
 
 TEST(CellprojView, PanelChangesTheMethodAndOpacityAndTheWindowRendersAtItsSize) {
   // The panel driven as a user would, with xdotool under Xvfb: a click on
-  // the pixel-exact button, a drag of the opacity curve's last point, F12
+  // the pixel-exact button, a drag of the opacity curve's middle point, F12
   // for screenshots, and the window resized. Each screenshot (EXR and PNG)
   // is the frame the window shows, read back.
   if (std::system("command -v xvfb-run >/dev/null && command -v xdotool >/dev/null") != 0)
@@ -151,8 +151,8 @@ xdotool mousemove $(centre "color pixel-exact"); sleep 1; xdotool click 1
 for i in $(seq 200); do xdotool getwindowname $wid | grep -q pixel-exact && break; sleep 0.1; done
 xdotool getwindowname $wid >>$dir/lines.txt
 shot
-set -- $(centre "point 2")
-xdotool mousemove $1 $2; sleep 1; xdotool mousedown 1; sleep 1; xdotool mousemove $1 $(( $2 - 60 )); sleep 1
+set -- $(centre "point 1") $(awk '$4 == "'"'"'opacity'"'"'" { print $(NF-2) + 8 }' $dir/lines.txt)
+xdotool mousemove $1 $2; sleep 1; xdotool mousedown 1; sleep 1; xdotool mousemove $1 $3; sleep 1
 xdotool mouseup 1; sleep 1
 shot
 xdotool windowsize $wid 200 150; sleep 1
@@ -177,7 +177,8 @@ kill $pid; wait $pid
   const cellproj::Image first = cellproj::readImage(dir + "cellproj_view_001.exr");
   ASSERT_EQ(first.width, 400);
   EXPECT_LT(cellproj::compareImages(first, cellproj::readImage(expected)).max, 1e-6);
-  // Dragging the last point up raised the extinction: more opaque.
+  // Dragging the middle point to the top of the curve's box (0.6 to about
+  // 1.2) raised the extinction: more opaque.
   const cellproj::Image second = cellproj::readImage(dir + "cellproj_view_002.exr");
   ASSERT_EQ(second.width, 400);
   auto meanAlpha = [](const cellproj::Image& image) {
@@ -190,6 +191,35 @@ kill $pid; wait $pid
   const cellproj::Image third = cellproj::readImage(dir + "cellproj_view_003.exr");
   EXPECT_EQ(third.width, 200);
   EXPECT_EQ(third.height, 150);
+}
+
+TEST(CellprojView, PanelTimeStepReadsTheMeshAgain) {
+  // z1plt.silo opens at its last state (11 of 12); a click at the left end
+  // of the panel's time step slider reads state 0: the loader says so.
+  if (std::system("command -v xvfb-run >/dev/null && command -v xdotool >/dev/null") != 0)
+    GTEST_SKIP() << "xvfb-run or xdotool missing (bootstrap.sh installs xvfb and xdotool)";
+  const std::string dir = ::testing::TempDir() + "cellproj_panel_time/";
+  ASSERT_EQ(runShell("rm -rf " + dir + " && mkdir -p " + dir), 0);
+  const std::string script = R"(set -u
+dir=)" + dir + R"(; fifo=$dir/fifo; rm -f $fifo; mkfifo $fifo
+CELLPROJ_VALIDATION=1 CELLPROJ_VIEW_LAYOUT=1 )" + std::string(CELLPROJ_BINARY) + " view " +
+                             cellproj::testing::dataPath("z1plt_silo/z1plt.silo") +
+                             R"( --set camera.width=400 --set camera.height=300 --shots $dir --frames 100000 >$fifo 2>$dir/log.txt & pid=$!
+exec 3<$fifo
+while read -t 120 line <&3; do echo "$line" >>$dir/lines.txt; case "$line" in *"first frame"*) break;; esac; done
+slider=$(awk '$4" "$5 == "'"'"'time step'"'"'" { print $(NF-3) + 3, int(($(NF-2) + $NF) / 2) }' $dir/lines.txt)
+xdotool mousemove $slider; sleep 1; xdotool click 1; sleep 1
+xdotool mousemove 350 250; xdotool key F12; read -t 120 line <&3; echo "$line" >>$dir/lines.txt
+kill $pid; wait $pid
+)";
+  EXPECT_EQ(runShell("xvfb-run -a -s '-screen 0 640x480x24' bash " +
+                     cellproj::testing::writeTempFile("panel_time.sh", script)),
+            0)
+      << std::ifstream(dir + "log.txt").rdbuf();
+  std::ifstream logFile(dir + "log.txt");
+  const std::string log((std::istreambuf_iterator<char>(logFile)), std::istreambuf_iterator<char>());
+  EXPECT_NE(log.find("time step 11 of 12"), std::string::npos) << log;
+  EXPECT_NE(log.find("time step 0 of 12 (t = 2.48211e-05)"), std::string::npos) << log;
 }
 
 }  // namespace

@@ -295,6 +295,50 @@ TEST(Exodus, HigherOrderBlocksAreTheirCornersAndATruthTableLeavesBlocksOut) {
   EXPECT_TRUE(std::isnan(averaged.values[size_t(connectivity[2][0] - 1)]));
 }
 
+TEST(Exodus, DisplacementsMoveThePointsAsParaViewDoes) {
+  // One HEX8 with DISPL_X, DISPL_Y, DISPL_Z over two steps: added to the
+  // coordinates at the step read (ParaView's "Apply Displacements"), unless
+  // the scene turns them off.
+  const std::vector<std::array<double, 3>> corners = zooCorners(CellType::Hexahedron, 0.0);
+  std::vector<double> x, y, z;
+  for (const auto& c : corners) x.push_back(c[0]), y.push_back(c[1]), z.push_back(c[2]);
+  const std::string path = ::testing::TempDir() + "displaced.exo";
+  int cpu = 8, io = 8;
+  const int id = ex_create(path.c_str(), EX_CLOBBER, &cpu, &io);
+  ASSERT_GE(id, 0);
+  ASSERT_GE(ex_put_init(id, "displaced", 3, 8, 1, 1, 0, 0), 0);
+  ASSERT_GE(ex_put_coord(id, x.data(), y.data(), z.data()), 0);
+  ASSERT_GE(ex_put_block(id, EX_ELEM_BLOCK, 1, "HEX8", 1, 8, 0, 0, 0), 0);
+  const int conn[8] = {1, 2, 3, 4, 5, 6, 7, 8};
+  ASSERT_GE(ex_put_conn(id, EX_ELEM_BLOCK, 1, conn, nullptr, nullptr), 0);
+  char dx[] = "DISPL_X", dy[] = "DISPL_Y", dz[] = "DISPL_Z", t[] = "T";
+  char* names[] = {t, dx, dy, dz};
+  ASSERT_GE(ex_put_variable_param(id, EX_NODAL, 4), 0);
+  ASSERT_GE(ex_put_variable_names(id, EX_NODAL, 4, names), 0);
+  for (int step = 1; step <= 2; ++step) {
+    const double time = step;
+    ASSERT_GE(ex_put_time(id, step, &time), 0);
+    for (int v = 1; v <= 4; ++v) {
+      // The top corners move up by 0.5 per step (v 4: z); T = 1.
+      std::vector<double> values(8, v == 1 ? 1.0 : 0.0);
+      if (v == 4)
+        for (int k = 4; k < 8; ++k) values[size_t(k)] = 0.5 * step;
+      ASSERT_GE(ex_put_var(id, step, EX_NODAL, v, 1, 8, values.data()), 0);
+    }
+  }
+  ASSERT_GE(ex_close(id), 0);
+  const LoadedMesh last = cellproj::readMeshFile(path);
+  EXPECT_EQ(last.displacement, "DISPL");
+  EXPECT_EQ(last.mesh.points[6], cellproj::Vec3(1.0, 1.0, 2.0));
+  EXPECT_EQ(last.mesh.points[0], cellproj::Vec3(0.0, 0.0, 0.0));
+  EXPECT_EQ(cellproj::readMeshFile(path, ReadOptions{0, ""}).mesh.points[6], cellproj::Vec3(1.0, 1.0, 1.5));
+  ReadOptions off;
+  off.applyDisplacements = false;
+  const LoadedMesh undeformed = cellproj::readMeshFile(path, off);
+  EXPECT_TRUE(undeformed.displacement.empty());
+  EXPECT_EQ(undeformed.mesh.points[6], cellproj::Vec3(1.0, 1.0, 1.0));
+}
+
 TEST(Silo, MultimeshBlocksOfUcdAndQuadMeshesAreOneMesh) {
   // A multimesh of a ucd block (one zone of each shape, in SILO's node
   // orders) and a 3 x 2 x 2-node curvilinear quad block, with a multivar
