@@ -39,6 +39,7 @@
 #include "engine/gpu/swapchain.h"
 #include "engine/io/image_io.h"
 #include "engine/io/scene.h"
+#include "engine/reference/scene_reference.h"  // sceneScalar
 #include "engine/render/gpu_renderer.h"
 #include "engine/render/scene_render.h"
 
@@ -199,6 +200,15 @@ int runView(const std::vector<std::string>& args) {
   controls.panel = &panel;
   const bool printLayout = std::getenv("CELLPROJ_VIEW_LAYOUT") && std::string(std::getenv("CELLPROJ_VIEW_LAYOUT")) == "1";
 
+  auto describe = [](const LoadedMesh& loaded) {
+    ViewPanel::MeshInfo info;
+    for (const FieldArray& field : loaded.mesh.pointFields) info.fields.push_back(field.name);
+    info.steps = loaded.timeSteps;
+    info.step = loaded.timeStep;
+    info.time = loaded.time;
+    return info;
+  };
+  ViewPanel::MeshInfo meshInfo = describe(sceneMesh.loaded);
   Camera home = scene.camera;
   Camera camera = home;
   std::vector<double> frameMs;
@@ -241,11 +251,10 @@ int runView(const std::vector<std::string>& args) {
     frameMs.push_back(timings.total);
     // ImGui sizes a window on its first frame and shows it from the second:
     // the first presented frame is the panel's second.
-    const ViewPanel::MeshTime meshTime{sceneMesh.loaded.timeSteps, sceneMesh.loaded.timeStep, sceneMesh.loaded.time};
     if (presented == 0 && panel.visible)
-      panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height, meshTime);
+      panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height, meshInfo);
     const ViewPanel::Changes changes =
-        panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height, meshTime);
+        panel.build(&scene, stats, timings, scene.camera.width, scene.camera.height, meshInfo);
     if (swapchain.present(renderer->target(), uint32_t(framebufferWidth), uint32_t(framebufferHeight),
                           [&](VkCommandBuffer commands) { panel.draw(commands); })) {
       // One line on stdout when the window first shows the scene (scripts
@@ -258,13 +267,29 @@ int runView(const std::vector<std::string>& args) {
         std::fflush(stdout);
       }
     }
-    if (changes.timeStep) {
-      // Another time step: the mesh (its points move with a deforming
-      // mesh) and its fields read again, the transfer function kept.
+    if (changes.timeStep || changes.field) {
+      // Another time step (the points move with a deforming mesh) or
+      // field: the mesh read again (the NaN policy is the field's). A new
+      // field gets the transfer function stretched over its finite range,
+      // as ParaView rescales its map.
+      const double s0 = scene.transfer.front().s, s1 = scene.transfer.back().s;
+      if (changes.field) scene.component = -1;
       sceneMesh = prepareSceneMesh(scene, false);
       std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
+      if (changes.field) {
+        const std::vector<double> scalar = sceneScalar(scene, sceneMesh.loaded.mesh);
+        double lo = INFINITY, hi = -INFINITY;
+        for (double v : scalar)
+          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
+        if (!(lo <= hi)) lo = 0, hi = 1;
+        if (hi == lo) lo = hi - 1;
+        for (TransferPoint& p : scene.transfer) p.s = s1 > s0 ? lo + (p.s - s0) / (s1 - s0) * (hi - lo) : lo;
+        std::fprintf(stderr, "%s: field %s, the transfer function over [%g, %g]\n", scene.file.c_str(),
+                     scene.field.c_str(), lo, hi);
+      }
+      meshInfo = describe(sceneMesh.loaded);
     }
-    if (changes.methods || changes.transfer || changes.timeStep) remakeRenderer();
+    if (changes.methods || changes.transfer || changes.timeStep || changes.field) remakeRenderer();
     if (changes.resetCamera) controls.reset = true;
     if (changes.screenshot || controls.screenshot) {
       // The frame again, read back over transparent black: the EXR and PNG

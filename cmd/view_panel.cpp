@@ -130,7 +130,7 @@ bool ViewPanel::wantsMouse() const { return visible && ImGui::GetIO().WantCaptur
 bool ViewPanel::wantsKeyboard() const { return visible && ImGui::GetIO().WantCaptureKeyboard; }
 
 ViewPanel::Changes ViewPanel::build(Scene* scene, const GpuFrameStats& stats, const GpuFrameTimings& timings,
-                                    int renderWidth, int renderHeight, const MeshTime& meshTime) {
+                                    int renderWidth, int renderHeight, const MeshInfo& mesh) {
   Changes changes;
   ImGui_ImplVulkan_NewFrame();
   ImGui_ImplGlfw_NewFrame();
@@ -168,19 +168,35 @@ ViewPanel::Changes ViewPanel::build(Scene* scene, const GpuFrameStats& stats, co
     remember("color " + name);
   }
 
+  // The field rendered: a list (every name visible, as ParaView's array
+  // selector), the first one when the scene names none.
+  if (mesh.fields.size() > 1) {
+    ImGui::Separator();
+    const std::string& current = scene->field.empty() ? mesh.fields.front() : scene->field;
+    if (ImGui::BeginListBox("field", ImVec2(0, ImGui::GetTextLineHeightWithSpacing() * float(std::min<size_t>(mesh.fields.size(), 4)) + 4))) {
+      for (const std::string& name : mesh.fields) {
+        if (ImGui::Selectable(name.c_str(), name == current) && name != current) {
+          scene->field = name;
+          changes.field = true;
+        }
+        remember("field " + name);
+      }
+      ImGui::EndListBox();
+    }
+  }
   // Time steps (Exodus) or states (SILO): the mesh is read again at the
   // step the slider is let go at.
-  if (meshTime.steps > 1) {
+  if (mesh.steps > 1) {
     ImGui::Separator();
-    if (!ImGui::IsAnyItemActive() || step_ < 0) step_ = int(meshTime.step);
-    ImGui::SliderInt("time step", &step_, 0, int(meshTime.steps) - 1);
+    if (!ImGui::IsAnyItemActive() || step_ < 0) step_ = int(mesh.step);
+    ImGui::SliderInt("time step", &step_, 0, int(mesh.steps) - 1);
     remember("time step");
-    if (ImGui::IsItemDeactivatedAfterEdit() && uint64_t(step_) != meshTime.step) {
+    if (ImGui::IsItemDeactivatedAfterEdit() && uint64_t(step_) != mesh.step) {
       scene->timeStep = step_;
       changes.timeStep = true;
     }
-    ImGui::Text("t = %.6g (step %llu of %llu)", meshTime.time, (unsigned long long)meshTime.step,
-                (unsigned long long)meshTime.steps);
+    ImGui::Text("t = %.6g (step %llu of %llu)", mesh.time, (unsigned long long)mesh.step,
+                (unsigned long long)mesh.steps);
   }
 
   ImGui::Separator();

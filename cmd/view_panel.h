@@ -2,6 +2,8 @@
 // over the picture in the swapchain's overlay pass (engine/gpu/swapchain.h).
 // It shows and edits what the window renders:
 // - the methods (subdivide, sort, colour: the implemented ones);
+// - the field (a list of the point fields) and the time step (a slider),
+//   where the mesh has more than one;
 // - the transfer function: the opacity curve (extinction against the
 //   scalar: drag a point, click the curve's box to add one, right-click a
 //   point to remove it) and colour-map presets applied to its points;
@@ -17,6 +19,7 @@
 
 #include <map>
 #include <string>
+#include <vector>
 
 #include "engine/gpu/descriptor.h"
 #include "engine/gpu/handle.h"
@@ -44,17 +47,19 @@ class ViewPanel {
     bool screenshot = false;  // the button
     bool resetCamera = false;
     bool timeStep = false;    // scene.time_step: the mesh is read again
+    bool field = false;       // scene.field: the mesh is read again, the transfer function refitted
   };
-  // What the panel shows of the mesh read: its time steps (Exodus) or
-  // states (SILO), the one shown, and its time.
-  struct MeshTime {
+  // What the panel shows of the mesh read: its point fields, its time
+  // steps (Exodus) or states (SILO), the one shown, and its time.
+  struct MeshInfo {
+    std::vector<std::string> fields;
     uint64_t steps = 0, step = 0;
     double time = 0;
   };
   // One frame of the panel over `scene` (edited in place), with the last
   // frame's figures. Call once per presented frame, before draw().
   Changes build(Scene* scene, const GpuFrameStats& stats, const GpuFrameTimings& timings, int renderWidth,
-                int renderHeight, const MeshTime& meshTime);
+                int renderHeight, const MeshInfo& mesh);
   // Records the panel's draws (Swapchain::Overlay).
   void draw(VkCommandBuffer commands);
 

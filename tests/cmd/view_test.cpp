@@ -193,9 +193,11 @@ kill $pid; wait $pid
   EXPECT_EQ(third.height, 150);
 }
 
-TEST(CellprojView, PanelTimeStepReadsTheMeshAgain) {
-  // z1plt.silo opens at its last state (11 of 12); a click at the left end
-  // of the panel's time step slider reads state 0: the loader says so.
+TEST(CellprojView, PanelTimeStepAndFieldReadTheMeshAgain) {
+  // z1plt.silo opens at its last state (11 of 12) and its first field; a
+  // click on disp_mag in the panel's field list renders that field, the
+  // transfer function stretched over its range; a click at the left end of
+  // the time step slider reads state 0. The loader says each.
   if (std::system("command -v xvfb-run >/dev/null && command -v xdotool >/dev/null") != 0)
     GTEST_SKIP() << "xvfb-run or xdotool missing (bootstrap.sh installs xvfb and xdotool)";
   const std::string dir = ::testing::TempDir() + "cellproj_panel_time/";
@@ -207,6 +209,8 @@ CELLPROJ_VALIDATION=1 CELLPROJ_VIEW_LAYOUT=1 )" + std::string(CELLPROJ_BINARY) +
                              R"( --set camera.width=400 --set camera.height=300 --shots $dir --frames 100000 >$fifo 2>$dir/log.txt & pid=$!
 exec 3<$fifo
 while read -t 120 line <&3; do echo "$line" >>$dir/lines.txt; case "$line" in *"first frame"*) break;; esac; done
+field=$(awk '$4" "$5 == "'"'"'field disp_mag'"'"'" { print int(($(NF-3) + $(NF-1)) / 2), int(($(NF-2) + $NF) / 2) }' $dir/lines.txt)
+xdotool mousemove $field; sleep 1; xdotool click 1; sleep 1
 slider=$(awk '$4" "$5 == "'"'"'time step'"'"'" { print $(NF-3) + 3, int(($(NF-2) + $NF) / 2) }' $dir/lines.txt)
 xdotool mousemove $slider; sleep 1; xdotool click 1; sleep 1
 xdotool mousemove 350 250; xdotool key F12; read -t 120 line <&3; echo "$line" >>$dir/lines.txt
@@ -219,6 +223,7 @@ kill $pid; wait $pid
   std::ifstream logFile(dir + "log.txt");
   const std::string log((std::istreambuf_iterator<char>(logFile)), std::istreambuf_iterator<char>());
   EXPECT_NE(log.find("time step 11 of 12"), std::string::npos) << log;
+  EXPECT_NE(log.find("field disp_mag, the transfer function over [0, 5.04246]"), std::string::npos) << log;
   EXPECT_NE(log.find("time step 0 of 12 (t = 2.48211e-05)"), std::string::npos) << log;
 }
 
