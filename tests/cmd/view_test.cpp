@@ -126,6 +126,34 @@ TEST(CellprojView, WindowShowsWhatRenderWrites) {
   EXPECT_NE(screen.at(32, 24)[0], screen.at(0, 0)[0]);
 }
 
+// Runs `view ARGS` (validation on, the panel's layout printed, screenshots
+// into dir) under Xvfb on a 640 x 480 screen, and `actions` (bash) once the
+// first frame is up. The script's helpers: `centre NAME` prints the middle
+// of a panel widget's box, `shot` presses F12 and waits for the screenshot
+// line, `$wid` is the window. stdout's lines go to dir/lines.txt, stderr to
+// dir/log.txt. Returns the script's exit status: view's (1 on a validation
+// message).
+int drivePanel(const std::string& dir, const std::string& viewArgs, const std::string& actions) {
+  const std::string script = R"(set -u
+dir=)" + dir + R"(; fifo=$dir/fifo; rm -f $fifo; mkfifo $fifo
+CELLPROJ_VALIDATION=1 CELLPROJ_VIEW_LAYOUT=1 )" + std::string(CELLPROJ_BINARY) + " view " + viewArgs +
+                             R"( --shots $dir --frames 100000 >$fifo 2>$dir/log.txt & pid=$!
+exec 3<$fifo
+while read -t 120 line <&3; do echo "$line" >>$dir/lines.txt; case "$line" in *"first frame"*) break;; esac; done
+centre() { awk -v name="'$1'" '$4 == name || $4" "$5 == name { n = NF; print int(($(n-3) + $(n-1)) / 2), int(($(n-2) + $(n)) / 2) }' $dir/lines.txt; }
+shot() { xdotool key F12; read -t 120 line <&3; echo "$line" >>$dir/lines.txt; }
+wid=$(xdotool search --name "cellproj view" | head -1)
+)" + actions + R"(
+kill $pid; wait $pid
+)";
+  return runShell("xvfb-run -a -s '-screen 0 640x480x24' bash " + cellproj::testing::writeTempFile("panel.sh", script));
+}
+
+std::string fileText(const std::string& path) {
+  std::ifstream file(path);
+  return std::string((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+}
+
 TEST(CellprojView, PanelChangesTheMethodAndOpacityAndTheWindowRendersAtItsSize) {
   // The panel driven as a user would, with xdotool under Xvfb: a click on
   // the pixel-exact button, a drag of the opacity curve's middle point, F12
@@ -138,16 +166,7 @@ TEST(CellprojView, PanelChangesTheMethodAndOpacityAndTheWindowRendersAtItsSize) 
   const std::string dir = ::testing::TempDir() + "cellproj_panel/";
   const std::string binary = CELLPROJ_BINARY;
   ASSERT_EQ(runShell("rm -rf " + dir + " && mkdir -p " + dir), 0);
-  const std::string script = R"(set -u
-dir=)" + dir + R"(; fifo=$dir/fifo; rm -f $fifo; mkfifo $fifo
-CELLPROJ_VALIDATION=1 CELLPROJ_VIEW_LAYOUT=1 )" + binary + " view " + scene +
-                             R"( --shots $dir --frames 100000 >$fifo 2>$dir/log.txt & pid=$!
-exec 3<$fifo
-while read -t 120 line <&3; do echo "$line" >>$dir/lines.txt; case "$line" in *"first frame"*) break;; esac; done
-centre() { awk -v name="'$1'" '$4 == name || $4" "$5 == name { n = NF; print int(($(n-3) + $(n-1)) / 2), int(($(n-2) + $(n)) / 2) }' $dir/lines.txt; }
-shot() { xdotool key F12; read -t 120 line <&3; echo "$line" >>$dir/lines.txt; }
-wid=$(xdotool search --name "cellproj view" | head -1)
-xdotool mousemove $(centre "color pixel-exact"); sleep 1; xdotool click 1
+  const std::string actions = R"(xdotool mousemove $(centre "color pixel-exact"); sleep 1; xdotool click 1
 for i in $(seq 200); do xdotool getwindowname $wid | grep -q pixel-exact && break; sleep 0.1; done
 xdotool getwindowname $wid >>$dir/lines.txt
 shot
@@ -156,15 +175,9 @@ xdotool mousemove $1 $2; sleep 1; xdotool mousedown 1; sleep 1; xdotool mousemov
 xdotool mouseup 1; sleep 1
 shot
 xdotool windowsize $wid 200 150; sleep 1
-xdotool mousemove 150 100; shot
-kill $pid; wait $pid
-)";
-  EXPECT_EQ(runShell("xvfb-run -a -s '-screen 0 640x480x24' bash " +
-                     cellproj::testing::writeTempFile("panel.sh", script)),
-            0)
-      << std::ifstream(dir + "log.txt").rdbuf();
-  std::ifstream linesFile(dir + "lines.txt");
-  const std::string lines((std::istreambuf_iterator<char>(linesFile)), std::istreambuf_iterator<char>());
+xdotool mousemove 150 100; shot)";
+  EXPECT_EQ(drivePanel(dir, scene, actions), 0) << fileText(dir + "log.txt");
+  const std::string lines = fileText(dir + "lines.txt");
   for (int k = 1; k <= 3; ++k) {
     const std::string base = dir + "cellproj_view_00" + std::to_string(k);
     ASSERT_NE(lines.find("wrote " + base + ".exr and " + base + ".png"), std::string::npos) << lines;
@@ -202,26 +215,18 @@ TEST(CellprojView, PanelTimeStepAndFieldReadTheMeshAgain) {
     GTEST_SKIP() << "xvfb-run or xdotool missing (bootstrap.sh installs xvfb and xdotool)";
   const std::string dir = ::testing::TempDir() + "cellproj_panel_time/";
   ASSERT_EQ(runShell("rm -rf " + dir + " && mkdir -p " + dir), 0);
-  const std::string script = R"(set -u
-dir=)" + dir + R"(; fifo=$dir/fifo; rm -f $fifo; mkfifo $fifo
-CELLPROJ_VALIDATION=1 CELLPROJ_VIEW_LAYOUT=1 )" + std::string(CELLPROJ_BINARY) + " view " +
-                             cellproj::testing::dataPath("z1plt_silo/z1plt.silo") +
-                             R"( --set camera.width=400 --set camera.height=300 --shots $dir --frames 100000 >$fifo 2>$dir/log.txt & pid=$!
-exec 3<$fifo
-while read -t 120 line <&3; do echo "$line" >>$dir/lines.txt; case "$line" in *"first frame"*) break;; esac; done
-field=$(awk '$4" "$5 == "'"'"'field disp_mag'"'"'" { print int(($(NF-3) + $(NF-1)) / 2), int(($(NF-2) + $NF) / 2) }' $dir/lines.txt)
-xdotool mousemove $field; sleep 1; xdotool click 1; sleep 1
-slider=$(awk '$4" "$5 == "'"'"'time step'"'"'" { print $(NF-3) + 3, int(($(NF-2) + $NF) / 2) }' $dir/lines.txt)
-xdotool mousemove $slider; sleep 1; xdotool click 1; sleep 1
-xdotool mousemove 350 250; xdotool key F12; read -t 120 line <&3; echo "$line" >>$dir/lines.txt
-kill $pid; wait $pid
-)";
-  EXPECT_EQ(runShell("xvfb-run -a -s '-screen 0 640x480x24' bash " +
-                     cellproj::testing::writeTempFile("panel_time.sh", script)),
+  const std::string actions = R"(xdotool mousemove $(centre "field disp_mag"); sleep 1; xdotool click 1; sleep 1
+set -- $(centre "time step")
+xdotool mousemove $(awk '$4" "$5 == "'"'"'time step'"'"'" { print $(NF-3) + 3 }' $dir/lines.txt) $2; sleep 1
+xdotool click 1; sleep 1
+xdotool mousemove 350 250; shot)";
+  EXPECT_EQ(drivePanel(dir,
+                       cellproj::testing::dataPath("z1plt_silo/z1plt.silo") +
+                           " --set camera.width=400 --set camera.height=300",
+                       actions),
             0)
-      << std::ifstream(dir + "log.txt").rdbuf();
-  std::ifstream logFile(dir + "log.txt");
-  const std::string log((std::istreambuf_iterator<char>(logFile)), std::istreambuf_iterator<char>());
+      << fileText(dir + "log.txt");
+  const std::string log = fileText(dir + "log.txt");
   EXPECT_NE(log.find("time step 11 of 12"), std::string::npos) << log;
   EXPECT_NE(log.find("field disp_mag, the transfer function over [0, 5.04246]"), std::string::npos) << log;
   EXPECT_NE(log.find("time step 0 of 12 (t = 2.48211e-05)"), std::string::npos) << log;
