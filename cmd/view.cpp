@@ -277,12 +277,8 @@ int runView(const std::vector<std::string>& args) {
       sceneMesh = prepareSceneMesh(scene, false);
       std::fprintf(stderr, "%s: %s\n", scene.file.c_str(), geometrySummary(sceneMesh.loaded, sceneMesh.report).c_str());
       if (changes.field) {
-        const std::vector<double> scalar = sceneScalar(scene, sceneMesh.loaded.mesh);
-        double lo = INFINITY, hi = -INFINITY;
-        for (double v : scalar)
-          if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-        if (!(lo <= hi)) lo = 0, hi = 1;
-        if (hi == lo) lo = hi - 1;
+        const FiniteRange range = firstLookRange(sceneScalar(scene, sceneMesh.loaded.mesh));
+        const double lo = range.low, hi = range.high;
         for (TransferPoint& p : scene.transfer) p.s = s1 > s0 ? lo + (p.s - s0) / (s1 - s0) * (hi - lo) : lo;
         std::fprintf(stderr, "%s: field %s, the transfer function over [%g, %g]\n", scene.file.c_str(),
                      scene.field.c_str(), lo, hi);

@@ -4,6 +4,9 @@
 #pragma once
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <span>
 #include <vector>
 
 #include <glm/glm.hpp>
@@ -31,6 +34,19 @@ inline double median(std::vector<double> values) {
   if (values.size() % 2) return upper;
   const double lower = *std::max_element(values.begin(), values.begin() + std::ptrdiff_t(middle));
   return 0.5 * (lower + upper);
+}
+
+// The smallest and largest finite values (NaN scalars mark the cells the
+// scene loader leaves out); low > high when there are none.
+struct FiniteRange {
+  double low = std::numeric_limits<double>::infinity(), high = -std::numeric_limits<double>::infinity();
+  bool empty() const { return !(low <= high); }
+};
+inline FiniteRange finiteRange(std::span<const double> values) {
+  FiniteRange range;
+  for (double v : values)
+    if (std::isfinite(v)) range.low = std::min(range.low, v), range.high = std::max(range.high, v);
+  return range;
 }
 
 }  // namespace cellproj

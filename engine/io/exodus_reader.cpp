@@ -1,5 +1,6 @@
 // Exodus II reader (.e, .exo, .ex2, .exii), through libexodusII (Debian's
-// libexodusii-dev, over netCDF: classic, 64-bit offset and netCDF-4/HDF5).
+// libexodusii-dev, over netCDF: classic and 64-bit offset; Debian builds it
+// without netCDF-4, so readMeshFile never sends it an HDF5 file).
 //
 // What is read, as ParaView's Exodus reader reads it:
 // - the nodes (2-D files have no volume cells and are refused);
@@ -17,8 +18,7 @@
 //
 // Counts come from the file's header. Before anything is allocated from
 // one, it is held to what the file could store: a netCDF-3 file stores its
-// arrays raw, so no array is larger than the file; a netCDF-4 (HDF5) one
-// may compress them, by at most deflate's 1032:1.
+// arrays raw, so no array is larger than the file.
 #include <exodusII.h>
 
 #include <algorithm>
@@ -135,30 +135,19 @@ class ExodusFile {
     if (id_ < 0) throw InputError(path, "", "not an Exodus II file libexodusII can open");
     std::error_code error;
     const uint64_t size = std::filesystem::file_size(path, error);
-    // netCDF-4 files are HDF5 ones (their magic number); their arrays may be
-    // compressed.
-    std::FILE* file = std::fopen(path.c_str(), "rb");
-    char magic[4] = {};
-    if (file) {
-      if (std::fread(magic, 1, 4, file) != 4) magic[0] = 0;
-      std::fclose(file);
+    maxBytes_ = error ? 0 : size;
+    if (error) return;
+    // The header is at the start; 16 MB holds any Exodus file's.
+    std::vector<uint8_t> head(size_t(std::min<uint64_t>(size, 16u << 20)));
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+      head.resize(std::fread(head.data(), 1, head.size(), f));
+      std::fclose(f);
     }
-    const bool hdf5 = magic[1] == 'H' && magic[2] == 'D' && magic[3] == 'F';
-    maxBytes_ = error ? 0 : (hdf5 ? size * 1032 : size);
-    if (!hdf5 && !error) {
-      // The header is at the start; 16 MB holds any Exodus file's.
-      std::vector<uint8_t> head(size_t(std::min<uint64_t>(size, 16u << 20)));
-      if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-        head.resize(std::fread(head.data(), 1, head.size(), f));
-        std::fclose(f);
-      }
-      uint64_t headerEnd = 0;
-      const uint64_t needed = netcdfClassicExtent(head, &headerEnd);
-      if (needed > size)
-        throw InputError(path, atByte(size), concat("file ends early: the header (", headerEnd,
-                                                    " bytes) declares data to byte ", needed + 3, ", the file has ",
-                                                    size));
-    }
+    uint64_t headerEnd = 0;
+    const uint64_t needed = netcdfClassicExtent(head, &headerEnd);
+    if (needed > size)
+      throw InputError(path, atByte(size), concat("file ends early: the header (", headerEnd,
+                                                  " bytes) declares data to byte ", needed + 3, ", the file has ", size));
   }
   ~ExodusFile() {
     if (id_ >= 0) ex_close(id_);
@@ -266,18 +255,12 @@ LoadedMesh readExodus(const std::string& path, const ReadOptions& options) {
   const int64_t steps = ex_inquire_int(file.id(), EX_INQ_TIME);
   loaded.timeSteps = uint64_t(std::max<int64_t>(steps, 0));
   int step = 0;  // 1-based for the library; 0: no time step
+  const uint64_t index = timeStepIndex(path, options.timeStep, uint64_t(loaded.timeSteps));
   if (steps > 0) {
-    const int64_t index = options.timeStep < 0 ? steps + options.timeStep : options.timeStep;
-    if (index < 0 || index >= steps)
-      throw InputError(path, "key mesh.time_step",
-                       concat("time step ", options.timeStep, " of ", steps, " (0 to ", steps - 1,
-                              ", or negative from the last)"));
     step = int(index + 1);
-    loaded.timeStep = uint64_t(index);
+    loaded.timeStep = index;
     double time = 0;
     if (ex_get_time(file.id(), step, &time) >= 0) loaded.time = time;
-  } else if (options.timeStep != -1 && options.timeStep != 0) {
-    throw InputError(path, "key mesh.time_step", "the file has no time steps");
   }
 
   const size_t nodes = file.checkedCount(init.num_nodes, sizeof(float) * 3, "", "nodes");

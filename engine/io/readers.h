@@ -73,9 +73,16 @@ LoadedMesh readExodus(const std::string& path, const ReadOptions& options);
 // SILO (PDB or HDF5): ucd zoo meshes, 3-D curvilinear quad meshes and
 // multimeshes of them; node and zone variables; time states as
 // directories (engine/io/silo_reader.cpp).
+// An HDF5 file libsilo cannot open is said to be a damaged SILO file or a
+// netCDF-4 one.
 LoadedMesh readSilo(const std::string& path, const ReadOptions& options);
-// True when libsilo opens the file (an HDF5 file may be SILO or netCDF-4).
-bool isSiloFile(const std::string& path);
+
+// For the readers of files with time steps: the index (0 first) that
+// `requested` (ReadOptions::timeStep: negative counts back from the last)
+// names among `count` steps; InputError at key mesh.time_step when there is
+// no such step. A file without steps (count 0) takes only the defaults, -1
+// and 0 (and returns 0).
+uint64_t timeStepIndex(const std::string& path, int64_t requested, uint64_t count);
 
 // Any of the above, recognised by content, not by extension.
 LoadedMesh readMeshFile(const std::string& path, const ReadOptions& options = {});

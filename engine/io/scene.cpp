@@ -245,6 +245,15 @@ Scene loadSceneOrMesh(const std::string& path, const std::vector<std::string>& o
 
 namespace {
 
+// The coordinates as a field: kPointsField, 3 components, as ParaView's
+// Points array.
+FieldArray coordinatesField(const Mesh& mesh) {
+  FieldArray points{kPointsField, 3, {}};
+  points.values.reserve(mesh.points.size() * 3);
+  for (const Vec3& p : mesh.points) points.values.insert(points.values.end(), {p.x, p.y, p.z});
+  return points;
+}
+
 // The solution beside a PLOT3D grid, or the grid beside a solution, by the
 // names NASA's and VTK's data use (combxyz.bin and combq.bin, multi-bin.xyz
 // and multi-bin.q): the last `from` of the file name as `to`; empty when
@@ -261,6 +270,15 @@ std::string plot3dFileBeside(const std::string& file, const char* from, const ch
 }
 
 }  // namespace
+
+FiniteRange firstLookRange(std::span<const double> scalar) {
+  FiniteRange range = finiteRange(scalar);
+  if (range.empty()) return {0.0, 1.0};
+  // A constant field (z1plt's stresses before the impact) sits at the top
+  // of its ramp, so that the mesh shows as a uniform fog rather than not at all.
+  if (range.high == range.low) range.low = range.high - 1;
+  return range;
+}
 
 std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choice) {
   const std::string& fieldName = choice.field;
@@ -294,10 +312,8 @@ std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choi
   const FieldArray* field = mesh.pointFieldOrFirst(fieldName);
   FieldArray points;
   if (!field && (fieldName.empty() || fieldName == kPointsField)) {
-    // Without a field, height: z of the coordinates, as ParaView's Points array.
-    points = FieldArray{kPointsField, 3, {}};
-    points.values.reserve(mesh.points.size() * 3);
-    for (const Vec3& p : mesh.points) points.values.insert(points.values.end(), {p.x, p.y, p.z});
+    // Without a field, height: z of the coordinates.
+    points = coordinatesField(mesh);
     field = &points;
     component = 2;
     if (fieldName.empty()) note += "# The file has no point field: coloured by height (z of its Points).\n";
@@ -305,13 +321,8 @@ std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choi
   if (!field)
     throw InputError(meshFile, "--field " + fieldName,
                      concat("no field '", fieldName, "' (it has: ", mesh.pointFieldNames(), ")"));
-  double low = INFINITY, high = -INFINITY;
-  for (double v : scalarFromField(*field, component))
-    if (std::isfinite(v)) low = std::min(low, v), high = std::max(high, v);
-  if (!(low <= high)) low = 0, high = 1;
-  // A constant field (z1plt's stresses before the impact) sits at the top
-  // of its ramp, so that the mesh shows as a uniform fog rather than not at all.
-  if (high == low) low = high - 1;
+  const FiniteRange range = firstLookRange(scalarFromField(*field, component));
+  const double low = range.low, high = range.high;
   // The bounds of the volume cells (a file's points may also serve cells
   // the reader skipped, or none).
   Vec3 lo(INFINITY), hi(-INFINITY);
@@ -645,12 +656,8 @@ LoadedMesh loadSceneMesh(const Scene& scene) {
     giveCellsTheirOwnCorners(&loaded.mesh, *cellField);
   }
   // The coordinates as a field, when the scene names it and the file has none of that name.
-  if (scene.field == kPointsField && !loaded.mesh.findPointField(kPointsField)) {
-    FieldArray points{kPointsField, 3, {}};
-    points.values.reserve(loaded.mesh.points.size() * 3);
-    for (const Vec3& p : loaded.mesh.points) points.values.insert(points.values.end(), {p.x, p.y, p.z});
-    loaded.mesh.pointFields.push_back(std::move(points));
-  }
+  if (scene.field == kPointsField && !loaded.mesh.findPointField(kPointsField))
+    loaded.mesh.pointFields.push_back(coordinatesField(loaded.mesh));
   if (!scene.field.empty() && !loaded.mesh.findPointField(scene.field))
     throw InputError(scene.file, "key mesh.field",
                      concat("no field '", scene.field, "' in ", scene.meshDescription(), " (it has: ",

@@ -6,6 +6,7 @@
 
 #include <limits>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -137,6 +138,12 @@ struct MeshChoice {
   std::optional<int64_t> timeStep;  // --time-step N: mesh.time_step
 };
 std::string defaultSceneText(const std::string& meshFile, const MeshChoice& choice);
+
+// The scalar range a first look spreads its transfer function over (and
+// view's panel stretches it to for another field): the finite range, [0, 1]
+// without finite values, and for a constant field [v - 1, v] (the value at
+// the top of the ramp, so that the mesh shows).
+FiniteRange firstLookRange(std::span<const double> scalar);
 
 // loadScene for a .toml (the choice as overrides); otherwise the scene
 // defaultSceneText makes of the mesh file, with the overrides.

@@ -25,7 +25,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstdio>
+#include <cstring>
 #include <limits>
+#include <utility>
 
 #include "engine/core/error.h"
 #include "engine/io/readers.h"
@@ -61,6 +64,7 @@ struct Owned {
   }
   Owned(const Owned&) = delete;
   Owned& operator=(const Owned&) = delete;
+  Owned(Owned&& other) noexcept : p(std::exchange(other.p, nullptr)) {}
   T* operator->() const { return p; }
   explicit operator bool() const { return p != nullptr; }
 };
@@ -144,19 +148,24 @@ class SiloReader {
   // A mesh block (ucd or quad) by its path in the file.
   void addBlock(const std::string& name, int type) {
     if (type == DB_UCDMESH)
-      addUcdBlock(name);
+      addUcdBlock(name, UcdMesh(DBGetUcdmesh(db_, name.c_str())));
     else if (type == DB_QUADMESH || type == DB_QUAD_CURV || type == DB_QUAD_RECT)
-      addQuadBlock(name);
+      addQuadBlock(name, QuadMesh(DBGetQuadmesh(db_, name.c_str())));
     else
       fail(concat("mesh ", name), concat("a SILO object of type ", type, ", not a ucd or quad mesh"));
+  }
+
+  // Each block, once read (DBGetUcdmesh or DBGetQuadmesh), is gathered and
+  // its extent noted.
+  void endBlock(const std::string& name, bool quad) {
     gathered_.blockPoints.push_back(gathered_.points.size());
     gathered_.blockCells.push_back(gathered_.cellTypes.size());
     blockNames_.push_back(name);
+    blockIsQuad_.push_back(quad);
   }
 
-  void addUcdBlock(const std::string& name) {
+  void addUcdBlock(const std::string& name, UcdMesh mesh) {
     const std::string place = concat("ucd mesh ", name);
-    UcdMesh mesh(DBGetUcdmesh(db_, name.c_str()));
     if (!mesh) fail(place, "cannot read it");
     if (mesh->ndims != 3) fail(place, concat("a ", mesh->ndims, "-D mesh: no volume cells"));
     if (blockNames_.empty()) loaded_->time = mesh->dtime != 0 ? mesh->dtime : double(mesh->time);
@@ -203,7 +212,8 @@ class SiloReader {
         case DB_ZONETYPE_POLYHEDRON: vtk = 42; break;
         default: fail(place, concat("shape ", s, ": unknown zone type ", shape));
       }
-      const int expected = vtk == 10 ? 4 : vtk == 14 ? 5 : vtk == 13 ? 6 : vtk == 12 ? 8 : size;
+      CellType zooType;
+      const int expected = zooTypeFromVtk(vtk, &zooType) ? zoo(zooType).vertexCount : size;
       if (size != expected) fail(place, concat("shape ", s, ": ", size, " nodes a zone (", expected, " expected)"));
       for (int z = 0; z < count; ++z, at += size_t(size)) {
         gathered_.cellTypes.push_back(vtk);
@@ -216,11 +226,11 @@ class SiloReader {
         gathered_.cellOffsets.push_back(gathered_.ids.size());
       }
     }
+    endBlock(name, false);
   }
 
-  void addQuadBlock(const std::string& name) {
+  void addQuadBlock(const std::string& name, QuadMesh mesh) {
     const std::string place = concat("quad mesh ", name);
-    QuadMesh mesh(DBGetQuadmesh(db_, name.c_str()));
     if (!mesh) fail(place, "cannot read it");
     if (mesh->ndims != 3) fail(place, concat("a ", mesh->ndims, "-D mesh: no volume cells"));
     if (blockNames_.empty()) loaded_->time = mesh->dtime != 0 ? mesh->dtime : double(mesh->time);
@@ -261,6 +271,7 @@ class SiloReader {
           gathered_.cellOffsets.push_back(gathered_.ids.size());
         }
     quadDims_.push_back({dims[0], dims[1], dims[2], columnMajor ? 1 : 0});
+    endBlock(name, true);
   }
 
   // A variable of block `block`, as `components` arrays of `count` values
@@ -347,17 +358,13 @@ class SiloReader {
         DBSetDir(db_, "..");
       }
       if (states.empty()) fail("", "no mesh in the file or its directories");
-      const int64_t count = int64_t(states.size());
-      const int64_t index = options_.timeStep < 0 ? count + options_.timeStep : options_.timeStep;
-      if (index < 0 || index >= count)
-        fail("key mesh.time_step", concat("time step ", options_.timeStep, " of ", count, " (0 to ", count - 1,
-                                          ", or negative from the last)"));
-      loaded_->timeSteps = uint64_t(count);
-      loaded_->timeStep = uint64_t(index);
+      const uint64_t index = timeStepIndex(path_, options_.timeStep, states.size());
+      loaded_->timeSteps = states.size();
+      loaded_->timeStep = index;
       if (DBSetDir(db_, states[size_t(index)].c_str()) < 0) fail(states[size_t(index)], "cannot enter the directory");
       toc = Toc(db_);
-    } else if (options_.timeStep != -1 && options_.timeStep != 0) {
-      fail("key mesh.time_step", "the file has no time states");
+    } else {
+      timeStepIndex(path_, options_.timeStep, 0);
     }
     for (const std::string& name : toc.materials) {
       Material material(DBGetMaterial(db_, name.c_str()));
@@ -383,7 +390,6 @@ class SiloReader {
           fail(concat("multimesh ", name), concat("block ", b, " is in another file (", block, "): not read yet"));
         const int type = multi->meshtypes ? multi->meshtypes[b] : int(DBInqVarType(db_, block.c_str()));
         blockOf[size_t(b)] = int(blockNames_.size());
-        blockIsQuad_.push_back(type != DB_UCDMESH);
         addBlock(block, type);
       }
       loaded_->blocks = blockNames_.size();
@@ -399,15 +405,16 @@ class SiloReader {
           readVariable(block, varName, size_t(blockOf[size_t(b)]), type == DB_QUADVAR);
         }
       }
-      meshName_ = name;
       return;
     }
-    // One mesh: the first 3-D ucd mesh, else the first 3-D quad mesh.
+    // One mesh: the first 3-D ucd mesh, else the first 3-D quad mesh (each
+    // read once: the one found is the one gathered).
     std::string mesh;
     bool quad = false;
     for (const std::string& name : toc.ucdmeshes) {
       UcdMesh m(DBGetUcdmesh(db_, name.c_str()));
       if (m && m->ndims == 3) {
+        addUcdBlock(name, std::move(m));
         mesh = name;
         break;
       }
@@ -416,14 +423,12 @@ class SiloReader {
       for (const std::string& name : toc.quadmeshes) {
         QuadMesh m(DBGetQuadmesh(db_, name.c_str()));
         if (m && m->ndims == 3) {
+          addQuadBlock(name, std::move(m));
           mesh = name, quad = true;
           break;
         }
       }
     if (mesh.empty()) fail("", "no 3-D ucd or quad mesh");
-    blockIsQuad_.push_back(quad);
-    addBlock(mesh, quad ? DB_QUADMESH : DB_UCDMESH);
-    meshName_ = mesh;
     char meshOfVar[1024];
     for (const std::string& name : quad ? toc.quadvars : toc.ucdvars) {
       if (DBInqMeshname(db_, name.c_str(), meshOfVar) < 0) continue;
@@ -457,19 +462,23 @@ class SiloReader {
   std::vector<std::string> blockNames_;
   std::vector<bool> blockIsQuad_;
   std::vector<std::array<int64_t, 4>> quadDims_;  // per quad block: nx, ny, nz, column-major
-  std::string meshName_;
 };
 
 }  // namespace
 
-bool isSiloFile(const std::string& path) {
-  SiloFile file(path);
-  return bool(file);
-}
-
 LoadedMesh readSilo(const std::string& path, const ReadOptions& options) {
   SiloFile file(path);
-  if (!file) throw InputError(path, "", "not a SILO file libsilo can open");
+  if (!file) {
+    // An HDF5 file may also be netCDF-4, which Debian's libexodusII cannot open.
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    char magic[8] = {};
+    const bool hdf5 = f && std::fread(magic, 1, 8, f) == 8 && std::memcmp(magic, "\x89HDF\r\n\x1a\n", 8) == 0;
+    if (f) std::fclose(f);
+    throw InputError(path, "",
+                     hdf5 ? "an HDF5 file libsilo cannot open: a damaged SILO file, or netCDF-4 (Exodus II files in "
+                            "netCDF-4 form are not read: Debian's libexodusII lacks it; nccopy -k classic converts them)"
+                          : "not a SILO file libsilo can open");
+  }
   LoadedMesh loaded;
   loaded.format = "silo";
   SiloReader reader(path, file.db(), options, &loaded);

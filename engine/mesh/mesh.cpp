@@ -224,7 +224,6 @@ void MeshAssembler::skipCell(const std::string& reason) {
 
 void MeshAssembler::addVtkCell(int vtkType, std::span<const int64_t> ids, Place where) {
   if (!havePoints_) throw InputError(file_, where.str(), "cells come before the points they refer to");
-  const uint32_t sourceCell = uint32_t(stats_.fileCells);
   CellType type;
   // VTK_VOXEL (11): an axis-aligned hexahedron with its vertices in lexicographic order.
   const bool voxel = vtkType == 11;
@@ -247,26 +246,17 @@ void MeshAssembler::addVtkCell(int vtkType, std::span<const int64_t> ids, Place 
     throw InputError(file_, where.str(),
                      concat(higherOrder ? higherOrder : cellTypeName(type), " cell with ", ids.size(),
                             " vertex ids (expected ", higherOrder ? "at least " : "", expected, ")"));
+  // Every id is checked, the extra ones too (addCornerCell checks the corners).
   for (int64_t id : ids)
     if (id < 0 || uint64_t(id) >= points_.size())
       throw InputError(file_, where.str(), concat("vertex id ", id, " out of range [0, ", points_.size(), ")"));
-  if (higherOrder)
-    ++stats_.readAsCorners[higherOrder];
-  else if (int64_t(ids.size()) > expected)
-    ++stats_.extraIds[cellTypeName(type)];
-  std::array<uint32_t, kMaxCellVertices> local{};
-  for (int k = 0; k < expected; ++k) {
-    int64_t id = ids[k];
-    if (id < 0 || uint64_t(id) >= points_.size())
-      throw InputError(file_, where.str(), concat("vertex id ", id, " out of range [0, ", points_.size(), ")"));
-    local[k] = uint32_t(id);
-  }
+  if (!higherOrder && int64_t(ids.size()) > expected) ++stats_.extraIds[cellTypeName(type)];
   if (voxel) {
-    std::array<uint32_t, 8> hex{local[0], local[1], local[3], local[2], local[4], local[5], local[7], local[6]};
-    local = hex;
+    const int64_t hex[8] = {ids[0], ids[1], ids[3], ids[2], ids[4], ids[5], ids[7], ids[6]};
+    addCornerCell(type, hex, "", where);
+  } else {
+    addCornerCell(type, ids.first(size_t(expected)), higherOrder ? higherOrder : "", where);
   }
-  ++stats_.fileCells;
-  addZooCell(type, local.data(), sourceCell);
 }
 
 void MeshAssembler::addCornerCell(CellType type, std::span<const int64_t> corners, const std::string& higherOrder,

@@ -14,10 +14,8 @@ std::vector<double> sceneScalar(const Scene& scene, const Mesh& mesh) {
   if (!field) throw InputError(scene.file, "key mesh.field", "the mesh has no point field to render");
   std::vector<double> scalar = scalarFromField(*field, scene.component);
   if (scene.normalize) {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (double v : scalar)
-      if (std::isfinite(v)) lo = std::min(lo, v), hi = std::max(hi, v);
-    const double range = hi > lo ? hi - lo : 1.0;
+    const FiniteRange finite = finiteRange(scalar);
+    const double lo = finite.low, range = finite.high > finite.low ? finite.high - finite.low : 1.0;
     for (double& v : scalar) v = (v - lo) / range;
   }
   return scalar;

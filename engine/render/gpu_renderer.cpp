@@ -66,10 +66,9 @@ constexpr uint32_t kWalkGroup = 64;          // local_size_x of walk_cells.comp
 // longest segment one cell can hold.
 g::PreintegrationAxes preintegrationAxesFor(const std::vector<double>& scalar, const Mesh& mesh) {
   // Finite values only: points of cells left out for a NaN scalar keep it.
-  double low = INFINITY, high = -INFINITY;
-  for (double v : scalar)
-    if (std::isfinite(v)) low = std::min(low, v), high = std::max(high, v);
-  if (!(low <= high)) low = 0, high = 1;
+  FiniteRange range = finiteRange(scalar);
+  if (range.empty()) range = {0.0, 1.0};
+  const double low = range.low, high = range.high;
   return g::preintegrationAxes(float(low), float(high), float(mesh.longestCellDiagonal()));
 }
 
