@@ -130,7 +130,10 @@ TEST(CellprojView, WindowShowsWhatRenderWrites) {
 // into dir) under Xvfb on a 640 x 480 screen, and `actions` (bash) once the
 // first frame is up. The script's helpers: `centre NAME` prints the middle
 // of a panel widget's box, `shot` presses F12 and waits for the screenshot
-// line, `$wid` is the window. stdout's lines go to dir/lines.txt, stderr to
+// line, `logged TEXT` waits (up to 60 s) until view's stderr has TEXT, so
+// that the next pointer move does not overtake a slow frame (ImGui reads
+// the pointer where it is at the frame, not where it was at the click),
+// `$wid` is the window. stdout's lines go to dir/lines.txt, stderr to
 // dir/log.txt. Returns the script's exit status: view's (1 on a validation
 // message).
 int drivePanel(const std::string& dir, const std::string& viewArgs, const std::string& actions) {
@@ -142,6 +145,7 @@ exec 3<$fifo
 while read -t 120 line <&3; do echo "$line" >>$dir/lines.txt; case "$line" in *"first frame"*) break;; esac; done
 centre() { awk -v name="'$1'" '$4 == name || $4" "$5 == name { n = NF; print int(($(n-3) + $(n-1)) / 2), int(($(n-2) + $(n)) / 2) }' $dir/lines.txt; }
 shot() { xdotool key F12; read -t 120 line <&3; echo "$line" >>$dir/lines.txt; }
+logged() { for i in $(seq 600); do grep -qF "$1" $dir/log.txt && return; sleep 0.1; done; }
 wid=$(xdotool search --name "cellproj view" | head -1)
 )" + actions + R"(
 kill $pid; wait $pid
@@ -215,10 +219,12 @@ TEST(CellprojView, PanelTimeStepAndFieldReadTheMeshAgain) {
     GTEST_SKIP() << "xvfb-run or xdotool missing (bootstrap.sh installs xvfb and xdotool)";
   const std::string dir = ::testing::TempDir() + "cellproj_panel_time/";
   ASSERT_EQ(runShell("rm -rf " + dir + " && mkdir -p " + dir), 0);
-  const std::string actions = R"(xdotool mousemove $(centre "field disp_mag"); sleep 1; xdotool click 1; sleep 1
+  const std::string actions = R"(xdotool mousemove $(centre "field disp_mag"); sleep 1; xdotool click 1
+logged "field disp_mag"; sleep 1
 set -- $(centre "time step")
 xdotool mousemove $(awk '$4" "$5 == "'"'"'time step'"'"'" { print $(NF-3) + 3 }' $dir/lines.txt) $2; sleep 1
-xdotool click 1; sleep 1
+xdotool click 1
+logged "time step 0 of 12"
 xdotool mousemove 350 250; shot)";
   EXPECT_EQ(drivePanel(dir,
                        cellproj::testing::dataPath("z1plt_silo/z1plt.silo") +
